@@ -65,6 +65,18 @@ const char* light_type_name(LightType type) {
     return "?";
 }
 
+const char* surface_method_name(SurfaceMethod method) {
+    switch (method) {
+        case SurfaceMethod::trace:
+            return "trace";
+        case SurfaceMethod::cast:
+            return "cast";
+        case SurfaceMethod::mesh:
+            return "mesh";
+    }
+    return "?";
+}
+
 const char* normal_mode_name(NormalMode mode) {
     switch (mode) {
         case NormalMode::gradient:
@@ -502,8 +514,10 @@ void RenderReader::read_liquid_and_tracer(const json& render, RenderSettings& se
                  "a coefficient >= 0", [](double a) { return a >= 0.0; });
     }
 
-    const json* tracer =
-        section(render, "tracer", {"max_depth", "normals", "iso"}, "an object (tracer settings)");
+    const json* tracer = section(
+        render, "tracer",
+        {"max_depth", "normals", "iso", "method", "cast_step", "cast_bisection", "mesh_refine"},
+        "an object (tracer settings)");
     if (const json* depth = member(tracer, "max_depth")) {
         settings.tracer.max_depth = int(integer(
             *depth, "/render/tracer/max_depth", 1, max_tracer_depth,
@@ -517,6 +531,27 @@ void RenderReader::read_liquid_and_tracer(const json& render, RenderSettings& se
     if (const json* iso = member(tracer, "iso")) {
         settings.tracer.iso = number(*iso, "/render/tracer/iso", "a fill level in (0, 1)",
                                      [](double v) { return v > 0.0 && v < 1.0; });
+    }
+    if (const json* method = member(tracer, "method")) {
+        settings.tracer.method = choice<SurfaceMethod>(*method, "/render/tracer/method",
+                                                       {{"trace", SurfaceMethod::trace},
+                                                        {"cast", SurfaceMethod::cast},
+                                                        {"mesh", SurfaceMethod::mesh}});
+    }
+    if (const json* step = member(tracer, "cast_step")) {
+        settings.tracer.cast_step =
+            number(*step, "/render/tracer/cast_step", "a step in cells in (0, 4]",
+                   [](double v) { return v > 0.0 && v <= 4.0; });
+    }
+    if (const json* bisection = member(tracer, "cast_bisection")) {
+        settings.tracer.cast_bisection =
+            int(integer(*bisection, "/render/tracer/cast_bisection", 0, 32,
+                        "an integer in [0, 32] (bisection steps after the sign change)"));
+    }
+    if (const json* refine = member(tracer, "mesh_refine")) {
+        const auto value = integer(*refine, "/render/tracer/mesh_refine", 1, 4, "1, 2 or 4");
+        if (value == 3) bad(*refine, "/render/tracer/mesh_refine", "is not 1, 2 or 4", "1, 2 or 4");
+        settings.tracer.mesh_refine = int(value);
     }
 }
 
@@ -630,7 +665,11 @@ nlohmann::json render_settings_to_json(const RenderSettings& s) {
         {"tracer",
          {{"max_depth", s.tracer.max_depth},
           {"normals", normal_mode_name(s.tracer.normals)},
-          {"iso", s.tracer.iso}}},
+          {"iso", s.tracer.iso},
+          {"method", surface_method_name(s.tracer.method)},
+          {"cast_step", s.tracer.cast_step},
+          {"cast_bisection", s.tracer.cast_bisection},
+          {"mesh_refine", s.tracer.mesh_refine}}},
         {"caustics", caustics},
     };
 }

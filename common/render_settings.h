@@ -43,6 +43,10 @@
 // | tracer.max_depth         | 8                       | 1 to 32, note 7                       |
 // | tracer.normals           | "gradient"              | "gradient" or "smooth", note 8        |
 // | tracer.iso               | 0.5                     | fill level of the surface, (0, 1)     |
+// | tracer.method            | "trace"                 | "trace", "cast" or "mesh", note 10    |
+// | tracer.cast_step         | 0.25                    | cast: cells between samples, (0, 4]   |
+// | tracer.cast_bisection    | 0                       | cast: bisection steps, 0 to 32        |
+// | tracer.mesh_refine       | 1                       | mesh: marching cubes refine 1, 2, 4   |
 // | caustics                 | "off"                   | "off" or an object, note 9            |
 // | caustics.photons         | 1048576 (2^20)          | photons emitted, 1 to 2^31 - 1        |
 // | caustics.resolution      | 512                     | texels along the board, 1 to 8192     |
@@ -79,6 +83,10 @@
 // 9. {"photons": n, "resolution": r, "kernel_radius": r}, each optional. Caustics need a light
 //    and a lit board. The map covers the board with square texels; a photon counts when it
 //    reaches the floor after at least one specular event.
+// 10. How the iso-surface is found: "trace" is the exact DDA and per-cell root; "cast" samples
+//    the interpolant every cast_step cells and brackets the first sign change (volume_cast.h);
+//    "mesh" traces marching cubes of the dual grid, refined mesh_refine times (marching_cubes.h).
+//    The shading is the same for all three (tracer.h); `render --method` overrides it.
 // clang-format on
 #include <array>
 #include <cstdint>
@@ -173,10 +181,19 @@ struct LiquidOptics {
 
 enum class NormalMode { gradient, smooth };
 
+/// How the liquid's iso-surface is found (DESIGN.md, "The pipeline"): `trace` is the exact DDA
+/// and per-cell root, `cast` samples at fixed steps (volume_cast.h), `mesh` traces the marching
+/// cubes mesh with Embree (marching_cubes.h). All three share the shading.
+enum class SurfaceMethod { trace, cast, mesh };
+
 struct TracerSettings {
     int max_depth = 8;  ///< the camera ray is level 1; past the limit a ray returns black
     NormalMode normals = NormalMode::gradient;
     double iso = 0.5;
+    SurfaceMethod method = SurfaceMethod::trace;
+    double cast_step = 0.25;  ///< cast: cells between samples, in (0, 4]
+    int cast_bisection = 0;   ///< cast: bisection steps on the bracketing pair, 0 to 32
+    int mesh_refine = 1;      ///< mesh: 1, 2 or 4 (marching cubes on a grid refined that much)
 };
 
 struct CausticSettings {
@@ -218,5 +235,6 @@ nlohmann::json render_settings_to_json(const RenderSettings& settings);
 const char* shading_name(SurfaceShading shading);
 const char* light_type_name(LightType type);
 const char* normal_mode_name(NormalMode mode);
+const char* surface_method_name(SurfaceMethod method);
 
 }  // namespace lbmtrace

@@ -285,6 +285,36 @@ void write_snapshot(const fs::path& path, const Snapshot& s) {
     });
 }
 
+void write_float_grid(const fs::path& path, const std::string& grid_name,
+                      const DenseFloatGrid& grid) {
+    initialize_openvdb();
+    const std::int64_t voxels = std::int64_t(grid.nx) * grid.ny * grid.nz;
+    check_size("values", grid.values.size(), voxels);
+    for (std::int64_t n = 0; n < voxels; ++n) {
+        if (!std::isfinite(grid.values[std::size_t(n)])) {
+            throw std::invalid_argument(fmt::format("write_float_grid: value {} at voxel {}",
+                                                    grid.values[std::size_t(n)], n));
+        }
+    }
+    const openvdb::Coord min(grid.index_min[0], grid.index_min[1], grid.index_min[2]);
+    const openvdb::CoordBBox box(min, min + openvdb::Coord(grid.nx - 1, grid.ny - 1, grid.nz - 1));
+    auto out = sparse_grid<openvdb::FloatGrid>(grid_name, box, grid.values.data(), grid.background);
+    out->setGridClass(grid.grid_class == "level set" ? openvdb::GRID_LEVEL_SET
+                                                     : openvdb::GRID_FOG_VOLUME);
+    out->setCreator("lbmtrace");
+    out->setSaveFloatAsHalf(false);
+    const openvdb::GridCPtrVec grids = {openvdb::GridBase::ConstPtr(out)};
+    write_atomically(path, [&](const fs::path& temporary) {
+        try {
+            openvdb::io::File file(temporary.string());
+            file.write(grids);
+            file.close();
+        } catch (const openvdb::Exception& e) {
+            throw InputError(fmt::format("cannot write {}: {}", path.string(), e.what()));
+        }
+    });
+}
+
 Snapshot read_snapshot(const fs::path& path) {
     auto file = open_vdb(path);
     const openvdb::MetaMap::Ptr meta = file->getMetadata();

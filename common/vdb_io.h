@@ -67,6 +67,12 @@ struct DenseFloatGrid {
 /// naming the file, the grid and the value.
 DenseFloatGrid read_float_grid(const std::filesystem::path& path, const std::string& grid_name);
 
+/// Writes `grid` (its values, index_min, background and grid_class, "level set" or otherwise a
+/// fog volume; voxel size 1, cell-centred like snapshots) as the one float grid of `path`,
+/// atomically. std::invalid_argument for a size mismatch or a non-finite value.
+void write_float_grid(const std::filesystem::path& path, const std::string& grid_name,
+                      const DenseFloatGrid& grid);
+
 /// Name, value type and size of one grid in a file, read without loading its voxels.
 struct GridSummary {
     std::string name;

@@ -50,6 +50,26 @@ void occluded1(RTCScene scene, QueryContext* context, RTCRay* ray) {
 #endif
 // ----------------------------------------------------------------------------------------------
 
+// Attaches an indexed triangle geometry (xyz floats, three indices per triangle) to `scene`;
+// returns its geometry id.
+unsigned attach_triangle_buffers(RTCDevice device, RTCScene scene, const float* xyz,
+                                 std::size_t vertex_count, const unsigned* indices,
+                                 std::size_t triangle_count) {
+    RTCGeometry mesh = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* vertex_data = static_cast<float*>(rtcSetNewGeometryBuffer(
+        mesh, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), vertex_count));
+    auto* index_data = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
+        mesh, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), triangle_count));
+    if (vertex_data && index_data) {
+        std::copy(xyz, xyz + 3 * vertex_count, vertex_data);
+        std::copy(indices, indices + 3 * triangle_count, index_data);
+    }
+    rtcCommitGeometry(mesh);
+    const unsigned id = rtcAttachGeometry(scene, mesh);
+    rtcReleaseGeometry(mesh);
+    return id;
+}
+
 /// One query's data, seen by the liquid callbacks. `context` must stay the first member.
 struct Query {
     QueryContext context;
@@ -199,25 +219,8 @@ struct EmbreeScene::State {
 
     unsigned attach_triangles(const std::vector<std::array<float, 3>>& vertices,
                               const std::vector<std::array<unsigned, 3>>& triangles) {
-        RTCGeometry mesh = rtcNewGeometry(device->handle(), RTC_GEOMETRY_TYPE_TRIANGLE);
-        auto* vertex_data = static_cast<float*>(
-            rtcSetNewGeometryBuffer(mesh, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                    3 * sizeof(float), vertices.size()));
-        auto* index_data = static_cast<unsigned*>(
-            rtcSetNewGeometryBuffer(mesh, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                    3 * sizeof(unsigned), triangles.size()));
-        if (vertex_data && index_data) {
-            for (std::size_t i = 0; i < vertices.size(); ++i) {
-                std::copy(vertices[i].begin(), vertices[i].end(), vertex_data + 3 * i);
-            }
-            for (std::size_t i = 0; i < triangles.size(); ++i) {
-                std::copy(triangles[i].begin(), triangles[i].end(), index_data + 3 * i);
-            }
-        }
-        rtcCommitGeometry(mesh);
-        const unsigned id = rtcAttachGeometry(scene, mesh);
-        rtcReleaseGeometry(mesh);
-        return id;
+        return attach_triangle_buffers(device->handle(), scene, vertices.data()->data(),
+                                       vertices.size(), triangles.data()->data(), triangles.size());
     }
 
     void build() {
@@ -397,6 +400,70 @@ bool EmbreeScene::occluded(const SceneRay& ray, double t_max, LiquidShadow liqui
 
 const SceneGeometry& EmbreeScene::geometry() const {
     return state_->geometry;
+}
+
+struct EmbreeMeshScene::State {
+    const EmbreeDevice* device = nullptr;
+    RTCScene scene = nullptr;
+    std::size_t triangles = 0;
+
+    ~State() {
+        if (scene) rtcReleaseScene(scene);
+    }
+};
+
+EmbreeMeshScene::EmbreeMeshScene(const EmbreeDevice& device,
+                                 const std::vector<glm::vec3>& positions,
+                                 const std::vector<glm::uvec3>& triangles)
+    : state_(std::make_unique<State>()) {
+    static_assert(sizeof(glm::vec3) == 3 * sizeof(float) &&
+                  sizeof(glm::uvec3) == 3 * sizeof(unsigned));
+    for (const glm::uvec3& triangle : triangles) {
+        for (int c = 0; c < 3; ++c) {
+            if (triangle[c] >= positions.size()) {
+                throw std::invalid_argument(fmt::format(
+                    "mesh triangle index {} past its {} vertices", triangle[c], positions.size()));
+            }
+        }
+    }
+    state_->device = &device;
+    state_->triangles = triangles.size();
+    state_->scene = rtcNewScene(device.handle());
+    device.check("creating the Embree mesh scene");
+    rtcSetSceneFlags(state_->scene, RTC_SCENE_FLAG_ROBUST);  // a closed mesh: no leaks at edges
+    if (!triangles.empty()) {
+        attach_triangle_buffers(device.handle(), state_->scene, &positions.data()->x,
+                                positions.size(), &triangles.data()->x, triangles.size());
+    }
+    rtcCommitScene(state_->scene);
+    device.check("building the Embree mesh scene");
+}
+
+EmbreeMeshScene::~EmbreeMeshScene() = default;
+EmbreeMeshScene::EmbreeMeshScene(EmbreeMeshScene&&) noexcept = default;
+EmbreeMeshScene& EmbreeMeshScene::operator=(EmbreeMeshScene&&) noexcept = default;
+
+std::optional<MeshHit> EmbreeMeshScene::intersect(const SceneRay& ray) const {
+    if (state_->triangles == 0 || !(ray.t_max >= ray.t_min)) return std::nullopt;
+    QueryContext context;
+    init_query_context(&context);
+    RTCRayHit rayhit{};
+    rayhit.ray.org_x = static_cast<float>(ray.origin.x);
+    rayhit.ray.org_y = static_cast<float>(ray.origin.y);
+    rayhit.ray.org_z = static_cast<float>(ray.origin.z);
+    rayhit.ray.dir_x = static_cast<float>(ray.direction.x);
+    rayhit.ray.dir_y = static_cast<float>(ray.direction.y);
+    rayhit.ray.dir_z = static_cast<float>(ray.direction.z);
+    rayhit.ray.tnear = static_cast<float>(std::max(ray.t_min, 0.0));
+    rayhit.ray.tfar = static_cast<float>(ray.t_max);
+    rayhit.ray.mask = 0xFFFFFFFFu;
+    rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rayhit.hit.primID = RTC_INVALID_GEOMETRY_ID;
+    rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    intersect1(state_->scene, &context, &rayhit);
+    if (rayhit.hit.geomID == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
+    return MeshHit{static_cast<double>(rayhit.ray.tfar), rayhit.hit.primID,
+                   static_cast<double>(rayhit.hit.u), static_cast<double>(rayhit.hit.v)};
 }
 
 const char* hit_kind_name(HitKind kind) {

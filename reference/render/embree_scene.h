@@ -127,6 +127,37 @@ class EmbreeScene {
     std::unique_ptr<State> state_;
 };
 
+/// The nearest triangle a ray meets in an EmbreeMeshScene: Embree's float t (the caller may
+/// recompute it in double from the triangle) and barycentrics, point = (1-u-v) p0 + u p1 + v p2.
+struct MeshHit {
+    double t = 0.0;
+    unsigned triangle = 0;
+    double u = 0.0, v = 0.0;
+};
+
+/// An indexed triangle mesh alone in its own committed Embree scene (robust traversal): the
+/// `mesh` baseline's liquid surface. Building it is the BVH build that the baseline's time
+/// counts. Queries are const and thread-safe; the device must outlive the scene.
+class EmbreeMeshScene {
+  public:
+    /// Throws std::invalid_argument for an index past the vertices, EmbreeError on Embree
+    /// failure. An empty mesh is a scene that nothing hits.
+    EmbreeMeshScene(const EmbreeDevice& device, const std::vector<glm::vec3>& positions,
+                    const std::vector<glm::uvec3>& triangles);
+    ~EmbreeMeshScene();
+    EmbreeMeshScene(EmbreeMeshScene&&) noexcept;
+    EmbreeMeshScene& operator=(EmbreeMeshScene&&) noexcept;
+    EmbreeMeshScene(const EmbreeMeshScene&) = delete;
+    EmbreeMeshScene& operator=(const EmbreeMeshScene&) = delete;
+
+    /// The nearest triangle over [ray.t_min, ray.t_max], or nullopt.
+    std::optional<MeshHit> intersect(const SceneRay& ray) const;
+
+  private:
+    struct State;
+    std::unique_ptr<State> state_;
+};
+
 const char* hit_kind_name(HitKind kind);
 
 }  // namespace lbmtrace

@@ -90,12 +90,6 @@ bool LiquidVolumeIntersector<T>::contains(const glm::dvec3& world) const {
     return volume_.sample(to_cells(world)) >= iso_;
 }
 
-template <class T>
-LiquidIntersector LiquidVolumeIntersector<T>::callback() const {
-    return [this](const glm::dvec3& origin, const glm::dvec3& direction, double t_near,
-                  double t_far) { return intersect(origin, direction, t_near, t_far); };
-}
-
 template class LiquidVolumeIntersector<float>;
 template class LiquidVolumeIntersector<double>;
 

@@ -14,6 +14,7 @@
 #include "reference/render/dda.h"
 #include "reference/render/embree_scene.h"
 #include "reference/render/iso_intersect.h"
+#include "reference/render/liquid_surface.h"
 #include "reference/render/min_max_grid.h"
 #include "reference/render/volume.h"
 
@@ -33,7 +34,7 @@ struct VolumeHit {
 /// Owns a volume and its MinMaxGrid; queries are const and thread-safe. Not movable: callback()
 /// refers to this object.
 template <class T>
-class LiquidVolumeIntersector {
+class LiquidVolumeIntersector final : public LiquidSurface {
   public:
     using Vec3 = glm::vec<3, T>;
 
@@ -58,13 +59,11 @@ class LiquidVolumeIntersector {
     /// it). Where the gradient vanishes the normal faces against the ray on entry, along it
     /// on exit.
     std::optional<LiquidHit> intersect(const glm::dvec3& origin, const glm::dvec3& direction,
-                                       double t_near, double t_far) const;
+                                       double t_near, double t_far) const override;
     /// Whether a world point is in the liquid (the interpolant there is >= iso).
-    bool contains(const glm::dvec3& world) const;
+    bool contains(const glm::dvec3& world) const override;
     /// The world point in cell coordinates, in T.
     Vec3 to_cells(const glm::dvec3& world) const { return Vec3(placement_.to_cells(world)); }
-    /// A LiquidIntersector calling intersect() on this object (which must outlive it).
-    LiquidIntersector callback() const;
 
   private:
     Volume<T> volume_;

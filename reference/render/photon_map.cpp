@@ -164,7 +164,7 @@ class PhotonTracer {
   public:
     using Vec3 = glm::vec<3, T>;
 
-    PhotonTracer(const RenderSettings& settings, const LiquidVolumeIntersector<T>& liquid,
+    PhotonTracer(const RenderSettings& settings, const LiquidSurface& liquid,
                  const EmbreeScene& scene)
         : settings_(settings),
           liquid_(liquid),
@@ -230,7 +230,7 @@ class PhotonTracer {
     }
 
     const RenderSettings& settings_;
-    const LiquidVolumeIntersector<T>& liquid_;
+    const LiquidSurface& liquid_;
     const EmbreeScene& scene_;
     double offset_;
 };
@@ -309,8 +309,8 @@ void CausticMap::splat(double x, double z, const glm::dvec3& power, double radiu
 }
 
 template <class T>
-CausticMap build_photon_map(const RenderSettings& settings,
-                            const LiquidVolumeIntersector<T>& liquid, PhotonStats* stats) {
+CausticMap build_photon_map(const RenderSettings& settings, const LiquidSurface& liquid,
+                            PhotonStats* stats) {
     Stopwatch watch;
     CausticMap map = CausticMap::over_board(settings);
     PhotonStats counted;
@@ -366,9 +366,9 @@ CausticMap build_photon_map(const RenderSettings& settings,
     return map;
 }
 
-template CausticMap build_photon_map<float>(const RenderSettings&,
-                                            const LiquidVolumeIntersector<float>&, PhotonStats*);
-template CausticMap build_photon_map<double>(const RenderSettings&,
-                                             const LiquidVolumeIntersector<double>&, PhotonStats*);
+template CausticMap build_photon_map<float>(const RenderSettings&, const LiquidSurface&,
+                                            PhotonStats*);
+template CausticMap build_photon_map<double>(const RenderSettings&, const LiquidSurface&,
+                                             PhotonStats*);
 
 }  // namespace lbmtrace::render

@@ -91,19 +91,25 @@ class CausticMap {
 };
 
 /// Traces settings.caustics.photons photons from settings.light through `liquid` (whose
-/// placement is settings.volume) in a scene of settings' floor and boxes, and returns the
-/// caustic map over the board. An empty map (all zero) when the light is "none". Runs on the
-/// current TBB arena; the result does not depend on its thread count. Throws EmbreeError on
-/// Embree failure.
+/// placement is settings.volume; any SurfaceMethod's surface) in a scene of settings' floor and
+/// boxes, and returns the caustic map over the board; the optics run in T. An empty map (all
+/// zero) when the light is "none". Runs on the current TBB arena; the result does not depend on
+/// its thread count. Throws EmbreeError on Embree failure.
+template <class T>
+CausticMap build_photon_map(const RenderSettings& settings, const LiquidSurface& liquid,
+                            PhotonStats* stats = nullptr);
+
+extern template CausticMap build_photon_map<float>(const RenderSettings&, const LiquidSurface&,
+                                                   PhotonStats*);
+extern template CausticMap build_photon_map<double>(const RenderSettings&, const LiquidSurface&,
+                                                    PhotonStats*);
+
+/// The same through the exact tracer's surface, T taken from it.
 template <class T>
 CausticMap build_photon_map(const RenderSettings& settings,
-                            const LiquidVolumeIntersector<T>& liquid, PhotonStats* stats = nullptr);
-
-extern template CausticMap build_photon_map<float>(const RenderSettings&,
-                                                   const LiquidVolumeIntersector<float>&,
-                                                   PhotonStats*);
-extern template CausticMap build_photon_map<double>(const RenderSettings&,
-                                                    const LiquidVolumeIntersector<double>&,
-                                                    PhotonStats*);
+                            const LiquidVolumeIntersector<T>& liquid,
+                            PhotonStats* stats = nullptr) {
+    return build_photon_map<T>(settings, static_cast<const LiquidSurface&>(liquid), stats);
+}
 
 }  // namespace lbmtrace::render

@@ -54,24 +54,48 @@ Tracer<T>::Tracer(const RenderSettings& settings, std::optional<Volume<T>> volum
       camera_(settings.camera),
       offset_(tracer_offset_cells * settings.volume.cell_size) {
     SceneGeometry geometry = scene_geometry(settings_);
+    device_ = std::make_unique<EmbreeDevice>();
+    const TracerSettings& tracer = settings_.tracer;
+    surface_stats_.method = tracer.method;
     LiquidIntersector callback;
     if (volume) {
+        Stopwatch exact;
         liquid_ = std::make_unique<LiquidVolumeIntersector<T>>(std::move(*volume), settings_.volume,
-                                                               T(settings_.tracer.iso),
-                                                               settings_.tracer.normals);
-        callback = liquid_->callback();
+                                                               T(tracer.iso), tracer.normals);
+        surface_stats_.exact_seconds = exact.seconds();
+        switch (tracer.method) {
+            case SurfaceMethod::trace:
+                surface_ = liquid_.get();
+                break;
+            case SurfaceMethod::cast: {
+                CastSettings<T> cast;
+                cast.step = T(tracer.cast_step);
+                cast.bisection_steps = tracer.cast_bisection;
+                method_surface_ = std::make_unique<CastSurface<T>>(*liquid_, cast);
+                surface_ = method_surface_.get();
+                break;
+            }
+            case SurfaceMethod::mesh: {
+                auto mesh = std::make_unique<MeshSurface<T>>(*liquid_, *device_, tracer.mesh_refine,
+                                                             tracer.normals);
+                surface_stats_.mesh = mesh->stats();
+                method_surface_ = std::move(mesh);
+                surface_ = method_surface_.get();
+                break;
+            }
+        }
+        callback = surface_->callback();
         if (!geometry.liquid_box) {
             geometry.liquid_box = std::pair{settings_.volume.box_min(), settings_.volume.box_max()};
         }
     } else {
         geometry.liquid_box.reset();
     }
-    device_ = std::make_unique<EmbreeDevice>();
     scene_ = std::make_unique<EmbreeScene>(*device_, geometry, std::move(callback));
     if (settings_.sky.with_environment_map())
         environment_ = read_image(settings_.sky.environment_map);
-    if (liquid_ && settings_.with_caustics())
-        caustics_ = build_photon_map(settings_, *liquid_, &photon_stats_);
+    if (surface_ && settings_.with_caustics())
+        caustics_ = build_photon_map<T>(settings_, *surface_, &photon_stats_);
 }
 
 template <class T>
@@ -195,7 +219,7 @@ glm::dvec3 Tracer<T>::radiance(const Ray& ray, int level, RayCounts& counts) con
     const glm::dvec3& absorption = settings_.liquid.absorption;
     if (liquid_ && absorption != glm::dvec3(0.0)) {
         const bool inside =
-            hit.kind == HitKind::liquid ? hit.starts_inside : liquid_->contains(ray.origin);
+            hit.kind == HitKind::liquid ? hit.starts_inside : surface_->contains(ray.origin);
         if (inside) {
             // A ray inside never escapes (the liquid is closed), but guard inf * 0 anyway.
             if (!hit.hit()) return glm::dvec3(0.0);

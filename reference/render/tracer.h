@@ -37,6 +37,13 @@
 // is therefore checked against the opaque surfaces alone up to 2 eps past its exit point; one
 // found there is what the ray hits (the liquid rests on it), not the zero-width gap between.
 //
+// Method (settings.tracer.method, render_settings.h): the liquid's surface is found by the exact
+// DDA tracer (trace), by fixed-step casting (cast) or on the marching-cubes mesh (mesh); see
+// surface_methods.h. The constructor prepares it (min/max grid; mesh extraction and BVH build)
+// and times that (surface_stats()). Everything else is the same code for all three, so their
+// frames differ only where the surface or its normal does. The photon map goes through the
+// method's surface too. liquid() is the exact tracer's volume whatever the method.
+//
 // The liquid (volume, DDA, roots, normals) and the optics run in T (float or double); scene
 // queries and the radiance sums run in double. Each pixel's samples are traced and summed in a
 // fixed order, and tiles of 16 x 16 pixels run on TBB, so the image is bitwise the same for any
@@ -55,6 +62,7 @@
 #include "reference/render/embree_scene.h"
 #include "reference/render/liquid_intersector.h"
 #include "reference/render/photon_map.h"
+#include "reference/render/surface_methods.h"
 #include "reference/render/volume.h"
 
 namespace lbmtrace::render {
@@ -84,6 +92,26 @@ struct RenderStats {
     /// The photon map's build: photons emitted, photons on the floor, seconds (build time,
     /// once per Tracer, not per frame), powers.
     PhotonStats photons;
+};
+
+/// What preparing the liquid's surface took (once per Tracer, not per frame).
+struct SurfaceStats {
+    SurfaceMethod method = SurfaceMethod::trace;
+    double exact_seconds = 0.0;  ///< the exact volume's min/max grid (every method has it)
+    MeshSurfaceStats mesh;       ///< mesh: extraction and BVH build (zero otherwise)
+    /// The method's own preparation: trace the min/max grid, cast nothing, mesh extraction and
+    /// BVH build.
+    double prepare_seconds() const {
+        switch (method) {
+            case SurfaceMethod::trace:
+                return exact_seconds;
+            case SurfaceMethod::cast:
+                return 0.0;
+            case SurfaceMethod::mesh:
+                return mesh.prepare_seconds();
+        }
+        return 0.0;
+    }
 };
 
 /// The tile edge, in pixels.
@@ -116,8 +144,11 @@ class Tracer {
 
     const RenderSettings& settings() const { return settings_; }
     const Camera& camera() const { return camera_; }
-    /// The liquid, or null when the scene has none.
+    /// The liquid's exact volume intersector, or null when the scene has none.
     const LiquidVolumeIntersector<T>* liquid() const { return liquid_.get(); }
+    /// The liquid's surface as settings.tracer.method finds it, or null without a liquid.
+    const LiquidSurface* surface() const { return surface_; }
+    const SurfaceStats& surface_stats() const { return surface_stats_; }
     /// The world distance origins leave a surface by (tracer_offset_cells cell sizes).
     double offset() const { return offset_; }
     /// The caustic map, or null when the tracer has none (caustics off, or no liquid).
@@ -139,6 +170,9 @@ class Tracer {
     double offset_;
     std::unique_ptr<LiquidVolumeIntersector<T>> liquid_;
     std::unique_ptr<EmbreeDevice> device_;
+    std::unique_ptr<LiquidSurface> method_surface_;  ///< cast or mesh (refers to liquid_)
+    const LiquidSurface* surface_ = nullptr;         ///< liquid_ or method_surface_
+    SurfaceStats surface_stats_;
     std::unique_ptr<EmbreeScene> scene_;
     std::optional<Image> environment_;
     std::optional<CausticMap> caustics_;

@@ -19,6 +19,8 @@
 #include "reference/render/tracer.h"
 #include "tools/lbmtrace/commands.h"
 #include "tools/lbmtrace/render_input.h"
+#include "tools/lbmtrace/render_method.h"
+#include "tools/lbmtrace/user_grid.h"
 
 namespace lbmtrace::cli {
 
@@ -30,9 +32,31 @@ struct RenderOptions {
     std::optional<int> step;
     std::optional<int> spp;
     std::optional<int> depth;
+    std::string method;
+    std::optional<double> cast_step;
+    std::optional<int> cast_bisection;
+    std::optional<int> mesh_refine;
+    bool no_caustics = false;
+    std::string grid;
+    std::optional<double> iso;
     std::string out;
     std::string precision = "double";
 };
+
+/// What the method's preparation took, for the summary line.
+std::string preparation_text(const render::SurfaceStats& s) {
+    switch (s.method) {
+        case SurfaceMethod::trace:
+            return fmt::format("min/max grid {:.1f} ms", s.exact_seconds * 1e3);
+        case SurfaceMethod::cast:
+            return "no preparation";
+        case SurfaceMethod::mesh:
+            return fmt::format("mesh {} triangles: extraction {:.1f} ms, BVH {:.1f} ms",
+                               s.mesh.triangles, s.mesh.extraction.extract_seconds * 1e3,
+                               s.mesh.bvh_seconds * 1e3);
+    }
+    return "";
+}
 
 std::string lower_extension(const std::filesystem::path& path) {
     std::string ext = path.extension().string();
@@ -46,7 +70,8 @@ int render(const Scene& scene, const RenderSettings& settings, const Snapshot& s
            const RenderOptions& o, const GlobalOptions& g) {
     std::optional<render::Volume<T>> volume;
     if (settings.needs_liquid_tracing()) {
-        volume.emplace(liquid_volume<T>(scene, settings, snapshot, o.volume));
+        volume.emplace(liquid_volume<T>(scene, settings, snapshot,
+                                        o.grid.empty() ? o.volume : o.volume + ":" + o.grid));
     } else if (g.verbose) {
         fmt::print(stderr, "liquid IOR 1 without absorption: the liquid is not traced\n");
     }
@@ -59,10 +84,12 @@ int render(const Scene& scene, const RenderSettings& settings, const Snapshot& s
     if (!g.quiet) {
         const render::RayCounts& r = stats.rays;
         fmt::print(
-            "{}: {}x{}, {} spp, depth {}, {}: frame {:.1f} ms (scene build {:.1f} ms), {} rays "
-            "({} camera, {} secondary, {} shadow, {} contact), {:.2f} Mrays/s -> {}\n",
+            "{}: {}x{}, {} spp, depth {}, {}, {}: frame {:.1f} ms (scene build {:.1f} ms, of it "
+            "{}), {} rays ({} camera, {} secondary, {} shadow, {} contact), {:.2f} Mrays/s -> "
+            "{}\n",
             scene.name, image.width, image.height, settings.camera.samples_per_pixel,
-            settings.tracer.max_depth, o.precision, stats.seconds * 1e3, build_seconds * 1e3,
+            settings.tracer.max_depth, method_text(settings.tracer), o.precision,
+            stats.seconds * 1e3, build_seconds * 1e3, preparation_text(tracer.surface_stats()),
             r.total(), r.camera, r.secondary, r.shadow, r.contact,
             double(r.total()) / std::max(stats.seconds, 1e-9) / 1e6, o.out);
     }
@@ -86,11 +113,41 @@ int run_render(const RenderOptions& o, const GlobalOptions& g) {
     if (ext != ".exr" && ext != ".png") {
         throw InputError(fmt::format("--out {}: must end in .exr or .png", o.out));
     }
+    if (!o.grid.empty() && o.volume.empty()) {
+        throw InputError("render: --grid NAME needs --volume FILE.vdb (the file holding the grid)");
+    }
+    if (o.iso && o.grid.empty()) {
+        throw InputError(fmt::format(
+            "--iso {}: only with --grid (a snapshot's fill level is the scene's render.tracer.iso)",
+            *o.iso));
+    }
     const Scene scene = load_scene(o.scene);
     RenderSettings settings = parse_render_settings(scene);
     if (o.spp) settings.camera.samples_per_pixel = *o.spp;
     if (o.depth) settings.tracer.max_depth = *o.depth;
-    const Snapshot snapshot = fill_snapshot(scene, o.volume, o.step);
+    apply_method_options(settings.tracer, o.method, o.cast_step, o.cast_bisection, o.mesh_refine);
+    if (o.no_caustics) settings.caustics.enabled = false;
+    Snapshot snapshot;
+    if (!o.grid.empty()) {
+        const double iso = o.iso.value_or(0.5);
+        UserGridField field = read_user_grid(scene, o.volume, o.grid, iso);
+        if (!g.quiet) {
+            fmt::print("{}: grid '{}' ({}), its {} level, inside where the value is {} it{}\n",
+                       o.volume, o.grid, field.grid_class, iso,
+                       field.inside_below ? "below" : "above",
+                       field.voxels_outside
+                           ? fmt::format("; {} active voxels outside the scene's domain left out",
+                                         field.voxels_outside)
+                           : std::string());
+        }
+        snapshot.nx = scene.cells.x;
+        snapshot.ny = scene.cells.y;
+        snapshot.nz = scene.cells.z;
+        snapshot.fill = std::move(field.values);
+        settings.tracer.iso = 0.5;  // the mapped field's 0.5 level is the grid's iso level
+    } else {
+        snapshot = fill_snapshot(scene, o.volume, o.step);
+    }
     if (o.precision == "float") return render<float>(scene, settings, snapshot, o, g);
     return render<double>(scene, settings, snapshot, o, g);
 }
@@ -105,6 +162,16 @@ void register_render(CLI::App& app, const GlobalOptions& global, CommandAction& 
     sub->add_option("--step", o->step, "simulate N steps and render (0: the initial state)");
     sub->add_option("--spp", o->spp, "samples per pixel (default: the scene's)");
     sub->add_option("--depth", o->depth, "max tracer depth, 1 to 32 (camera ray = level 1)");
+    sub->add_option("--method", o->method, "how the surface is found: trace (exact), cast, mesh")
+        ->check(CLI::IsMember({"trace", "cast", "mesh"}));
+    sub->add_option("--cast-step", o->cast_step, "cast: cells between samples, in (0, 4]");
+    sub->add_option("--cast-bisection", o->cast_bisection, "cast: bisection steps, 0 to 32");
+    sub->add_option("--mesh-refine", o->mesh_refine, "mesh: marching cubes refinement 1, 2, 4");
+    sub->add_flag("--no-caustics", o->no_caustics, "build no photon map");
+    sub->add_option("--grid", o->grid,
+                    "render this float grid of --volume instead of a snapshot's fill (any "
+                    "OpenVDB file; voxel (i,j,k) is cell (i,j,k))");
+    sub->add_option("--iso", o->iso, "with --grid: the grid's level to render (default 0.5)");
     sub->add_option("--out", o->out, "output image (.exr linear, .png sRGB)")->required();
     sub->add_option("--precision", o->precision, "tracer precision: float or double")
         ->check(CLI::IsMember({"float", "double"}));

@@ -1,0 +1,62 @@
+#include "tools/lbmtrace/render_method.h"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "common/errors.h"
+
+namespace lbmtrace::cli {
+
+void apply_method_options(TracerSettings& tracer, const std::string& method,
+                          std::optional<double> cast_step, std::optional<int> cast_bisection,
+                          std::optional<int> mesh_refine) {
+    if (method == "trace") tracer.method = SurfaceMethod::trace;
+    if (method == "cast") tracer.method = SurfaceMethod::cast;
+    if (method == "mesh") tracer.method = SurfaceMethod::mesh;
+    if (cast_step) {
+        if (!(std::isfinite(*cast_step) && *cast_step > 0 && *cast_step <= 4)) {
+            throw InputError(
+                fmt::format("--cast-step {}: must be a step in cells in (0, 4]", *cast_step));
+        }
+        tracer.cast_step = *cast_step;
+    }
+    if (cast_bisection) {
+        if (*cast_bisection < 0 || *cast_bisection > 32) {
+            throw InputError(fmt::format("--cast-bisection {}: must be 0 to 32", *cast_bisection));
+        }
+        tracer.cast_bisection = *cast_bisection;
+    }
+    if (mesh_refine) {
+        if (*mesh_refine != 1 && *mesh_refine != 2 && *mesh_refine != 4) {
+            throw InputError(fmt::format("--mesh-refine {}: must be 1, 2 or 4", *mesh_refine));
+        }
+        tracer.mesh_refine = *mesh_refine;
+    }
+    if ((cast_step || cast_bisection) && tracer.method != SurfaceMethod::cast) {
+        throw InputError(
+            fmt::format("--cast-step/--cast-bisection: only with --method cast (the "
+                        "method is {})",
+                        surface_method_name(tracer.method)));
+    }
+    if (mesh_refine && tracer.method != SurfaceMethod::mesh) {
+        throw InputError(fmt::format("--mesh-refine: only with --method mesh (the method is {})",
+                                     surface_method_name(tracer.method)));
+    }
+}
+
+std::string method_text(const TracerSettings& tracer) {
+    switch (tracer.method) {
+        case SurfaceMethod::trace:
+            return "trace";
+        case SurfaceMethod::cast:
+            return tracer.cast_bisection ? fmt::format("cast step {}, {} bisections",
+                                                       tracer.cast_step, tracer.cast_bisection)
+                                         : fmt::format("cast step {}", tracer.cast_step);
+        case SurfaceMethod::mesh:
+            return fmt::format("mesh refine {}", tracer.mesh_refine);
+    }
+    return "?";
+}
+
+}  // namespace lbmtrace::cli
