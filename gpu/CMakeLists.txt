@@ -8,6 +8,33 @@ if(LBMTRACE_OPENCL)
                                CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
                                CL_TARGET_OPENCL_VERSION=120)
     target_link_libraries(lbmtrace_gpu PRIVATE OpenCL::OpenCL)
+    # The simulation class starts from the reference's initial state and plan (shared contracts).
+    target_link_libraries(lbmtrace_gpu PUBLIC lbmtrace_reference)
+
+    # Kernels: the lattice tables come from common/lattice.h through a generated header, and
+    # every cl/kernels/*.cl plus that header is embedded as a C++ string at build time.
+    add_executable(lattice_defines cl/generate/lattice_defines.cpp)
+    target_include_directories(lattice_defines PRIVATE ${PROJECT_SOURCE_DIR})
+    set(cl_generated ${CMAKE_CURRENT_BINARY_DIR}/cl_generated)
+    add_custom_command(OUTPUT ${cl_generated}/lattice_defines.h
+        COMMAND ${CMAKE_COMMAND} -E make_directory ${cl_generated}
+        COMMAND lattice_defines > ${cl_generated}/lattice_defines.h
+        DEPENDS lattice_defines
+        COMMENT "Generating the kernels' lattice header from common/lattice.h")
+    set(embed_script ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_source.cmake)
+    file(GLOB cl_kernels CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cl/kernels/*.cl)
+    set(embedded)
+    foreach(input ${cl_kernels} ${cl_generated}/lattice_defines.h)
+        get_filename_component(stem ${input} NAME_WE)
+        set(output ${cl_generated}/${stem}_embedded.cpp)
+        add_custom_command(OUTPUT ${output}
+            COMMAND ${CMAKE_COMMAND} -DINPUT=${input} -DOUTPUT=${output} -DSYMBOL=${stem}_source
+                    -P ${embed_script}
+            DEPENDS ${input} ${embed_script}
+            COMMENT "Embedding ${stem}")
+        list(APPEND embedded ${output})
+    endforeach()
+    target_sources(lbmtrace_gpu PRIVATE ${embedded})
 endif()
 if(LBMTRACE_GL)
     file(GLOB gl_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gl/*.cpp)

@@ -1,7 +1,7 @@
 # One GoogleTest executable per label folder; every test case becomes a CTest test with the
 # folder's label, so `ctest -L validation` runs one group.
 include(GoogleTest)
-foreach(label unit validation stability cli)
+foreach(label unit validation stability cli crossval)
     file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${label}/*.cpp)
     if(NOT test_sources)
         continue()

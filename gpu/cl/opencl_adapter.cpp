@@ -1,11 +1,17 @@
 #include "gpu/cl/opencl_adapter.h"
 
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cstdlib>
 #include <stdexcept>
 
 // Error codes are checked explicitly; no other file includes opencl.hpp, so this choice cannot
 // clash with a translation unit that enables CL_HPP_ENABLE_EXCEPTIONS.
 #include <fmt/format.h>
 #include <CL/opencl.hpp>
+
+#include "common/errors.h"
 
 #ifndef CL_PLATFORM_NOT_FOUND_KHR
 #define CL_PLATFORM_NOT_FOUND_KHR -1001
@@ -163,6 +169,162 @@ std::vector<ClDeviceInfo> list_opencl_devices() {
         }
     }
     return devices;
+}
+
+namespace {
+
+std::string lower(std::string text) {
+    for (char& c : text) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return text;
+}
+
+std::string device_list(const std::vector<ClDeviceInfo>& devices) {
+    std::string out;
+    for (std::size_t i = 0; i < devices.size(); ++i)
+        out += fmt::format("{}  {}: {} / {}", i ? "\n" : "", i, devices[i].platform,
+                           devices[i].device);
+    return out;
+}
+
+}  // namespace
+
+ClDeviceInfo choose_opencl_device(const std::string& spec) {
+    std::string wanted = spec;
+    std::string source = "--device";
+    if (wanted.empty()) {
+        if (const char* env = std::getenv("LBMTRACE_CL_DEVICE")) {
+            wanted = env;
+            source = "LBMTRACE_CL_DEVICE";
+        }
+    }
+    const std::vector<ClDeviceInfo> devices = list_opencl_devices();
+    if (devices.empty())
+        throw InputError(
+            "no OpenCL device found: no OpenCL platform (ICD) reports a device; install one "
+            "(e.g. pocl-opencl-icd) or use --backend reference");
+    if (wanted.empty()) return devices.front();
+    const bool is_index = std::all_of(wanted.begin(), wanted.end(),
+                                      [](char c) { return std::isdigit((unsigned char)c); });
+    if (is_index && wanted.size() < 6) {
+        const std::size_t index = std::stoul(wanted);
+        if (index < devices.size()) return devices[index];
+        throw InputError(fmt::format("{} {}: no OpenCL device with that index; devices seen:\n{}",
+                                     source, wanted, device_list(devices)));
+    }
+    for (const ClDeviceInfo& d : devices)
+        if (lower(d.platform + " " + d.device).find(lower(wanted)) != std::string::npos) return d;
+    throw InputError(fmt::format(
+        "{} '{}': no OpenCL device matches (index or part of the platform or device name); "
+        "devices seen:\n{}",
+        source, wanted, device_list(devices)));
+}
+
+struct ClBuffer::Impl {
+    cl::Buffer buffer;
+};
+struct ClKernel::Impl {
+    cl::Kernel kernel;
+};
+struct ClProgram::Impl {
+    cl::Program program;
+};
+struct ClContext::Impl {
+    cl::Device device;
+    cl::Context context;
+    cl::CommandQueue queue;
+};
+
+void ClKernel::set_arg(int index, const ClBuffer& buffer) {
+    check(impl_->kernel.setArg(cl_uint(index), buffer.impl_->buffer),
+          fmt::format("clSetKernelArg({}, {})", name_, index));
+}
+
+void ClKernel::set_arg_bytes(int index, const void* value, std::size_t size) {
+    check(impl_->kernel.setArg(cl_uint(index), size, value),
+          fmt::format("clSetKernelArg({}, {})", name_, index));
+}
+
+ClContext::ClContext(const std::string& device_spec)
+    : impl_(std::make_shared<Impl>()), device_(choose_opencl_device(device_spec)) {
+    std::vector<cl::Platform> platforms;
+    check(cl::Platform::get(&platforms), "clGetPlatformIDs");
+    std::vector<cl::Device> devices;
+    check(
+        platforms.at(std::size_t(device_.platform_index)).getDevices(CL_DEVICE_TYPE_ALL, &devices),
+        "clGetDeviceIDs");
+    impl_->device = devices.at(std::size_t(device_.device_index));
+    cl_int err = CL_SUCCESS;
+    impl_->context = cl::Context(impl_->device, nullptr, nullptr, nullptr, &err);
+    check(err, "clCreateContext on " + device_.device);
+    impl_->queue = cl::CommandQueue(impl_->context, impl_->device, 0, &err);
+    check(err, "clCreateCommandQueue on " + device_.device);
+}
+
+ClProgram ClContext::build(const std::string& name, const std::string& source,
+                           const std::string& options) {
+    ClProgram out;
+    out.impl_ = std::make_shared<ClProgram::Impl>();
+    cl_int err = CL_SUCCESS;
+    out.impl_->program = cl::Program(impl_->context, source, false, &err);
+    check(err, "clCreateProgramWithSource(" + name + ")");
+    const auto start = std::chrono::steady_clock::now();
+    err = out.impl_->program.build(std::vector<cl::Device>{impl_->device}, options.c_str());
+    out.seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (err != CL_SUCCESS) {
+        cl_int log_err = CL_SUCCESS;
+        const std::string log =
+            out.impl_->program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(impl_->device, &log_err);
+        throw std::runtime_error(fmt::format("OpenCL: building {} on {} failed: {}\n{}", name,
+                                             device_.device, opencl_error_name(err), log));
+    }
+    return out;
+}
+
+ClKernel ClContext::kernel(const ClProgram& program, const std::string& name) {
+    ClKernel out;
+    out.impl_ = std::make_shared<ClKernel::Impl>();
+    out.name_ = name;
+    cl_int err = CL_SUCCESS;
+    out.impl_->kernel = cl::Kernel(program.impl_->program, name.c_str(), &err);
+    check(err, "clCreateKernel(" + name + ")");
+    return out;
+}
+
+ClBuffer ClContext::allocate(std::size_t bytes, const std::string& what) {
+    ClBuffer out;
+    out.impl_ = std::make_shared<ClBuffer::Impl>();
+    out.bytes_ = bytes;
+    cl_int err = CL_SUCCESS;
+    out.impl_->buffer = cl::Buffer(impl_->context, CL_MEM_READ_WRITE,
+                                   std::max<std::size_t>(bytes, 4), nullptr, &err);
+    check(err, fmt::format("clCreateBuffer({}, {} bytes)", what, bytes));
+    const cl_uchar zero = 0;
+    check(
+        impl_->queue.enqueueFillBuffer(out.impl_->buffer, zero, 0, std::max<std::size_t>(bytes, 4)),
+        fmt::format("clEnqueueFillBuffer({})", what));
+    return out;
+}
+
+void ClContext::write(ClBuffer& buffer, const void* data, std::size_t bytes, std::size_t offset) {
+    check(impl_->queue.enqueueWriteBuffer(buffer.impl_->buffer, CL_TRUE, offset, bytes, data),
+          "clEnqueueWriteBuffer");
+}
+
+void ClContext::read(const ClBuffer& buffer, void* data, std::size_t bytes, std::size_t offset) {
+    check(impl_->queue.enqueueReadBuffer(buffer.impl_->buffer, CL_TRUE, offset, bytes, data),
+          "clEnqueueReadBuffer");
+}
+
+void ClContext::run(const ClKernel& kernel, const std::array<std::size_t, 3>& global,
+                    const std::array<std::size_t, 3>& local) {
+    const cl::NDRange g(global[0], global[1], global[2]);
+    const cl::NDRange l = local[0] == 0 ? cl::NullRange : cl::NDRange(local[0], local[1], local[2]);
+    check(impl_->queue.enqueueNDRangeKernel(kernel.impl_->kernel, cl::NullRange, g, l),
+          "clEnqueueNDRangeKernel(" + kernel.name() + ")");
+}
+
+void ClContext::finish() {
+    check(impl_->queue.finish(), "clFinish");
 }
 
 }  // namespace lbmtrace

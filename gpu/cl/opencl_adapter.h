@@ -1,7 +1,10 @@
 #pragma once
 // The one OpenCL adapter (OpenCL 1.2 through CL/opencl.hpp). OpenCL headers stay in its .cpp
 // files, so the rest of the code never sees a cl_ type.
+#include <array>
+#include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -27,5 +30,88 @@ std::vector<ClDeviceInfo> list_opencl_devices();
 
 /// The symbolic name of an OpenCL error code, e.g. "CL_OUT_OF_RESOURCES (-5)".
 std::string opencl_error_name(int code);
+
+/// The device that `spec` names: an index into list_opencl_devices(), or a case-insensitive
+/// substring of "platform device"; empty: $LBMTRACE_CL_DEVICE, else the first device. No device
+/// or no match throws InputError naming what was looked for and what exists.
+ClDeviceInfo choose_opencl_device(const std::string& spec);
+
+class ClContext;
+
+/// A device buffer (owned jointly by its copies).
+class ClBuffer {
+  public:
+    ClBuffer() = default;
+    std::size_t bytes() const { return bytes_; }
+    explicit operator bool() const { return bool(impl_); }
+
+  private:
+    friend class ClContext;
+    friend class ClKernel;
+    struct Impl;
+    std::shared_ptr<Impl> impl_;
+    std::size_t bytes_ = 0;
+};
+
+/// One kernel of a built program; arguments are set by index.
+class ClKernel {
+  public:
+    ClKernel() = default;
+    void set_arg(int index, const ClBuffer& buffer);
+    template <class V>
+    void set_arg(int index, const V& value) {
+        set_arg_bytes(index, &value, sizeof(V));
+    }
+    const std::string& name() const { return name_; }
+
+  private:
+    friend class ClContext;
+    void set_arg_bytes(int index, const void* value, std::size_t size);
+    struct Impl;
+    std::shared_ptr<Impl> impl_;
+    std::string name_;
+};
+
+/// A built program; `seconds` is how long the OpenCL compiler took.
+class ClProgram {
+  public:
+    ClProgram() = default;
+    double build_seconds() const { return seconds_; }
+
+  private:
+    friend class ClContext;
+    struct Impl;
+    std::shared_ptr<Impl> impl_;
+    double seconds_ = 0;
+};
+
+/// One device with its context and one in-order queue.
+class ClContext {
+  public:
+    /// Opens the device choose_opencl_device(spec) names.
+    explicit ClContext(const std::string& device_spec);
+    const ClDeviceInfo& device() const { return device_; }
+
+    /// Builds `source` (`name` appears in errors); a failed build throws std::runtime_error
+    /// carrying the compiler's log.
+    ClProgram build(const std::string& name, const std::string& source,
+                    const std::string& options = "-cl-std=CL1.2");
+    ClKernel kernel(const ClProgram& program, const std::string& name);
+    /// A buffer of `bytes`, zeroed; `what` names it in errors.
+    ClBuffer allocate(std::size_t bytes, const std::string& what);
+    void write(ClBuffer& buffer, const void* data, std::size_t bytes, std::size_t offset = 0);
+    void read(const ClBuffer& buffer, void* data, std::size_t bytes, std::size_t offset = 0);
+    /// Enqueues `kernel` over `global` work-items in groups of `local` (0 in local[0]: the
+    /// implementation's choice).
+    void run(const ClKernel& kernel, const std::array<std::size_t, 3>& global,
+             const std::array<std::size_t, 3>& local);
+    /// Waits for everything enqueued.
+    void finish();
+
+  private:
+    struct Impl;
+    std::shared_ptr<Impl> impl_;
+    ClDeviceInfo device_;
+};
 
 }  // namespace lbmtrace

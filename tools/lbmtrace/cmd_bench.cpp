@@ -1,5 +1,6 @@
 // lbmtrace bench lbm: MLUPs of the reference LBM beside the machine's own bound, the memory
-// bandwidth it measures (roofline MLUPs = copy bandwidth / bytes moved per cell update).
+// bandwidth it measures (roofline MLUPs = copy bandwidth / bytes moved per cell update), and
+// with --backend opencl the OpenCL port's MLUPs on the same cases in the same run.
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
@@ -16,6 +17,9 @@
 #include "common/timing.h"
 #include "reference/lbm/simulation.h"
 #include "tools/lbmtrace/commands.h"
+#if LBMTRACE_WITH_OPENCL
+#include "gpu/cl/lbm_simulation.h"
+#endif
 
 namespace lbmtrace::cli {
 
@@ -26,6 +30,8 @@ struct BenchOptions {
     int repeats = 5;
     int steps = 0;  ///< per repeat; 0: chosen from the size
     std::string scene;
+    std::string backend = "reference";
+    std::string device;
 };
 
 double median(std::vector<double> v) {
@@ -77,6 +83,35 @@ double lbm_mlups(const Scene& scene, int threads, int steps, int repeats, int wa
     });
     return median(rates);
 }
+
+#if LBMTRACE_WITH_OPENCL
+struct ClFigure {
+    double mlups = 0;
+    double compile_seconds = 0;
+    std::string device;
+};
+
+/// Median MLUPs of the OpenCL port, timed to the end of the device's work.
+ClFigure opencl_mlups(const Scene& scene, const std::string& device, int steps, int repeats,
+                      int warmup_steps) {
+    gpu::ClSimulation sim(scene, lbm::SimulationOptions{}, device);
+    ClFigure figure;
+    figure.compile_seconds = sim.compile_seconds();
+    figure.device = sim.device().device;
+    sim.advance(std::max(1, warmup_steps));
+    sim.finish();
+    const double cells = double(sim.shape().interior_cells());
+    std::vector<double> rates;
+    for (int k = 0; k < repeats; ++k) {
+        Stopwatch w;
+        sim.advance(steps);
+        sim.finish();
+        rates.push_back(cells * steps / w.seconds() / 1e6);
+    }
+    figure.mlups = median(rates);
+    return figure;
+}
+#endif
 
 Scene periodic_box(int n) {
     Scene s;
@@ -149,6 +184,25 @@ int bench_lbm(const BenchOptions& o, const GlobalOptions& g) {
                     plain / free_surface <= 2.0 ? "met" : "MISSED"));
     say(fmt::format("(free surface measured from step {} of drop_splash at {}^3)", splash_warmup,
                     n));
+    if (o.backend == "opencl") {
+#if LBMTRACE_WITH_OPENCL
+        const ClFigure cl_plain = opencl_mlups(box, o.device, steps, o.repeats, 1);
+        const ClFigure cl_splash = opencl_mlups(splash, o.device, steps, o.repeats, splash_warmup);
+        say("");
+        say(fmt::format("OpenCL on {} (kernels compiled in {:.2f} s plain, {:.2f} s free surface)",
+                        cl_plain.device, cl_plain.compile_seconds, cl_splash.compile_seconds));
+        say(fmt::format("{:<34} {:>9} {:>10} {:>9}  {}", "case", "OpenCL", "reference", "ratio",
+                        "target on PoCL"));
+        const auto cl_row = [&](const std::string& name, double cl, double ref, double target) {
+            say(fmt::format("{:<34} {:>9.1f} {:>10.1f} {:>8.2f}x  >= {:.0f} MLUPs: {}", name, cl,
+                            ref, cl / ref, target, cl >= target ? "met" : "MISSED"));
+        };
+        cl_row("plain D3Q19 TRT float", cl_plain.mlups, plain, 30.0);
+        cl_row("drop_splash free surface float", cl_splash.mlups, free_surface, 25.0);
+#else
+        throw InputError("--backend opencl: this build has no OpenCL (LBMTRACE_OPENCL=OFF)");
+#endif
+    }
     return 0;
 }
 
@@ -165,6 +219,10 @@ void register_bench(CLI::App& app, const GlobalOptions& global, CommandAction& a
     lbm->add_option("--steps", o->steps, "time steps per run (default: about 20 at 128^3)")
         ->check(CLI::NonNegativeNumber);
     lbm->add_option("--scene", o->scene, "free-surface scene (default: golden/drop_splash)");
+    lbm->add_option("--backend", o->backend,
+                    "reference, or opencl: also the OpenCL port's figures beside the reference's")
+        ->check(CLI::IsMember({"reference", "opencl"}));
+    lbm->add_option("--device", o->device, "OpenCL device: index or part of its name");
     lbm->fallthrough();
     lbm->callback(
         [o, &global, &action] { action = [o, &global] { return bench_lbm(*o, global); }; });

@@ -15,6 +15,7 @@
 #include "common/vdb_io.h"
 #include "reference/lbm/simulation.h"
 #include "tools/lbmtrace/commands.h"
+#include "tools/lbmtrace/lbm_backend.h"
 #include "tools/lbmtrace/run_outputs.h"
 
 namespace lbmtrace::cli {
@@ -29,20 +30,33 @@ struct SimulateOptions {
     std::string out;
     std::string precision = "float";
     double clamp_velocity = 0.0;
+    std::string backend = "reference";
+    std::string device;
 };
 
-template <class T>
-int simulate(const Scene& scene, const SimulateOptions& o, const GlobalOptions& g) {
+/// What --verbose says about the backend beyond the scene.
+void describe_backend(const lbm::Simulation<float>&) {}
+void describe_backend(const lbm::Simulation<double>&) {}
+#if LBMTRACE_WITH_OPENCL
+void describe_backend(const gpu::ClSimulation& sim) {
+    fmt::print(stderr, "OpenCL device: {} / {} ({}); kernels compiled in {:.2f} s\n",
+               sim.device().platform, sim.device().device, sim.device().version,
+               sim.compile_seconds());
+}
+#endif
+
+template <class Sim>
+int simulate(Sim& sim, const SimulateOptions& o, const GlobalOptions& g) {
+    const Scene& scene = sim.scene();
     const int steps = o.steps.value_or(scene.steps);
     const int every = o.every.value_or(scene.output_every);
     const std::filesystem::path out = o.out.empty() ? "out/" + scene.name : o.out;
 
-    lbm::SimulationOptions options;
-    options.clamp_velocity = o.clamp_velocity;
-    lbm::Simulation<T> sim(scene, options);
     if (g.verbose) {
-        fmt::print(stderr, "scene {} ({}x{}x{} cells, {} precision, tau {:.6g})\n", scene.name,
-                   scene.cells.x, scene.cells.y, scene.cells.z, o.precision, scene.physics.tau);
+        fmt::print(stderr, "scene {} ({}x{}x{} cells, {} precision, tau {:.6g}, backend {})\n",
+                   scene.name, scene.cells.x, scene.cells.y, scene.cells.z, o.precision,
+                   scene.physics.tau, o.backend);
+        describe_backend(sim);
         if (scene.units.given) fmt::print(stderr, "{}\n", scene.units.describe());
         fmt::print(stderr, "{}", describe(sim.plan()));
         if (o.clamp_velocity > 0)
@@ -102,12 +116,19 @@ void register_simulate(CLI::App& app, const GlobalOptions& global, CommandAction
     sub->add_option("--clamp-velocity", o->clamp_velocity,
                     "limit |u| to U (0 < U < 0.577) instead of stopping; counted and reported")
         ->check(CLI::Range(0.0, 0.57));
+    sub->add_option("--backend", o->backend, "reference (CPU) or opencl")
+        ->check(CLI::IsMember({"reference", "opencl"}));
+    sub->add_option("--device", o->device,
+                    "OpenCL device: index or part of its name (default: $LBMTRACE_CL_DEVICE, "
+                    "else the first)");
     sub->callback([o, &global, &action] {
         action = [o, &global] {
             Scene scene = load_scene(o->scene);
             if (o->cells) scene = rescale(scene, *o->cells);
-            if (o->precision == "double") return simulate<double>(scene, *o, global);
-            return simulate<float>(scene, *o, global);
+            lbm::SimulationOptions options;
+            options.clamp_velocity = o->clamp_velocity;
+            return with_lbm_backend(o->backend, o->precision, o->device, scene, options,
+                                    [&](auto& sim) { return simulate(sim, *o, global); });
         };
     });
 }

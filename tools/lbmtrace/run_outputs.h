@@ -16,12 +16,13 @@ std::string stats_csv_header();
 /// One line of stats.csv for `stats`, with the MLUPs measured since the previous row.
 std::string stats_csv_row(const lbm::SimulationStats& stats, double mlups);
 
-/// Steps `sim` `steps` times with the progress line, calling output(mlups, seconds) after every
-/// `every`-th step and the last one, with the MLUPs and wall seconds of the steps since the
-/// previous output. An InstabilityError ends the progress line and passes on.
-template <class T, class Output>
-void step_with_outputs(lbm::Simulation<T>& sim, int steps, int every, const std::string& label,
-                       bool show_progress, Output&& output) {
+/// Steps `sim` (lbm::Simulation<T> or gpu::ClSimulation) `steps` times with the progress line,
+/// calling output(mlups, seconds) after every `every`-th step and the last one, with the MLUPs
+/// and wall seconds of the steps since the previous output. An InstabilityError ends the
+/// progress line and passes on.
+template <class Sim, class Output>
+void step_with_outputs(Sim& sim, int steps, int every, const std::string& label, bool show_progress,
+                       Output&& output) {
     Progress progress(label, steps, show_progress);
     const double cells = double(sim.shape().interior_cells());
     Stopwatch interval;

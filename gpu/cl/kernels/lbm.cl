@@ -1,0 +1,496 @@
+// D3Q19 free-surface lattice Boltzmann on the device, OpenCL C 1.2, float.
+//
+// One work-item per interior cell, global range (NX, NY, NZ), x fastest, so neighbouring
+// work-items touch neighbouring addresses of every direction's block (structure of arrays,
+// direction-major, one ghost layer on every side as in common/grid.h). The host prepends the
+// scene's sizes and constants and the lattice tables (generated from common/lattice.h):
+//   NX NY NZ SX SY CELLS         interior sizes, storage strides, storage cells per direction
+//   PERIODIC_X/Y/Z               axes whose ghost layers mirror the opposite interior layer
+//   COLLISION_SMAGORINSKY        0/1; BGK is TRT with OMEGA_MINUS == OMEGA_PLUS
+//   OMEGA_PLUS OMEGA_MINUS TAU SMAGORINSKY_FACTOR
+//   WITH_FORCE GX GY GZ          body acceleration (Guo forcing)
+//   WITH_CLAMP CLAMP_U2          --clamp-velocity
+//   MOVING_WALLS WALL_UX/UY/UZ   per face (x-, x+, y-, y+, z-, z+) wall velocities
+//   FREE_SURFACE KAPPA EXCESS_NORMAL BUBBLES
+//   CELL_FLUID CELL_INTERFACE CELL_GAS CELL_WALL CELL_TYPE_MASK  (reference/lbm/cell_flags.h)
+//
+// The distributions are stored as deviations f_i - w_i from the rest state at rho = 1, the
+// reference's convention: float keeps its precision on the small part.
+
+// No contraction into fused multiply-adds: the reference is built without them, and the
+// cross-validation compares conversion decisions that sit on thresholds.
+#pragma OPENCL FP_CONTRACT OFF
+
+__constant int ex[LATTICE_Q] = LATTICE_EX;
+__constant int ey[LATTICE_Q] = LATTICE_EY;
+__constant int ez[LATTICE_Q] = LATTICE_EZ;
+__constant int opposite[LATTICE_Q] = LATTICE_OPPOSITE;
+__constant float weight[LATTICE_Q] = LATTICE_W;
+
+#if MOVING_WALLS
+__constant float wall_ux[6] = WALL_UX;
+__constant float wall_uy[6] = WALL_UY;
+__constant float wall_uz[6] = WALL_UZ;
+#endif
+
+// Conversion marks (sweep 4a).
+#define MARK_NONE 0
+#define MARK_TO_FLUID 1
+#define MARK_TO_GAS 2
+
+#define CELL_TYPE(flags) ((flags) & CELL_TYPE_MASK)
+
+inline int storage_index(int x, int y, int z) {
+    return (x + 1) + SX * ((y + 1) + SY * (z + 1));
+}
+
+// Storage distance to the neighbour in direction i (constant once the loops are unrolled).
+inline int direction_offset(int i) {
+    return ex[i] + SX * (ey[i] + SY * ez[i]);
+}
+
+inline int wrap(int c, int n, int periodic) {
+    if (!periodic) return c;
+    return c < 0 ? c + n : (c >= n ? c - n : c);
+}
+
+inline bool inside(int x, int y, int z) {
+    return x >= 0 && y >= 0 && z >= 0 && x < NX && y < NY && z < NZ;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sweeps 1-3: stream (pull, halfway bounce-back), exchange mass, rebuild from gas, collide.
+
+__kernel void stream_collide(__global const float* restrict src, __global float* restrict dst,
+                             __global const uchar* restrict flags,
+                             __global const uchar* restrict wall_face,
+                             __global float* restrict mass, __global float* restrict rho_field,
+                             __global const float* restrict fill,
+                             __global const int* restrict bubble,
+                             __global const float* restrict bubble_rho,
+                             __global int* restrict status) {
+    const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
+    const int cell = storage_index(x, y, z);
+    const uchar type = CELL_TYPE(flags[cell]);
+    if (type != CELL_FLUID && type != CELL_INTERFACE) return;
+
+    float f[LATTICE_Q];     // what streams in
+    float post[LATTICE_Q];  // this cell's own state after the last collision
+    f[0] = src[cell];
+    post[0] = f[0];
+#if FREE_SURFACE
+    const bool interface = type == CELL_INTERFACE;
+    uint from_gas = 0;
+    bool fluid_neighbour = false;
+    float dm = 0.0f;
+    const float own_fill = fill[cell];
+#endif
+#pragma unroll
+    for (int i = 1; i < LATTICE_Q; ++i) {
+        const int n = cell - direction_offset(i);
+        const uchar neighbour_type = CELL_TYPE(flags[n]);
+        const float leaving = src[opposite[i] * CELLS + cell];
+        post[opposite[i]] = leaving;
+        float arriving = src[i * CELLS + n];
+        if (neighbour_type == CELL_WALL) {
+            arriving = leaving;
+#if MOVING_WALLS
+            const int face = wall_face[n];
+            if (face > 0)
+                arriving += 6.0f * weight[i] *
+                            (ex[i] * wall_ux[face - 1] + ey[i] * wall_uy[face - 1] +
+                             ez[i] * wall_uz[face - 1]);
+#endif
+        }
+#if FREE_SURFACE
+        fluid_neighbour |= neighbour_type == CELL_FLUID;
+        if (neighbour_type == CELL_GAS) {
+            from_gas |= 1u << i;
+        } else if (interface && neighbour_type != CELL_WALL) {
+            // dm_i = s_i (f_in - f_out); s = 1 against fluid, the mean fill against interface.
+            const float s =
+                neighbour_type == CELL_FLUID ? 1.0f : 0.5f * (own_fill + fill[n]);
+            dm += s * (arriving - leaving);
+        }
+#endif
+        f[i] = arriving;
+    }
+
+#if FREE_SURFACE
+    // Droplets of interface cells with no fluid neighbour are not forced (see
+    // reference/lbm/lattice_state.h, receives_force).
+    const bool forced = WITH_FORCE && (!interface || fluid_neighbour);
+    if (interface && from_gas != 0) {
+        // Koerner et al. 2005: f_in = f^eq_i(rho_G, u) + f^eq_-i(rho_G, u) - f_out, with u of
+        // the cell's last post-collision state. In deviations the odd parts cancel.
+        float prho = 0.0f, pjx = 0.0f, pjy = 0.0f, pjz = 0.0f;
+#pragma unroll
+        for (int i = 0; i < LATTICE_Q; ++i) {
+            prho += post[i];
+            pjx += ex[i] * post[i];
+            pjy += ey[i] * post[i];
+            pjz += ez[i] * post[i];
+        }
+        prho += 1.0f;
+        const float shift = forced ? 0.5f : 0.0f;
+        const float ux = pjx / prho - shift * GX, uy = pjy / prho - shift * GY,
+                    uz = pjz / prho - shift * GZ;
+        const float u2 = ux * ux + uy * uy + uz * uz;
+#pragma unroll
+        for (int i = 1; i < LATTICE_Q; ++i) {
+            if (!(from_gas & (1u << i))) continue;
+#if BUBBLES
+            const float rho_gas = bubble_rho[bubble[cell - direction_offset(i)]];
+#else
+            const float rho_gas = 1.0f;
+#endif
+            const float eu = ex[i] * ux + ey[i] * uy + ez[i] * uz;
+            f[i] = 2.0f * weight[i] * ((rho_gas - 1.0f) + rho_gas * (4.5f * eu * eu - 1.5f * u2)) -
+                   post[opposite[i]];
+        }
+    }
+#else
+    const bool forced = WITH_FORCE;
+#endif
+
+    // Collision: moments of the deviations, then TRT on each opposite pair.
+    float drho = 0.0f, jx = 0.0f, jy = 0.0f, jz = 0.0f;
+#pragma unroll
+    for (int i = 0; i < LATTICE_Q; ++i) {
+        drho += f[i];
+        jx += ex[i] * f[i];
+        jy += ey[i] * f[i];
+        jz += ez[i] * f[i];
+    }
+    const float rho = 1.0f + drho;
+    const float inv_rho = 1.0f / rho;
+    float ux = jx * inv_rho, uy = jy * inv_rho, uz = jz * inv_rho;
+    if (forced) {
+        ux += 0.5f * GX;
+        uy += 0.5f * GY;
+        uz += 0.5f * GZ;
+    }
+    float u2 = ux * ux + uy * uy + uz * uz;
+#if WITH_CLAMP
+    if (u2 > CLAMP_U2) {
+        const float scale = sqrt(CLAMP_U2 / u2);
+        ux *= scale, uy *= scale, uz *= scale;
+        u2 = u2 * scale * scale;
+        atomic_inc(&status[1]);
+    }
+#endif
+    const float fx = forced ? rho * GX : 0.0f, fy = forced ? rho * GY : 0.0f,
+                fz = forced ? rho * GZ : 0.0f;
+    const float uf = ux * fx + uy * fy + uz * fz;
+
+    float omega_plus = OMEGA_PLUS, omega_minus = OMEGA_MINUS;
+#if COLLISION_SMAGORINSKY
+    {
+        // Hou et al. 1996: tau_total from |Pi_neq|, Pi_ab = sum_i e_a e_b (f_i - f_i^eq); only
+        // the symmetric part of each pair contributes.
+        float pxx = 0.0f, pyy = 0.0f, pzz = 0.0f, pxy = 0.0f, pxz = 0.0f, pyz = 0.0f;
+#pragma unroll
+        for (int i = 1; i < LATTICE_Q; ++i) {
+            if (opposite[i] < i) continue;
+            const int o = opposite[i];
+            const float eu = ex[i] * ux + ey[i] * uy + ez[i] * uz;
+            const float even_eq = weight[i] * (drho + rho * (4.5f * eu * eu - 1.5f * u2));
+            const float neq = (f[i] + f[o]) - 2.0f * even_eq;
+            pxx += ex[i] * ex[i] * neq;
+            pyy += ey[i] * ey[i] * neq;
+            pzz += ez[i] * ez[i] * neq;
+            pxy += ex[i] * ey[i] * neq;
+            pxz += ex[i] * ez[i] * neq;
+            pyz += ey[i] * ez[i] * neq;
+        }
+        const float q = sqrt(pxx * pxx + pyy * pyy + pzz * pzz +
+                             2.0f * (pxy * pxy + pxz * pxz + pyz * pyz));
+        omega_plus = 2.0f / (TAU + sqrt(TAU * TAU + SMAGORINSKY_FACTOR * q * inv_rho));
+        omega_minus = omega_plus;
+    }
+#endif
+    const float source_plus = 1.0f - 0.5f * omega_plus;
+    const float source_minus = 1.0f - 0.5f * omega_minus;
+
+    f[0] += -omega_plus * (f[0] - weight[0] * (drho - 1.5f * rho * u2)) +
+            source_plus * weight[0] * (-3.0f * uf);
+#pragma unroll
+    for (int i = 1; i < LATTICE_Q; ++i) {
+        if (opposite[i] < i) continue;
+        const int o = opposite[i];
+        const float eu = ex[i] * ux + ey[i] * uy + ez[i] * uz;
+        const float ef = ex[i] * fx + ey[i] * fy + ez[i] * fz;
+        const float even = 0.5f * (f[i] + f[o]);
+        const float odd = 0.5f * (f[i] - f[o]);
+        const float even_eq = weight[i] * (drho + rho * (4.5f * eu * eu - 1.5f * u2));
+        const float odd_eq = weight[i] * rho * 3.0f * eu;
+        const float d_even = -omega_plus * (even - even_eq) +
+                             source_plus * weight[i] * (9.0f * eu * ef - 3.0f * uf);
+        const float d_odd = -omega_minus * (odd - odd_eq) + source_minus * weight[i] * 3.0f * ef;
+        f[i] += d_even + d_odd;
+        f[o] += d_even - d_odd;
+    }
+
+#pragma unroll
+    for (int i = 0; i < LATTICE_Q; ++i) dst[i * CELLS + cell] = f[i];
+#if FREE_SURFACE
+    if (interface) {
+        mass[cell] += dm;
+        rho_field[cell] = rho;
+    }
+#endif
+    if (!(rho > 0.0f) || !(u2 <= LATTICE_CS2)) status[0] = 1;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Periodic faces: ghost cells of a periodic axis copy the opposite interior layer. Launched per
+// periodic axis in the order x, y, z over (2, the other two storage extents), so that edges and
+// corners pick up what the earlier axes wrote.
+
+__kernel void refresh_periodic_ghosts(const int axis, __global float* restrict f,
+                                      __global uchar* restrict flags,
+                                      __global float* restrict fill) {
+    const int side = get_global_id(0);
+    const int a = (int)get_global_id(1) - 1, b = (int)get_global_id(2) - 1;
+    int ghost, source;
+    if (axis == 0) {
+        ghost = storage_index(side ? NX : -1, a, b);
+        source = storage_index(side ? 0 : NX - 1, a, b);
+    } else if (axis == 1) {
+        ghost = storage_index(a, side ? NY : -1, b);
+        source = storage_index(a, side ? 0 : NY - 1, b);
+    } else {
+        ghost = storage_index(a, b, side ? NZ : -1);
+        source = storage_index(a, b, side ? 0 : NZ - 1);
+    }
+    for (int i = 0; i < LATTICE_Q; ++i) f[i * CELLS + ghost] = f[i * CELLS + source];
+#if FREE_SURFACE
+    flags[ghost] = flags[source];
+    fill[ghost] = fill[source];
+#endif
+}
+
+#if FREE_SURFACE
+// ---------------------------------------------------------------------------------------------
+// Sweeps 4-6 (Koerner et al. 2005, Thuerey 2007). Each reads what the sweep before it left and
+// writes only its own cell; neighbours are found with periodic wrapping, since only the flags,
+// fill and distributions have fresh ghost copies.
+
+inline int neighbour(int x, int y, int z, int i) {
+    return storage_index(wrap(x + ex[i], NX, PERIODIC_X), wrap(y + ey[i], NY, PERIODIC_Y),
+                         wrap(z + ez[i], NZ, PERIODIC_Z));
+}
+
+// 4a: interface cells that filled, emptied, or have no gas neighbour left (those become fluid).
+__kernel void mark_conversions(__global const uchar* restrict flags,
+                               __global const float* restrict mass,
+                               __global const float* restrict rho_field,
+                               __global uchar* restrict conversion) {
+    const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
+    const int cell = storage_index(x, y, z);
+    uchar mark = MARK_NONE;
+    if (CELL_TYPE(flags[cell]) == CELL_INTERFACE) {
+        bool gas_neighbour = false;
+        for (int i = 1; i < LATTICE_Q; ++i)
+            gas_neighbour |= CELL_TYPE(flags[neighbour(x, y, z, i)]) == CELL_GAS;
+        const float m = mass[cell], rho = rho_field[cell];
+        if (m > (1.0f + KAPPA) * rho || !gas_neighbour)
+            mark = MARK_TO_FLUID;
+        else if (m < -KAPPA * rho)
+            mark = MARK_TO_GAS;
+    }
+    conversion[cell] = mark;
+}
+
+inline bool next_to_mark(__global const uchar* conversion, int x, int y, int z, uchar mark) {
+    for (int i = 1; i < LATTICE_Q; ++i)
+        if (conversion[neighbour(x, y, z, i)] == mark) return true;
+    return false;
+}
+
+// An emptied cell turns to gas only when no neighbour fills: filling wins.
+inline bool turns_to_gas(__global const uchar* conversion, int x, int y, int z) {
+    return conversion[storage_index(x, y, z)] == MARK_TO_GAS &&
+           !next_to_mark(conversion, x, y, z, MARK_TO_FLUID);
+}
+
+inline bool forced_cell(__global const uchar* flags, int cell) {
+    const uchar type = CELL_TYPE(flags[cell]);
+    if (type == CELL_FLUID) return true;
+    if (type != CELL_INTERFACE) return false;
+    for (int i = 1; i < LATTICE_Q; ++i)
+        if (CELL_TYPE(flags[cell + direction_offset(i)]) == CELL_FLUID) return true;
+    return false;
+}
+
+// 4b: the type of every cell after the step. Filled cells turn fluid, emptied ones gas, each
+// holding its excess; gas next to a filled cell becomes interface at the equilibrium of its
+// liquid neighbours' mean rho and u; fluid next to a cell turning to gas becomes interface.
+__kernel void convert_cells(__global const uchar* restrict flags,
+                            __global const uchar* restrict conversion, __global float* restrict f,
+                            __global float* restrict mass, __global float* restrict rho_field,
+                            __global float* restrict excess,
+                            __global uchar* restrict next_flags) {
+    const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
+    const int cell = storage_index(x, y, z);
+    uchar next = flags[cell];
+    const uchar type = CELL_TYPE(next);
+    const uchar mark = conversion[cell];
+    if (mark == MARK_TO_FLUID) {
+        next = (next & ~CELL_TYPE_MASK) | CELL_FLUID;
+        excess[cell] += mass[cell] - rho_field[cell];
+        mass[cell] = rho_field[cell];
+    } else if (mark == MARK_TO_GAS && turns_to_gas(conversion, x, y, z)) {
+        next = (next & ~CELL_TYPE_MASK) | CELL_GAS;
+        excess[cell] += mass[cell];
+        mass[cell] = 0.0f;
+    } else if (type == CELL_GAS && next_to_mark(conversion, x, y, z, MARK_TO_FLUID)) {
+        float rho_sum = 0.0f, ux = 0.0f, uy = 0.0f, uz = 0.0f;
+        int count = 0;
+        for (int i = 1; i < LATTICE_Q; ++i) {
+            const int n = neighbour(x, y, z, i);
+            const uchar nt = CELL_TYPE(flags[n]);
+            if (nt != CELL_FLUID && nt != CELL_INTERFACE) continue;
+            float drho = 0.0f, jx = 0.0f, jy = 0.0f, jz = 0.0f;
+            for (int j = 0; j < LATTICE_Q; ++j) {
+                const float v = f[j * CELLS + n];
+                drho += v;
+                jx += ex[j] * v;
+                jy += ey[j] * v;
+                jz += ez[j] * v;
+            }
+            const float rho = drho + 1.0f;
+            const float shift = (WITH_FORCE && forced_cell(flags, n)) ? 0.5f : 0.0f;
+            rho_sum += rho;
+            ux += jx / rho - shift * GX;
+            uy += jy / rho - shift * GY;
+            uz += jz / rho - shift * GZ;
+            ++count;
+        }
+        const float inv = 1.0f / (float)count;
+        const float rho = rho_sum * inv;
+        // Stored momentum of a forced state at rest velocity u: rho (u + g/2) (Guo).
+        const float vx = ux * inv + 0.5f * GX, vy = uy * inv + 0.5f * GY,
+                    vz = uz * inv + 0.5f * GZ;
+        const float v2 = vx * vx + vy * vy + vz * vz;
+        for (int i = 0; i < LATTICE_Q; ++i) {
+            const float eu = ex[i] * vx + ey[i] * vy + ez[i] * vz;
+            f[i * CELLS + cell] =
+                weight[i] * ((rho - 1.0f) + rho * (3.0f * eu + 4.5f * eu * eu - 1.5f * v2));
+        }
+        mass[cell] = 0.0f;
+        rho_field[cell] = rho;
+        next = (next & ~CELL_TYPE_MASK) | CELL_INTERFACE;
+    } else if (type == CELL_FLUID) {
+        bool next_to_new_gas = false;
+        for (int i = 1; i < LATTICE_Q && !next_to_new_gas; ++i) {
+            const int cx = wrap(x + ex[i], NX, PERIODIC_X), cy = wrap(y + ey[i], NY, PERIODIC_Y),
+                      cz = wrap(z + ez[i], NZ, PERIODIC_Z);
+            next_to_new_gas = inside(cx, cy, cz) && turns_to_gas(conversion, cx, cy, cz);
+        }
+        if (next_to_new_gas) {
+            float drho = 0.0f;
+            for (int j = 0; j < LATTICE_Q; ++j) drho += f[j * CELLS + cell];
+            mass[cell] = drho + 1.0f;
+            rho_field[cell] = drho + 1.0f;
+            next = (next & ~CELL_TYPE_MASK) | CELL_INTERFACE;
+        }
+    }
+    next_flags[cell] = next;
+}
+
+// Outward surface normal from the fill levels (central differences), pointing into the gas.
+inline float3 surface_normal(__global const float* fill, int x, int y, int z) {
+    const int xm = wrap(x - 1, NX, PERIODIC_X), xp = wrap(x + 1, NX, PERIODIC_X);
+    const int ym = wrap(y - 1, NY, PERIODIC_Y), yp = wrap(y + 1, NY, PERIODIC_Y);
+    const int zm = wrap(z - 1, NZ, PERIODIC_Z), zp = wrap(z + 1, NZ, PERIODIC_Z);
+    return (float3)(0.5f * (fill[storage_index(xm, y, z)] - fill[storage_index(xp, y, z)]),
+                    0.5f * (fill[storage_index(x, ym, z)] - fill[storage_index(x, yp, z)]),
+                    0.5f * (fill[storage_index(x, y, zm)] - fill[storage_index(x, y, zp)]));
+}
+
+// Share of a holder's excess for its neighbour in direction i: even, or along the normal
+// (towards the gas when the excess is positive, towards the liquid when negative).
+inline float excess_share(float3 normal, float held, int i) {
+#if EXCESS_NORMAL
+    const float en = ex[i] * normal.x + ey[i] * normal.y + ez[i] * normal.z;
+    return fmax(0.0f, held > 0.0f ? en : -en);
+#else
+    return 1.0f;
+#endif
+}
+
+// 5a: each holder of excess mass sums the weights of its interface takers; a negative total
+// marks even shares where the normal points away from every taker.
+__kernel void weigh_excess_takers(__global const uchar* restrict next_flags,
+                                  __global const float* restrict excess,
+                                  __global const float* restrict fill,
+                                  __global float* restrict excess_weight) {
+    const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
+    const int cell = storage_index(x, y, z);
+    const float held = excess[cell];
+    float total = 0.0f;
+    if (held != 0.0f) {
+        float3 normal = (float3)(0.0f);
+#if EXCESS_NORMAL
+        normal = surface_normal(fill, x, y, z);
+#endif
+        int takers = 0;
+        for (int i = 1; i < LATTICE_Q; ++i) {
+            if (CELL_TYPE(next_flags[neighbour(x, y, z, i)]) != CELL_INTERFACE) continue;
+            total += excess_share(normal, held, i);
+            ++takers;
+        }
+        if (EXCESS_NORMAL && total == 0.0f) total = -(float)takers;
+    }
+    excess_weight[cell] = total;
+}
+
+// 5b and 6: interface cells gather their shares; every cell gets its fill level. The fill is
+// written to a second buffer: the normals of 5b read the previous fill levels.
+__kernel void gather_excess_and_fill(__global const uchar* restrict next_flags,
+                                     __global const float* restrict excess,
+                                     __global const float* restrict excess_weight,
+                                     __global float* restrict mass,
+                                     __global const float* restrict rho_field,
+                                     __global const float* restrict fill,
+                                     __global float* restrict next_fill) {
+    const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
+    const int cell = storage_index(x, y, z);
+    const uchar type = CELL_TYPE(next_flags[cell]);
+    float level = 0.0f;
+    if (type == CELL_INTERFACE) {
+        float gained = 0.0f;
+        for (int i = 1; i < LATTICE_Q; ++i) {
+            const int cx = wrap(x + ex[i], NX, PERIODIC_X), cy = wrap(y + ey[i], NY, PERIODIC_Y),
+                      cz = wrap(z + ez[i], NZ, PERIODIC_Z);
+            const int n = storage_index(cx, cy, cz);
+            const float held = excess[n], total = excess_weight[n];
+            if (held == 0.0f || total == 0.0f) continue;
+            float share = 1.0f;
+#if EXCESS_NORMAL
+            // The holder hands its excess on along the opposite direction.
+            if (total > 0.0f)
+                share = excess_share(surface_normal(fill, cx, cy, cz), held, opposite[i]);
+#endif
+            gained += held * share / fabs(total);
+        }
+        const float m = mass[cell] + gained;
+        mass[cell] = m;
+        level = clamp(m / rho_field[cell], 0.0f, 1.0f);
+    } else if (type == CELL_FLUID) {
+        level = 1.0f;
+    }
+    next_fill[cell] = level;
+}
+
+// Holders that handed their excess on keep none; the new flags take over.
+__kernel void finish_conversion(__global const uchar* restrict next_flags,
+                                __global const float* restrict excess_weight,
+                                __global float* restrict excess, __global uchar* restrict flags) {
+    const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
+    const int cell = storage_index(x, y, z);
+    if (excess_weight[cell] != 0.0f) excess[cell] = 0.0f;
+    flags[cell] = next_flags[cell];
+}
+#endif

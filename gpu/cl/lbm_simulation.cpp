@@ -1,0 +1,543 @@
+#include "gpu/cl/lbm_simulation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "common/errors.h"
+#include "reference/lbm/bubbles.h"
+#include "reference/lbm/cell_flags.h"
+#include "reference/lbm/collision.h"
+#include "reference/lbm/free_surface.h"
+#include "reference/lbm/initial_state.h"
+#include "reference/lbm/lattice_state.h"
+
+namespace lbmtrace::cl_sources {
+extern const char* const lbm_source;
+extern const char* const lattice_defines_source;
+}  // namespace lbmtrace::cl_sources
+
+namespace lbmtrace::gpu {
+
+namespace {
+
+/// A float as an OpenCL C literal that reads back to the same float.
+std::string float_literal(float v) {
+    return fmt::format("{:.9e}f", double(v));
+}
+
+std::string float_list(const std::array<float, 6>& v) {
+    std::string out = "{";
+    for (std::size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + float_literal(v[i]);
+    return out + "}";
+}
+
+/// Work-group: a run along x (the vectorised axis on CPU devices), grown along y to at least 64.
+std::array<std::size_t, 3> work_group(const GridShape& s) {
+    std::size_t lx = 1;
+    for (int d = std::min(s.nx, 128); d >= 1; --d)
+        if (s.nx % d == 0) {
+            lx = std::size_t(d);
+            break;
+        }
+    std::size_t ly = 1;
+    for (int d = 1; d <= s.ny; ++d)
+        if (s.ny % d == 0 && lx * std::size_t(d) <= 128)
+            ly = std::size_t(d);
+        else if (lx * std::size_t(d) > 128)
+            break;
+    return {lx, ly, 1};
+}
+
+bool is_liquid(std::uint8_t flags) {
+    const std::uint8_t type = flags & lbm::cell_type_mask;
+    return type == lbm::cell_fluid || type == lbm::cell_interface;
+}
+
+}  // namespace
+
+struct ClSimulation::Impl {
+    Scene scene;
+    lbm::SimulationOptions options;
+    SimulationPlan plan;
+    bool has_liquid = false;
+    std::int64_t step = 0;
+    std::int64_t clamped = 0;
+    double initial_mass = 0;
+
+    ClContext context;
+    ClProgram program;
+    ClKernel stream_collide, ghosts, mark, convert, weigh, gather, finish;
+    std::array<std::size_t, 3> global{}, local{};
+
+    ClBuffer f[2];
+    int current = 0;
+    ClBuffer flags, wall_face, mass, rho, fill[2], excess, excess_weight, conversion, next_flags;
+    ClBuffer bubble, bubble_rho, status;
+    int current_fill = 0;
+
+    /// Host copy: the initial state, then what fetch() last copied back.
+    lbm::LatticeState<float> host;
+    lbm::CollisionParams<float> params;
+    bool host_fresh = true;
+    bool flags_fresh = true;
+
+    Impl(const Scene& s, const lbm::SimulationOptions& o, const std::string& device)
+        : scene(s), options(o), context(device) {}
+
+    std::size_t cells() const { return std::size_t(host.cells()); }
+    std::string defines() const;
+    void upload();
+    void upload_bubbles();
+    void fetch();
+    void fetch_flags();
+    void run_ghosts();
+    [[noreturn]] void report_instability();
+    double cell_rho(std::int64_t cell) const;
+    glm::dvec3 cell_velocity(std::int64_t cell, double rho) const;
+};
+
+std::string ClSimulation::Impl::defines() const {
+    const GridShape& s = host.shape;
+    const Physics& p = scene.physics;
+    std::string d;
+    const auto define = [&](const std::string& name, const std::string& value) {
+        d += fmt::format("#define {} {}\n", name, value);
+    };
+    define("NX", std::to_string(s.nx));
+    define("NY", std::to_string(s.ny));
+    define("NZ", std::to_string(s.nz));
+    define("SX", std::to_string(s.sx()));
+    define("SY", std::to_string(s.sy()));
+    define("CELLS", std::to_string(s.storage_cells()));
+    define("PERIODIC_X", std::to_string(int(host.periodic[0])));
+    define("PERIODIC_Y", std::to_string(int(host.periodic[1])));
+    define("PERIODIC_Z", std::to_string(int(host.periodic[2])));
+    define("COLLISION_SMAGORINSKY",
+           std::to_string(int(p.collision == CollisionModel::smagorinsky)));
+    define("OMEGA_PLUS", float_literal(params.omega_plus));
+    define("OMEGA_MINUS", float_literal(params.omega_minus));
+    define("TAU", float_literal(params.tau));
+    define("SMAGORINSKY_FACTOR", float_literal(params.smagorinsky_factor));
+    define("WITH_FORCE", std::to_string(int(plan.force)));
+    define("GX", float_literal(plan.force ? params.gx : 0.0f));
+    define("GY", float_literal(plan.force ? params.gy : 0.0f));
+    define("GZ", float_literal(plan.force ? params.gz : 0.0f));
+    const bool clamp = options.clamp_velocity > 0;
+    define("WITH_CLAMP", std::to_string(int(clamp)));
+    define("CLAMP_U2", float_literal(clamp ? params.clamp_u2 : 0.0f));
+    bool moving = false;
+    std::array<float, 6> ux{}, uy{}, uz{};
+    for (int face = 0; face < 6; ++face) {
+        ux[face] = host.wall_velocity[face][0];
+        uy[face] = host.wall_velocity[face][1];
+        uz[face] = host.wall_velocity[face][2];
+        moving |= scene.faces[face].type == BoundaryType::moving_wall;
+    }
+    define("MOVING_WALLS", std::to_string(int(moving)));
+    define("WALL_UX", float_list(ux));
+    define("WALL_UY", float_list(uy));
+    define("WALL_UZ", float_list(uz));
+    define("FREE_SURFACE", std::to_string(int(plan.free_surface)));
+    define("KAPPA", float_literal(float(p.kappa)));
+    define("EXCESS_NORMAL", std::to_string(int(p.excess_mass == ExcessMassModel::normal)));
+    define("BUBBLES", std::to_string(int(plan.bubbles)));
+    define("CELL_FLUID", std::to_string(int(lbm::cell_fluid)));
+    define("CELL_INTERFACE", std::to_string(int(lbm::cell_interface)));
+    define("CELL_GAS", std::to_string(int(lbm::cell_gas)));
+    define("CELL_WALL", std::to_string(int(lbm::cell_wall)));
+    define("CELL_TYPE_MASK", std::to_string(int(lbm::cell_type_mask)));
+    return d;
+}
+
+void ClSimulation::Impl::upload() {
+    const std::size_t n = cells();
+    const std::size_t fbytes = n * 19 * sizeof(float);
+    for (int b = 0; b < 2; ++b) f[b] = context.allocate(fbytes, fmt::format("distributions {}", b));
+    context.write(f[0], host.distributions[host.current].data(), fbytes);
+    current = 0;
+    flags = context.allocate(n, "flags");
+    context.write(flags, host.flags.data(), n);
+    wall_face = context.allocate(n, "wall faces");
+    context.write(wall_face, host.wall_face.data(), n);
+    const std::size_t small = sizeof(float);
+    const auto field = [&](const std::vector<float>& values, const char* what) {
+        ClBuffer b = context.allocate(plan.free_surface ? n * sizeof(float) : small, what);
+        if (plan.free_surface) context.write(b, values.data(), n * sizeof(float));
+        return b;
+    };
+    mass = field(host.mass, "mass");
+    rho = field(host.rho, "rho");
+    fill[0] = field(host.fill, "fill");
+    fill[1] = field(host.fill, "fill (next)");
+    excess = field(host.excess, "excess mass");
+    excess_weight = field(host.excess_weight, "excess weights");
+    conversion = context.allocate(plan.free_surface ? n : 1, "conversion marks");
+    next_flags = context.allocate(plan.free_surface ? n : 1, "next flags");
+    bubble = context.allocate(sizeof(std::int32_t), "bubble labels");
+    bubble_rho = context.allocate(sizeof(float), "bubble densities");
+    status = context.allocate(2 * sizeof(std::int32_t), "status");
+    if (plan.bubbles) upload_bubbles();
+}
+
+void ClSimulation::Impl::upload_bubbles() {
+    const std::size_t n = cells();
+    if (bubble.bytes() != n * sizeof(std::int32_t))
+        bubble = context.allocate(n * sizeof(std::int32_t), "bubble labels");
+    context.write(bubble, host.bubble.data(), n * sizeof(std::int32_t));
+    const std::size_t regions = std::max<std::size_t>(host.bubble_rho.size(), 1);
+    if (bubble_rho.bytes() < regions * sizeof(float))
+        bubble_rho = context.allocate(2 * regions * sizeof(float), "bubble densities");
+    if (!host.bubble_rho.empty())
+        context.write(bubble_rho, host.bubble_rho.data(), host.bubble_rho.size() * sizeof(float));
+}
+
+void ClSimulation::Impl::fetch_flags() {
+    if (flags_fresh) return;
+    context.read(flags, host.flags.data(), cells());
+    flags_fresh = true;
+}
+
+void ClSimulation::Impl::fetch() {
+    if (host_fresh) return;
+    const std::size_t n = cells();
+    host.current = 0;
+    context.read(f[current], host.distributions[0].data(), n * 19 * sizeof(float));
+    fetch_flags();
+    if (plan.free_surface) {
+        context.read(mass, host.mass.data(), n * sizeof(float));
+        context.read(fill[current_fill], host.fill.data(), n * sizeof(float));
+        context.read(excess, host.excess.data(), n * sizeof(float));
+    }
+    host_fresh = true;
+}
+
+void ClSimulation::Impl::run_ghosts() {
+    const GridShape& s = host.shape;
+    const std::size_t extent[3] = {std::size_t(s.sx()), std::size_t(s.sy()), std::size_t(s.sz())};
+    ghosts.set_arg(1, f[current]);
+    ghosts.set_arg(2, flags);
+    ghosts.set_arg(3, fill[current_fill]);
+    for (int axis = 0; axis < 3; ++axis) {
+        if (!host.periodic[axis]) continue;
+        ghosts.set_arg(0, std::int32_t(axis));
+        const std::size_t a = extent[axis == 0 ? 1 : 0], b = extent[axis == 2 ? 1 : 2];
+        context.run(ghosts, {2, a, b}, {0, 0, 0});
+    }
+}
+
+double ClSimulation::Impl::cell_rho(std::int64_t cell) const {
+    double rho = 1.0;
+    for (int i = 0; i < 19; ++i) rho += double(host.f(0, i)[cell]);
+    return rho;
+}
+
+glm::dvec3 ClSimulation::Impl::cell_velocity(std::int64_t cell, double rho) const {
+    glm::dvec3 j(0.0);
+    for (int i = 0; i < 19; ++i) {
+        const double v = double(host.f(0, i)[cell]);
+        j += v * glm::dvec3(d3q19::e[i][0], d3q19::e[i][1], d3q19::e[i][2]);
+    }
+    glm::dvec3 u = j / rho;
+    if (plan.force && lbm::receives_force(host, cell))
+        u -= 0.5 * glm::dvec3(double(params.gx), double(params.gy), double(params.gz));
+    return u;
+}
+
+void ClSimulation::Impl::report_instability() {
+    fetch();
+    const GridShape& s = host.shape;
+    for (int z = 0; z < s.nz; ++z)
+        for (int y = 0; y < s.ny; ++y)
+            for (int x = 0; x < s.nx; ++x) {
+                const std::int64_t cell = s.index(x, y, z);
+                if (!is_liquid(host.flags[cell])) continue;
+                const double r = cell_rho(cell);
+                const glm::dvec3 u = cell_velocity(cell, r);
+                const double speed = std::sqrt(u.x * u.x + u.y * u.y + u.z * u.z);
+                if (r > 0 && speed * speed <= 1.0 / 3.0) continue;
+                throw InstabilityError(fmt::format(
+                    "{}: unstable at step {} (OpenCL), cell ({}, {}, {}) [{}]: rho = {:.6g}, u = "
+                    "({:.4g}, {:.4g}, {:.4g}), |u| = {:.4g} (stable needs rho > 0 and |u| <= "
+                    "1/sqrt(3) = 0.5774); raise tau, lower gravity or wall speeds, or try "
+                    "smagorinsky",
+                    scene.name, step, x, y, z, lbm::cell_type_name(host.flags[cell]), r, u.x, u.y,
+                    u.z, speed));
+            }
+    throw InstabilityError(fmt::format(
+        "{}: unstable at step {} (OpenCL; no single cell identified)", scene.name, step));
+}
+
+ClSimulation::ClSimulation(const Scene& scene, const lbm::SimulationOptions& options,
+                           const std::string& device)
+    : impl_(std::make_unique<Impl>(scene, options, device)) {
+    Impl& m = *impl_;
+    const DomainFacts facts = lbm::initialise(m.host, m.scene);
+    m.plan = plan_simulation(m.scene, facts);
+    m.has_liquid = facts.has_liquid;
+    if (m.plan.bubbles) lbm::initialise_bubbles(m.host);
+    m.params = lbm::make_collision_params<float>(m.scene.physics, options.clamp_velocity);
+    if (m.host.shape.storage_cells() * 19 >= std::numeric_limits<std::int32_t>::max())
+        throw InputError(
+            fmt::format("{}: {}x{}x{} cells are too many for the OpenCL port's 32-bit "
+                        "indices",
+                        m.scene.name, m.host.shape.nx, m.host.shape.ny, m.host.shape.nz));
+
+    // Sizes and constants first, then the lattice tables, then the kernels with their own line
+    // numbers, so that a compiler message points into lbm.cl.
+    const std::string source = m.defines() + cl_sources::lattice_defines_source +
+                               "#line 1 \"lbm.cl\"\n" + cl_sources::lbm_source;
+    m.program = m.context.build("lbm.cl", source);
+    m.stream_collide = m.context.kernel(m.program, "stream_collide");
+    m.ghosts = m.context.kernel(m.program, "refresh_periodic_ghosts");
+    if (m.plan.free_surface) {
+        m.mark = m.context.kernel(m.program, "mark_conversions");
+        m.convert = m.context.kernel(m.program, "convert_cells");
+        m.weigh = m.context.kernel(m.program, "weigh_excess_takers");
+        m.gather = m.context.kernel(m.program, "gather_excess_and_fill");
+        m.finish = m.context.kernel(m.program, "finish_conversion");
+    }
+    const GridShape& s = m.host.shape;
+    m.global = {std::size_t(s.nx), std::size_t(s.ny), std::size_t(s.nz)};
+    m.local = work_group(s);
+    m.upload();
+    m.run_ghosts();  // the initial state leaves the distributions' periodic ghosts unset
+    // The host keeps one buffer: fetch() copies the device's current one into it.
+    m.host.distributions[1].clear();
+    m.host.distributions[1].shrink_to_fit();
+    m.host_fresh = true;
+    m.flags_fresh = true;
+    m.initial_mass = stats().mass;
+}
+
+ClSimulation::~ClSimulation() = default;
+
+void ClSimulation::step() {
+    Impl& m = *impl_;
+    if (!m.has_liquid) {  // nothing moves in an all-gas domain
+        ++m.step;
+        return;
+    }
+    const int src = m.current, dst = 1 - src;
+    ClKernel& sc = m.stream_collide;
+    sc.set_arg(0, m.f[src]);
+    sc.set_arg(1, m.f[dst]);
+    sc.set_arg(2, m.flags);
+    sc.set_arg(3, m.wall_face);
+    sc.set_arg(4, m.mass);
+    sc.set_arg(5, m.rho);
+    sc.set_arg(6, m.fill[m.current_fill]);
+    sc.set_arg(7, m.bubble);
+    sc.set_arg(8, m.bubble_rho);
+    sc.set_arg(9, m.status);
+    m.context.run(sc, m.global, m.local);
+    m.current = dst;
+    ++m.step;
+    m.host_fresh = false;
+    m.flags_fresh = !m.plan.free_surface;
+
+    // The instability check comes between the sweeps, as in the reference.
+    std::int32_t status[2];
+    m.context.read(m.status, status, sizeof status);
+    if (m.options.clamp_velocity > 0) {
+        m.clamped += status[1];
+        const std::int32_t zero[2] = {0, 0};
+        m.context.write(m.status, zero, sizeof zero);
+    }
+    if (status[0] != 0) m.report_instability();
+
+    if (m.plan.free_surface) {
+        m.mark.set_arg(0, m.flags);
+        m.mark.set_arg(1, m.mass);
+        m.mark.set_arg(2, m.rho);
+        m.mark.set_arg(3, m.conversion);
+        m.context.run(m.mark, m.global, m.local);
+
+        m.convert.set_arg(0, m.flags);
+        m.convert.set_arg(1, m.conversion);
+        m.convert.set_arg(2, m.f[m.current]);
+        m.convert.set_arg(3, m.mass);
+        m.convert.set_arg(4, m.rho);
+        m.convert.set_arg(5, m.excess);
+        m.convert.set_arg(6, m.next_flags);
+        m.context.run(m.convert, m.global, m.local);
+
+        m.weigh.set_arg(0, m.next_flags);
+        m.weigh.set_arg(1, m.excess);
+        m.weigh.set_arg(2, m.fill[m.current_fill]);
+        m.weigh.set_arg(3, m.excess_weight);
+        m.context.run(m.weigh, m.global, m.local);
+
+        m.gather.set_arg(0, m.next_flags);
+        m.gather.set_arg(1, m.excess);
+        m.gather.set_arg(2, m.excess_weight);
+        m.gather.set_arg(3, m.mass);
+        m.gather.set_arg(4, m.rho);
+        m.gather.set_arg(5, m.fill[m.current_fill]);
+        m.gather.set_arg(6, m.fill[1 - m.current_fill]);
+        m.context.run(m.gather, m.global, m.local);
+        m.current_fill = 1 - m.current_fill;
+
+        m.finish.set_arg(0, m.next_flags);
+        m.finish.set_arg(1, m.excess_weight);
+        m.finish.set_arg(2, m.excess);
+        m.finish.set_arg(3, m.flags);
+        m.context.run(m.finish, m.global, m.local);
+    }
+    m.run_ghosts();
+    if (m.plan.bubbles) {
+        // Region labelling on the host (a flood fill; see the class comment).
+        m.fetch_flags();
+        lbm::update_bubbles(m.host);
+        m.upload_bubbles();
+    }
+}
+
+void ClSimulation::finish() {
+    impl_->context.finish();
+}
+
+std::int64_t ClSimulation::steps_done() const {
+    return impl_->step;
+}
+bool ClSimulation::free_surface() const {
+    return impl_->plan.free_surface;
+}
+bool ClSimulation::with_force() const {
+    return impl_->plan.force;
+}
+const Scene& ClSimulation::scene() const {
+    return impl_->scene;
+}
+const GridShape& ClSimulation::shape() const {
+    return impl_->host.shape;
+}
+const SimulationPlan& ClSimulation::plan() const {
+    return impl_->plan;
+}
+const ClDeviceInfo& ClSimulation::device() const {
+    return impl_->context.device();
+}
+double ClSimulation::compile_seconds() const {
+    return impl_->program.build_seconds();
+}
+
+lbm::SimulationStats ClSimulation::stats() const {
+    Impl& m = *impl_;
+    m.fetch();
+    const GridShape& s = m.host.shape;
+    lbm::SimulationStats out;
+    out.step = m.step;
+    double max_u2 = 0;
+    for (int z = 0; z < s.nz; ++z)
+        for (int y = 0; y < s.ny; ++y)
+            for (int x = 0; x < s.nx; ++x) {
+                const std::int64_t cell = s.index(x, y, z);
+                const std::uint8_t type = m.host.flags[cell] & lbm::cell_type_mask;
+                if (m.plan.free_surface) out.mass += double(m.host.excess[cell]);
+                if (type == lbm::cell_gas) ++out.gas;
+                if (!is_liquid(type)) continue;
+                const double r = m.cell_rho(cell);
+                const glm::dvec3 u = m.cell_velocity(cell, r);
+                if (type == lbm::cell_fluid) {
+                    ++out.fluid;
+                    out.mass += r;
+                } else {
+                    ++out.interface;
+                    out.mass += double(m.host.mass[cell]);
+                }
+                max_u2 = std::max(max_u2, u.x * u.x + u.y * u.y + u.z * u.z);
+            }
+    out.max_velocity = std::sqrt(max_u2);
+    out.mass_drift = m.initial_mass > 0 ? (out.mass - m.initial_mass) / m.initial_mass : 0.0;
+    out.clamped = m.clamped;
+    return out;
+}
+
+Snapshot ClSimulation::snapshot() const {
+    Impl& m = *impl_;
+    m.fetch();
+    const GridShape& s = m.host.shape;
+    Snapshot snap;
+    snap.nx = s.nx, snap.ny = s.ny, snap.nz = s.nz;
+    const std::int64_t n = s.interior_cells();
+    snap.fill.assign(n, 0.0f);
+    snap.density.assign(n, 0.0f);
+    snap.velocity.assign(n, {0.0f, 0.0f, 0.0f});
+    snap.flags.assign(n, lbm::cell_gas);
+    snap.flags_background = lbm::cell_gas;
+    for (int z = 0; z < s.nz; ++z)
+        for (int y = 0; y < s.ny; ++y)
+            for (int x = 0; x < s.nx; ++x) {
+                const std::int64_t cell = s.index(x, y, z);
+                const std::int64_t out = snap.index(x, y, z);
+                const std::uint8_t type = m.host.flags[cell] & lbm::cell_type_mask;
+                snap.flags[out] = type;
+                if (!is_liquid(type)) continue;
+                const double r = m.cell_rho(cell);
+                const glm::dvec3 u = m.cell_velocity(cell, r);
+                snap.density[out] = float(r);
+                snap.velocity[out] = {float(u.x), float(u.y), float(u.z)};
+                snap.fill[out] = m.plan.free_surface ? m.host.fill[cell] : 1.0f;
+            }
+    snap.step = m.step;
+    snap.scene = m.scene.name;
+    snap.precision = "float";
+    snap.tau = m.scene.physics.tau;
+    snap.gravity = {m.scene.physics.gravity.x, m.scene.physics.gravity.y,
+                    m.scene.physics.gravity.z};
+    snap.extra["backend"] = "opencl";
+    snap.extra["opencl_device"] = m.context.device().device;
+    return snap;
+}
+
+std::uint8_t ClSimulation::cell_type(int x, int y, int z) const {
+    impl_->fetch_flags();
+    return impl_->host.flags[impl_->host.shape.index(x, y, z)] & lbm::cell_type_mask;
+}
+
+double ClSimulation::density(int x, int y, int z) const {
+    impl_->fetch();
+    return impl_->cell_rho(impl_->host.shape.index(x, y, z));
+}
+
+glm::dvec3 ClSimulation::velocity(int x, int y, int z) const {
+    impl_->fetch();
+    const std::int64_t cell = impl_->host.shape.index(x, y, z);
+    return impl_->cell_velocity(cell, impl_->cell_rho(cell));
+}
+
+double ClSimulation::fill(int x, int y, int z) const {
+    Impl& m = *impl_;
+    m.fetch();
+    const std::int64_t cell = m.host.shape.index(x, y, z);
+    if (m.plan.free_surface) return double(m.host.fill[cell]);
+    return (m.host.flags[cell] & lbm::cell_type_mask) == lbm::cell_fluid ? 1.0 : 0.0;
+}
+
+double ClSimulation::mass(int x, int y, int z) const {
+    Impl& m = *impl_;
+    m.fetch();
+    const std::int64_t cell = m.host.shape.index(x, y, z);
+    const std::uint8_t type = m.host.flags[cell] & lbm::cell_type_mask;
+    if (type == lbm::cell_fluid) return m.cell_rho(cell);
+    if (type == lbm::cell_interface) return double(m.host.mass[cell]);
+    return 0.0;
+}
+
+std::vector<std::uint8_t> ClSimulation::cell_types() const {
+    Impl& m = *impl_;
+    m.fetch_flags();
+    const GridShape& s = m.host.shape;
+    std::vector<std::uint8_t> out;
+    out.reserve(std::size_t(s.interior_cells()));
+    for (int z = 0; z < s.nz; ++z)
+        for (int y = 0; y < s.ny; ++y)
+            for (int x = 0; x < s.nx; ++x)
+                out.push_back(m.host.flags[s.index(x, y, z)] & lbm::cell_type_mask);
+    return out;
+}
+
+}  // namespace lbmtrace::gpu

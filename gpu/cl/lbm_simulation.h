@@ -1,0 +1,74 @@
+#pragma once
+// The OpenCL port of the simulation: the same scene stepped by the kernels of
+// gpu/cl/kernels/lbm.cl, in float, with the step / stats / snapshot surface of
+// lbm::Simulation<T>, so the commands drive either one.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "common/grid.h"
+#include "common/planner.h"
+#include "common/scene.h"
+#include "common/vdb_io.h"
+#include "gpu/cl/opencl_adapter.h"
+#include "reference/lbm/simulation.h"
+
+namespace lbmtrace::gpu {
+
+/// D3Q19 free-surface LBM on an OpenCL device. The initial state and the plan are the
+/// reference's (the contract of step 0); every sweep after that runs on the device, except the
+/// labelling of gas regions for the bubble pressure model, which runs on the host from the
+/// device's flags after each step.
+class ClSimulation {
+  public:
+    /// `device` as for choose_opencl_device. Throws InputError when no device matches and
+    /// std::runtime_error with the build log when the kernels do not compile.
+    ClSimulation(const Scene& scene, const lbm::SimulationOptions& options,
+                 const std::string& device = "");
+    ~ClSimulation();
+    ClSimulation(const ClSimulation&) = delete;
+    ClSimulation& operator=(const ClSimulation&) = delete;
+
+    /// One time step; throws InstabilityError naming the step, the cell and the values.
+    void step();
+    void advance(int steps) {
+        for (int i = 0; i < steps; ++i) step();
+    }
+    /// Waits until the device has done what was enqueued (for timing).
+    void finish();
+
+    std::int64_t steps_done() const;
+    bool free_surface() const;
+    bool with_force() const;
+    const Scene& scene() const;
+    const GridShape& shape() const;
+    const SimulationPlan& plan() const;
+    const ClDeviceInfo& device() const;
+    /// Seconds the OpenCL compiler took for the kernels of this scene.
+    double compile_seconds() const;
+
+    /// Mass, cell counts and max |u| of the current state (copies the state to the host).
+    lbm::SimulationStats stats() const;
+    /// The current state as a snapshot (fill, density, velocity, flags, metadata).
+    Snapshot snapshot() const;
+
+    // Cell access in interior coordinates, for tests and probes (state copied once per step).
+    std::uint8_t cell_type(int x, int y, int z) const;
+    double density(int x, int y, int z) const;
+    /// Physical velocity u = (j - F/2) / rho of the post-collision state.
+    glm::dvec3 velocity(int x, int y, int z) const;
+    double fill(int x, int y, int z) const;
+    /// Interface: tracked mass; fluid: rho; gas and walls: 0.
+    double mass(int x, int y, int z) const;
+    /// Cell types of the interior, x fastest (copies only the flags).
+    std::vector<std::uint8_t> cell_types() const;
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace lbmtrace::gpu
