@@ -194,9 +194,12 @@ class SceneReader : private JsonFields {
     glm::ivec3 parse_domain(const json& document) const;
     std::array<FaceBoundary, 6> parse_boundaries(const json& value) const;
     FaceBoundary parse_face(const json& value, const std::string& pointer, int face) const;
+    /// `with_ramp`: liquid and gas shapes, which may give a fill ramp (obstacles may not).
     std::vector<Shape> parse_shapes(const json& value, const std::string& pointer,
-                                    const glm::ivec3& cells) const;
-    Shape parse_shape(const json& entry, const std::string& pointer, const glm::ivec3& cells) const;
+                                    const glm::ivec3& cells, bool with_ramp) const;
+    Shape parse_shape(const json& entry, const std::string& pointer, const glm::ivec3& cells,
+                      bool with_ramp) const;
+    double parse_ramp(const json& body, const std::string& body_pointer, bool with_ramp) const;
     Physics parse_physics(const json* value, bool with_units) const;
     UnitConversion parse_units(const json& value) const;
 };
@@ -222,13 +225,13 @@ Scene SceneReader::read(const json& document) const {
         scene.faces = parse_boundaries(*boundaries);
     }
     if (const json* liquid = find(document, "liquid")) {
-        scene.liquid = parse_shapes(*liquid, "/liquid", scene.cells);
+        scene.liquid = parse_shapes(*liquid, "/liquid", scene.cells, true);
     }
     if (const json* gas = find(document, "gas")) {
-        scene.gas = parse_shapes(*gas, "/gas", scene.cells);
+        scene.gas = parse_shapes(*gas, "/gas", scene.cells, true);
     }
     if (const json* obstacles = find(document, "obstacles")) {
-        scene.obstacles = parse_shapes(*obstacles, "/obstacles", scene.cells);
+        scene.obstacles = parse_shapes(*obstacles, "/obstacles", scene.cells, false);
     }
 
     const json* units = find(document, "units");
@@ -364,17 +367,30 @@ FaceBoundary SceneReader::parse_face(const json& value, const std::string& point
 }
 
 std::vector<Shape> SceneReader::parse_shapes(const json& value, const std::string& pointer,
-                                             const glm::ivec3& cells) const {
+                                             const glm::ivec3& cells, bool with_ramp) const {
     if (!value.is_array()) wrong_type(value, pointer, "an array of shapes");
     std::vector<Shape> shapes;
     for (std::size_t i = 0; i < value.size(); ++i) {
-        shapes.push_back(parse_shape(value[i], child(pointer, i), cells));
+        shapes.push_back(parse_shape(value[i], child(pointer, i), cells, with_ramp));
     }
     return shapes;
 }
 
+double SceneReader::parse_ramp(const json& body, const std::string& body_pointer,
+                               bool with_ramp) const {
+    const json* ramp = find(body, "ramp");
+    if (!ramp) return 1.0;
+    const std::string pointer = child(body_pointer, "ramp");
+    if (!with_ramp) {
+        bad(*ramp, pointer, "is given for an obstacle",
+            "a fill ramp only on liquid and gas shapes (an obstacle has no fill level)");
+    }
+    return number(*ramp, pointer, "a fill ramp width >= 1 in cells (1 by default)",
+                  [](double r) { return r >= 1.0; });
+}
+
 Shape SceneReader::parse_shape(const json& entry, const std::string& pointer,
-                               const glm::ivec3& cells) const {
+                               const glm::ivec3& cells, bool with_ramp) const {
     constexpr std::string_view expected =
         R"(a shape: {"box": {...}}, {"sphere": {...}} or {"half_sphere": {...}})";
     require_object(entry, pointer, expected);
@@ -390,7 +406,7 @@ Shape SceneReader::parse_shape(const json& entry, const std::string& pointer,
     if (kind == "box") {
         constexpr std::string_view box_expected = R"(a box {"min": [x, y, z], "max": [x, y, z]})";
         require_object(body, body_pointer, box_expected);
-        check_keys(body, body_pointer, {"min", "max"});
+        check_keys(body, body_pointer, {"min", "max", "ramp"});
         constexpr std::string_view corner = "a corner [x, y, z] in cells";
         shape.kind = Shape::Kind::box;
         shape.min =
@@ -409,9 +425,9 @@ Shape SceneReader::parse_shape(const json& entry, const std::string& pointer,
                  : R"(a sphere {"center": [x, y, z], "radius": r})";
         require_object(body, body_pointer, body_expected);
         if (half) {
-            check_keys(body, body_pointer, {"center", "radius", "axis"});
+            check_keys(body, body_pointer, {"center", "radius", "axis", "ramp"});
         } else {
-            check_keys(body, body_pointer, {"center", "radius"});
+            check_keys(body, body_pointer, {"center", "radius", "ramp"});
         }
         constexpr std::string_view center_expected = "a centre [x, y, z] in cells";
         constexpr std::string_view radius_expected = "a radius > 0 in cells";
@@ -436,6 +452,7 @@ Shape SceneReader::parse_shape(const json& entry, const std::string& pointer,
             }
         }
     }
+    shape.ramp = parse_ramp(body, body_pointer, with_ramp);
     // Partial overlap is clipped; a shape that misses the domain is a typo somewhere.
     const glm::dvec3 low = shape.bounds_min();
     const glm::dvec3 high = shape.bounds_max();
@@ -624,24 +641,32 @@ class DuplicateKeyCheck {
 // ---------------------------------------------------------------------------------------------
 // Writing
 
-json shape_to_json(const Shape& shape) {
+json shape_to_json(const Shape& shape, bool with_ramp) {
+    json body;
+    const char* kind = "box";
     switch (shape.kind) {
         case Shape::Kind::box:
-            return {{"box", {{"min", vec3_json(shape.min)}, {"max", vec3_json(shape.max)}}}};
+            body = {{"min", vec3_json(shape.min)}, {"max", vec3_json(shape.max)}};
+            break;
         case Shape::Kind::sphere:
-            return {{"sphere", {{"center", vec3_json(shape.center)}, {"radius", shape.radius}}}};
+            kind = "sphere";
+            body = {{"center", vec3_json(shape.center)}, {"radius", shape.radius}};
+            break;
         case Shape::Kind::half_sphere:
-            return {{"half_sphere",
-                     {{"center", vec3_json(shape.center)},
-                      {"radius", shape.radius},
-                      {"axis", axis_direction_name(shape.axis, shape.axis_sign)}}}};
+            kind = "half_sphere";
+            body = {{"center", vec3_json(shape.center)},
+                    {"radius", shape.radius},
+                    {"axis", axis_direction_name(shape.axis, shape.axis_sign)}};
+            break;
     }
-    return json::object();
+    if (with_ramp) body["ramp"] = shape.ramp;
+    return {{kind, body}};
 }
 
-json shapes_to_json(const std::vector<Shape>& shapes) {
+/// `with_ramp`: liquid and gas shapes, whose ramp is written (obstacles have none).
+json shapes_to_json(const std::vector<Shape>& shapes, bool with_ramp) {
     json list = json::array();
-    for (const Shape& shape : shapes) list.push_back(shape_to_json(shape));
+    for (const Shape& shape : shapes) list.push_back(shape_to_json(shape, with_ramp));
     return list;
 }
 
@@ -788,9 +813,9 @@ nlohmann::json scene_to_json(const Scene& scene) {
     json document = {{"name", scene.name},
                      {"domain", {{"cells", {scene.cells.x, scene.cells.y, scene.cells.z}}}},
                      {"boundaries", boundaries},
-                     {"liquid", shapes_to_json(scene.liquid)},
-                     {"gas", shapes_to_json(scene.gas)},
-                     {"obstacles", shapes_to_json(scene.obstacles)},
+                     {"liquid", shapes_to_json(scene.liquid, true)},
+                     {"gas", shapes_to_json(scene.gas, true)},
+                     {"obstacles", shapes_to_json(scene.obstacles, false)},
                      {"steps", scene.steps},
                      {"output_every", scene.output_every},
                      {"render", scene.render}};

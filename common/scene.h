@@ -22,6 +22,10 @@ struct Shape {
     /// Half-sphere: the half on the +axis side of its centre plane; axis is 0, 1 or 2, sign +-1.
     int axis = 1;
     int axis_sign = 1;
+    /// Liquid and gas shapes: width in cells of the initial fill's ramp across the surface,
+    /// fill = clamp(0.5 - d / ramp, 0, 1) with d the signed distance (finite, >= 1). A wider
+    /// ramp puts the 0.5 level of the trilinear interpolant closer to a curved shape.
+    double ramp = 1.0;
 
     /// Signed distance in cells (negative inside); exact for spheres, boxes and half-spheres.
     double signed_distance(const glm::dvec3& p) const;

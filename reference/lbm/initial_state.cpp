@@ -14,10 +14,12 @@ namespace lbmtrace::lbm {
 
 namespace {
 
-double liquid_distance(const Scene& scene, const glm::dvec3& p) {
+/// The signed distance to the liquid, each shape's in units of its fill ramp, so that
+/// clamp(0.5 - d, 0, 1) is the fill level and d = 0 still lies on every shape's surface.
+double ramp_distance(const Scene& scene, const glm::dvec3& p) {
     double d = 1e30;
-    for (const Shape& s : scene.liquid) d = std::min(d, s.signed_distance(p));
-    for (const Shape& s : scene.gas) d = std::max(d, -s.signed_distance(p));
+    for (const Shape& s : scene.liquid) d = std::min(d, s.signed_distance(p) / s.ramp);
+    for (const Shape& s : scene.gas) d = std::max(d, -s.signed_distance(p) / s.ramp);
     return d;
 }
 
@@ -85,7 +87,7 @@ DomainFacts initialise(LatticeState<T>& state, const Scene& scene) {
                     state.flags[cell] = cell_wall;
                     continue;
                 }
-                const double level = std::clamp(0.5 - liquid_distance(scene, centre), 0.0, 1.0);
+                const double level = std::clamp(0.5 - ramp_distance(scene, centre), 0.0, 1.0);
                 fill[cell] = T(level);
                 state.flags[cell] = level >= 1.0   ? cell_fluid
                                     : level <= 0.0 ? cell_gas

@@ -1,7 +1,7 @@
 #pragma once
 // The state at step 0: walls from the faces and obstacles, fill levels from the liquid's signed
-// distance (fill = clamp(0.5 - d, 0, 1)), hydrostatic density under gravity, equilibrium
-// distributions.
+// distance (fill = clamp(0.5 - d / ramp, 0, 1), ramp the shape's, 1 cell by default),
+// hydrostatic density under gravity, equilibrium distributions.
 #include "common/planner.h"
 #include "common/scene.h"
 #include "reference/lbm/lattice_state.h"

@@ -40,6 +40,8 @@ const BadScene bad_scenes[] = {
     {"liquid_outside.json", "/liquid/0: {\"box\""},
     {"box_min_above_max.json", "/liquid/0/box/max: [16,4,16] is not above min"},
     {"negative_radius.json", "/gas/0/sphere/radius: -4 is out of range"},
+    {"ramp_below_one.json", "/liquid/0/sphere/ramp: 0.5 is out of range; expected a fill ramp"},
+    {"ramp_on_obstacle.json", "/obstacles/0/box/ramp: 2 is given for an obstacle"},
     {"unknown_shape.json", "/obstacles/0/cylinder: unknown key"},
     {"half_sphere_bad_axis.json", "/obstacles/0/half_sphere/axis: \"y\" is not an axis"},
     {"unpaired_periodic.json", "/boundaries/x-: \"periodic\" is not paired"},

@@ -99,8 +99,8 @@ TEST(Scene, EveryKeyIsParsed) {
             "y+": {"type": "moving_wall", "velocity": [0.1, 0, -0.05]}
         },
         "liquid": [{"box": {"min": [0, 0, 0], "max": [32, 4, 8]}},
-                   {"sphere": {"center": [16, 10, 4], "radius": 3}}],
-        "gas": [{"sphere": {"center": [16, 2, 4], "radius": 1.5}}],
+                   {"sphere": {"center": [16, 10, 4], "radius": 3, "ramp": 3}}],
+        "gas": [{"sphere": {"center": [16, 2, 4], "radius": 1.5, "ramp": 1.5}}],
         "obstacles": [{"half_sphere": {"center": [8, 0, 4], "radius": 2}},
                       {"half_sphere": {"center": [30, 8, 4], "radius": 2, "axis": "-x"}},
                       {"box": {"min": [-4, -4, -4], "max": [2, 2, 2]}}],
@@ -128,8 +128,11 @@ TEST(Scene, EveryKeyIsParsed) {
     EXPECT_EQ(scene.liquid[1].kind, Shape::Kind::sphere);
     EXPECT_EQ(scene.liquid[1].center, glm::dvec3(16, 10, 4));
     EXPECT_EQ(scene.liquid[1].radius, 3.0);
+    EXPECT_EQ(scene.liquid[0].ramp, 1.0);  // the default
+    EXPECT_EQ(scene.liquid[1].ramp, 3.0);
     ASSERT_EQ(scene.gas.size(), 1u);
     EXPECT_EQ(scene.gas[0].radius, 1.5);
+    EXPECT_EQ(scene.gas[0].ramp, 1.5);
     ASSERT_EQ(scene.obstacles.size(), 3u);
     EXPECT_EQ(scene.obstacles[0].kind, Shape::Kind::half_sphere);
     EXPECT_EQ(scene.obstacles[0].axis, 1);
@@ -171,7 +174,7 @@ TEST(Scene, WrittenSceneReadsBackTheSame) {
         "name": "round_trip", "domain": {"cells": [40, 20, 10]},
         "boundaries": {"z-": "periodic", "z+": "periodic",
                        "y+": {"type": "moving_wall", "velocity": [0.05, 0, 0.01]}},
-        "liquid": [{"box": {"min": [0, 0, 0], "max": [10.5, 20, 10]}}],
+        "liquid": [{"box": {"min": [0, 0, 0], "max": [10.5, 20, 10], "ramp": 2.5}}],
         "gas": [{"sphere": {"center": [5, 5, 5], "radius": 2.25}}],
         "obstacles": [{"half_sphere": {"center": [30, 20, 5], "radius": 4, "axis": "-y"}}],
         "physics": {"collision": "bgk", "tau": 0.5123, "gravity": [0, -3e-4, 0],
@@ -185,6 +188,9 @@ TEST(Scene, WrittenSceneReadsBackTheSame) {
     EXPECT_EQ(second.physics.tau, 0.5123);
     EXPECT_EQ(second.faces[3].velocity, glm::dvec3(0.05, 0, 0.01));
     EXPECT_EQ(second.obstacles[0].axis_sign, -1);
+    EXPECT_EQ(second.liquid[0].ramp, 2.5);
+    EXPECT_EQ(second.gas[0].ramp, 1.0);
+    EXPECT_FALSE(written["obstacles"][0]["half_sphere"].contains("ramp"));
 
     // With units the physics goes through the units again.
     document.erase("physics");
@@ -520,6 +526,16 @@ TEST(SceneErrors, BoundariesAndShapes) {
     json radius = minimal();
     radius["liquid"] = {{{"sphere", {{"center", {4, 2, 1}}, {"radius", 0}}}}};
     expect_error(radius, {"/liquid/0/sphere/radius: 0 is out of range"});
+    json narrow = minimal();
+    narrow["gas"] = {{{"sphere", {{"center", {4, 2, 1}}, {"radius", 1}, {"ramp", 0.5}}}}};
+    expect_error(narrow, {"/gas/0/sphere/ramp: 0.5 is out of range", "a fill ramp width >= 1"});
+    json text_ramp = minimal();
+    text_ramp["liquid"] = {{{"box", {{"min", {0, 0, 0}}, {"max", {1, 1, 1}}, {"ramp", "wide"}}}}};
+    expect_error(text_ramp, {"/liquid/0/box/ramp: \"wide\" has the wrong type (string)"});
+    json obstacle_ramp = minimal();
+    obstacle_ramp["obstacles"] = {
+        {{"half_sphere", {{"center", {4, 0, 1}}, {"radius", 1}, {"ramp", 2}}}}};
+    expect_error(obstacle_ramp, {"/obstacles/0/half_sphere/ramp: 2 is given for an obstacle"});
     json two_kinds = minimal();
     two_kinds["liquid"] = {{{"sphere", {{"center", {4, 2, 1}}, {"radius", 1}}},
                             {"box", {{"min", {0, 0, 0}}, {"max", {1, 1, 1}}}}}};
