@@ -71,10 +71,13 @@ struct ClSimulation::Impl {
     ClProgram program;
     ClKernel stream_collide, ghosts, mark, convert, weigh, gather, finish;
     std::array<std::size_t, 3> global{}, local{};
+    int vector_width = 1;  ///< cells per work-item of stream-collide (1: the scalar kernel)
+    std::array<std::size_t, 3> vector_global{}, vector_local{};
 
     ClBuffer f[2];
     int current = 0;
     ClBuffer flags, wall_face, mass, rho, fill[2], excess, excess_weight, conversion, next_flags;
+    ClBuffer near_filling, near_emptying;
     ClBuffer bubble, bubble_rho, status;
     int current_fill = 0;
 
@@ -112,6 +115,7 @@ std::string ClSimulation::Impl::defines() const {
     define("SX", std::to_string(s.sx()));
     define("SY", std::to_string(s.sy()));
     define("CELLS", std::to_string(s.storage_cells()));
+    define("VW", std::to_string(vector_width));
     define("PERIODIC_X", std::to_string(int(host.periodic[0])));
     define("PERIODIC_Y", std::to_string(int(host.periodic[1])));
     define("PERIODIC_Z", std::to_string(int(host.periodic[2])));
@@ -176,6 +180,8 @@ void ClSimulation::Impl::upload() {
     excess_weight = field(host.excess_weight, "excess weights");
     conversion = context.allocate(plan.free_surface ? n : 1, "conversion marks");
     next_flags = context.allocate(plan.free_surface ? n : 1, "next flags");
+    near_filling = context.allocate(plan.free_surface ? n : 1, "cells near a filled cell");
+    near_emptying = context.allocate(plan.free_surface ? n : 1, "cells near an emptied cell");
     bubble = context.allocate(sizeof(std::int32_t), "bubble labels");
     bubble_rho = context.allocate(sizeof(float), "bubble densities");
     status = context.allocate(2 * sizeof(std::int32_t), "status");
@@ -279,6 +285,11 @@ ClSimulation::ClSimulation(const Scene& scene, const lbm::SimulationOptions& opt
     m.has_liquid = facts.has_liquid;
     if (m.plan.bubbles) lbm::initialise_bubbles(m.host);
     m.params = lbm::make_collision_params<float>(m.scene.physics, options.clamp_velocity);
+    for (const int width : {8, 4, 2})
+        if (m.host.shape.nx % width == 0) {
+            m.vector_width = width;
+            break;
+        }
     if (m.host.shape.storage_cells() * 19 >= std::numeric_limits<std::int32_t>::max())
         throw InputError(
             fmt::format("{}: {}x{}x{} cells are too many for the OpenCL port's 32-bit "
@@ -290,7 +301,8 @@ ClSimulation::ClSimulation(const Scene& scene, const lbm::SimulationOptions& opt
     const std::string source = m.defines() + cl_sources::lattice_defines_source +
                                "#line 1 \"lbm.cl\"\n" + cl_sources::lbm_source;
     m.program = m.context.build("lbm.cl", source);
-    m.stream_collide = m.context.kernel(m.program, "stream_collide");
+    m.stream_collide = m.context.kernel(
+        m.program, m.vector_width > 1 ? "stream_collide_vector" : "stream_collide");
     m.ghosts = m.context.kernel(m.program, "refresh_periodic_ghosts");
     if (m.plan.free_surface) {
         m.mark = m.context.kernel(m.program, "mark_conversions");
@@ -302,6 +314,8 @@ ClSimulation::ClSimulation(const Scene& scene, const lbm::SimulationOptions& opt
     const GridShape& s = m.host.shape;
     m.global = {std::size_t(s.nx), std::size_t(s.ny), std::size_t(s.nz)};
     m.local = work_group(s);
+    m.vector_global = {std::size_t(s.nx / m.vector_width), std::size_t(s.ny), std::size_t(s.nz)};
+    m.vector_local = {0, 0, 0};
     m.upload();
     m.run_ghosts();  // the initial state leaves the distributions' periodic ghosts unset
     // The host keeps one buffer: fetch() copies the device's current one into it.
@@ -332,7 +346,10 @@ void ClSimulation::step() {
     sc.set_arg(7, m.bubble);
     sc.set_arg(8, m.bubble_rho);
     sc.set_arg(9, m.status);
-    m.context.run(sc, m.global, m.local);
+    if (m.vector_width > 1)
+        m.context.run(sc, m.vector_global, m.vector_local);
+    else
+        m.context.run(sc, m.global, m.local);
     m.current = dst;
     ++m.step;
     m.host_fresh = false;
@@ -353,6 +370,8 @@ void ClSimulation::step() {
         m.mark.set_arg(1, m.mass);
         m.mark.set_arg(2, m.rho);
         m.mark.set_arg(3, m.conversion);
+        m.mark.set_arg(4, m.near_filling);
+        m.mark.set_arg(5, m.near_emptying);
         m.context.run(m.mark, m.global, m.local);
 
         m.convert.set_arg(0, m.flags);
@@ -362,6 +381,8 @@ void ClSimulation::step() {
         m.convert.set_arg(4, m.rho);
         m.convert.set_arg(5, m.excess);
         m.convert.set_arg(6, m.next_flags);
+        m.convert.set_arg(7, m.near_filling);
+        m.convert.set_arg(8, m.near_emptying);
         m.context.run(m.convert, m.global, m.local);
 
         m.weigh.set_arg(0, m.next_flags);

@@ -93,7 +93,13 @@ TEST(LbmCrossval, DropSplashFlagsAndFieldsAgree) {
     int parted_at = -1;
     for (int step = 1; step <= watch_steps && parted_at < 0; ++step) {
         reference.step();
+        const auto step_start = std::chrono::steady_clock::now();
         port->step();
+        if (step == 1)
+            std::printf(
+                "first OpenCL step %.2f s (PoCL builds each kernel's work-group function at its "
+                "first launch)\n",
+                seconds_since(step_start));
         const std::int64_t k = first_parting_cell(reference, port->cell_types());
         if (k >= 0) {
             parted_at = step;
@@ -153,9 +159,11 @@ TEST(LbmCrossval, DropSplashMassWithinTheReferenceBound) {
 
 /// A channel between bounce-back walls on y, periodic along x and z, driven along x
 /// (tests/validation/poiseuille_test.cpp's set-up, with some extent in x and z).
-Scene poiseuille_channel(CollisionModel model) {
+/// `nx` = 8 runs the vector stream-collide kernel (8 cells per work-item); an odd `nx` the
+/// scalar one.
+Scene poiseuille_channel(CollisionModel model, int nx = 8) {
     const int h = 16;
-    Scene scene = test::box_scene(8, h, 4, BoundaryType::periodic);
+    Scene scene = test::box_scene(nx, h, 4, BoundaryType::periodic);
     test::set_axis(scene, 1, BoundaryType::wall);
     scene.name = "poiseuille_channel";
     scene.physics.collision = model;
@@ -165,9 +173,9 @@ Scene poiseuille_channel(CollisionModel model) {
     return scene;
 }
 
-void check_poiseuille(CollisionModel model, const char* name) {
+void check_poiseuille(CollisionModel model, const char* name, int nx = 8) {
     const auto start = std::chrono::steady_clock::now();
-    const Scene scene = poiseuille_channel(model);
+    const Scene scene = poiseuille_channel(model, nx);
     lbm::Simulation<float> reference(scene);
     auto port = open_device(scene);
     ASSERT_FALSE(port->free_surface());
@@ -178,9 +186,9 @@ void check_poiseuille(CollisionModel model, const char* name) {
     double u_max = 0;
     for (int y = 0; y < scene.cells.y; ++y) u_max = std::max(u_max, reference.velocity(0, y, 0).x);
     std::printf(
-        "Poiseuille %s H=%d after %d steps (u_max %.4f): max |drho| %.3e, max |du| %.3e (bound "
-        "%.0e each) over %lld cells\n",
-        name, scene.cells.y, steps, u_max, d.rho, d.u, field_bound,
+        "Poiseuille %s %dx%dx%d after %d steps (u_max %.4f): max |drho| %.3e, max |du| %.3e "
+        "(bound %.0e each) over %lld cells\n",
+        name, scene.cells.x, scene.cells.y, scene.cells.z, steps, u_max, d.rho, d.u, field_bound,
         static_cast<long long>(d.compared));
     EXPECT_LE(d.rho, field_bound);
     EXPECT_LE(d.u, field_bound);
@@ -189,6 +197,10 @@ void check_poiseuille(CollisionModel model, const char* name) {
 
 TEST(LbmCrossval, PoiseuilleTrtFieldsAgree) {
     check_poiseuille(CollisionModel::trt, "TRT");
+}
+
+TEST(LbmCrossval, PoiseuilleTrtScalarKernelFieldsAgree) {
+    check_poiseuille(CollisionModel::trt, "TRT (scalar kernel)", 5);
 }
 
 TEST(LbmCrossval, PoiseuilleSmagorinskyFieldsAgree) {

@@ -242,6 +242,211 @@ __kernel void stream_collide(__global const float* restrict src, __global float*
     if (!(rho > 0.0f) || !(u2 <= LATTICE_CS2)) status[0] = 1;
 }
 
+#if VW > 1
+// ---------------------------------------------------------------------------------------------
+// The same sweeps 1-3 for VW consecutive cells along x per work-item, in explicit vector types
+// (chosen when VW divides NX). CPU devices such as PoCL do not vectorise the scalar kernel
+// across work-items (its per-cell branches), and this runs several times faster there. Every
+// per-cell branch becomes a lane mask.
+
+#define VW_CAT(a, b) a##b
+#define VW_TYPE(base, n) VW_CAT(base, n)
+typedef VW_TYPE(float, VW) floatv;
+typedef VW_TYPE(int, VW) intv;
+#define VLOAD(p) VW_TYPE(vload, VW)(0, (p))
+#define VSTORE(v, p) VW_TYPE(vstore, VW)((v), 0, (p))
+#define TO_INTV(v) VW_TYPE(convert_int, VW)(v)
+
+inline intv load_types(__global const uchar* flags, int at) {
+    return TO_INTV(VLOAD(flags + at)) & CELL_TYPE_MASK;
+}
+
+__kernel void stream_collide_vector(__global const float* restrict src,
+                                    __global float* restrict dst,
+                                    __global const uchar* restrict flags,
+                                    __global const uchar* restrict wall_face,
+                                    __global float* restrict mass,
+                                    __global float* restrict rho_field,
+                                    __global const float* restrict fill,
+                                    __global const int* restrict bubble,
+                                    __global const float* restrict bubble_rho,
+                                    __global int* restrict status) {
+    const int x = get_global_id(0) * VW, y = get_global_id(1), z = get_global_id(2);
+    const int cell = storage_index(x, y, z);
+    const intv type = load_types(flags, cell);
+    const intv liquid = (type == CELL_FLUID) | (type == CELL_INTERFACE);
+    if (!any(liquid)) return;
+
+    floatv f[LATTICE_Q], post[LATTICE_Q];
+    f[0] = VLOAD(src + cell);
+    post[0] = f[0];
+#if FREE_SURFACE
+    const intv interface = type == CELL_INTERFACE;
+    intv from_gas = (intv)(0), fluid_neighbour = (intv)(0);
+    floatv dm = (floatv)(0.0f);
+    const floatv own_fill = VLOAD(fill + cell);
+#endif
+#pragma unroll
+    for (int i = 1; i < LATTICE_Q; ++i) {
+        const int n = cell - direction_offset(i);
+        const intv neighbour_type = load_types(flags, n);
+        const intv wall = neighbour_type == CELL_WALL;
+        const floatv leaving = VLOAD(src + opposite[i] * CELLS + cell);
+        post[opposite[i]] = leaving;
+        floatv arriving = select(VLOAD(src + i * CELLS + n), leaving, wall);
+#if MOVING_WALLS
+        const intv face = TO_INTV(VLOAD(wall_face + n));
+        for (int w = 0; w < 6; ++w) {
+            const float term = 6.0f * weight[i] *
+                               (ex[i] * wall_ux[w] + ey[i] * wall_uy[w] + ez[i] * wall_uz[w]);
+            arriving += select((floatv)(0.0f), (floatv)(term), wall & (face == w + 1));
+        }
+#endif
+#if FREE_SURFACE
+        const intv gas = neighbour_type == CELL_GAS;
+        const intv fluid = neighbour_type == CELL_FLUID;
+        fluid_neighbour |= fluid;
+        from_gas |= select((intv)(0), (intv)(1 << i), gas);
+        const floatv s = select(0.5f * (own_fill + VLOAD(fill + n)), (floatv)(1.0f), fluid);
+        dm += select((floatv)(0.0f), s * (arriving - leaving), interface & ~wall & ~gas);
+#endif
+        f[i] = arriving;
+    }
+
+#if FREE_SURFACE
+    const intv forced = WITH_FORCE ? (type == CELL_FLUID) | (interface & fluid_neighbour)
+                                   : (intv)(0);
+    const intv rebuild = interface & (from_gas != 0);
+    if (any(rebuild)) {
+        floatv prho = (floatv)(0.0f), pjx = prho, pjy = prho, pjz = prho;
+#pragma unroll
+        for (int i = 0; i < LATTICE_Q; ++i) {
+            prho += post[i];
+            pjx += ex[i] * post[i];
+            pjy += ey[i] * post[i];
+            pjz += ez[i] * post[i];
+        }
+        prho += 1.0f;
+        const floatv shift = select((floatv)(0.0f), (floatv)(0.5f), forced);
+        const floatv ux = pjx / prho - shift * GX, uy = pjy / prho - shift * GY,
+                     uz = pjz / prho - shift * GZ;
+        const floatv u2 = ux * ux + uy * uy + uz * uz;
+#pragma unroll
+        for (int i = 1; i < LATTICE_Q; ++i) {
+            const intv take = rebuild & ((from_gas & (1 << i)) != 0);
+            if (!any(take)) continue;
+#if BUBBLES
+            float lanes[VW];
+            for (int k = 0; k < VW; ++k) {
+                const int label = bubble[cell + k - direction_offset(i)];
+                lanes[k] = label >= 0 ? bubble_rho[label] : 1.0f;
+            }
+            const floatv rho_gas = VLOAD(lanes);
+#else
+            const floatv rho_gas = (floatv)(1.0f);
+#endif
+            const floatv eu = ex[i] * ux + ey[i] * uy + ez[i] * uz;
+            const floatv rebuilt =
+                2.0f * weight[i] * ((rho_gas - 1.0f) + rho_gas * (4.5f * eu * eu - 1.5f * u2)) -
+                post[opposite[i]];
+            f[i] = select(f[i], rebuilt, take);
+        }
+    }
+    const floatv force_on = select((floatv)(0.0f), (floatv)(1.0f), forced);
+#else
+    const floatv force_on = (floatv)(WITH_FORCE ? 1.0f : 0.0f);
+#endif
+
+    floatv drho = (floatv)(0.0f), jx = drho, jy = drho, jz = drho;
+#pragma unroll
+    for (int i = 0; i < LATTICE_Q; ++i) {
+        drho += f[i];
+        jx += ex[i] * f[i];
+        jy += ey[i] * f[i];
+        jz += ez[i] * f[i];
+    }
+    const floatv rho = 1.0f + drho;
+    const floatv inv_rho = 1.0f / rho;
+    const floatv gx = force_on * GX, gy = force_on * GY, gz = force_on * GZ;
+    floatv ux = jx * inv_rho + 0.5f * gx, uy = jy * inv_rho + 0.5f * gy,
+           uz = jz * inv_rho + 0.5f * gz;
+    floatv u2 = ux * ux + uy * uy + uz * uz;
+#if WITH_CLAMP
+    const intv clamped = liquid & (u2 > CLAMP_U2);
+    if (any(clamped)) {
+        const floatv scale = select((floatv)(1.0f), sqrt(CLAMP_U2 / u2), clamped);
+        ux *= scale, uy *= scale, uz *= scale;
+        u2 = u2 * scale * scale;
+        int count = 0;
+        for (int k = 0; k < VW; ++k) count += ((int*)&clamped)[k] != 0;
+        atomic_add(&status[1], count);
+    }
+#endif
+    const floatv fx = rho * gx, fy = rho * gy, fz = rho * gz;
+    const floatv uf = ux * fx + uy * fy + uz * fz;
+
+    floatv omega_plus = (floatv)(OMEGA_PLUS), omega_minus = (floatv)(OMEGA_MINUS);
+#if COLLISION_SMAGORINSKY
+    {
+        floatv pxx = (floatv)(0.0f), pyy = pxx, pzz = pxx, pxy = pxx, pxz = pxx, pyz = pxx;
+#pragma unroll
+        for (int i = 1; i < LATTICE_Q; ++i) {
+            if (opposite[i] < i) continue;
+            const int o = opposite[i];
+            const floatv eu = ex[i] * ux + ey[i] * uy + ez[i] * uz;
+            const floatv even_eq = weight[i] * (drho + rho * (4.5f * eu * eu - 1.5f * u2));
+            const floatv neq = (f[i] + f[o]) - 2.0f * even_eq;
+            pxx += (float)(ex[i] * ex[i]) * neq;
+            pyy += (float)(ey[i] * ey[i]) * neq;
+            pzz += (float)(ez[i] * ez[i]) * neq;
+            pxy += (float)(ex[i] * ey[i]) * neq;
+            pxz += (float)(ex[i] * ez[i]) * neq;
+            pyz += (float)(ey[i] * ez[i]) * neq;
+        }
+        const floatv q = sqrt(pxx * pxx + pyy * pyy + pzz * pzz +
+                              2.0f * (pxy * pxy + pxz * pxz + pyz * pyz));
+        omega_plus = 2.0f / (TAU + sqrt(TAU * TAU + SMAGORINSKY_FACTOR * q * inv_rho));
+        omega_minus = omega_plus;
+    }
+#endif
+    const floatv source_plus = 1.0f - 0.5f * omega_plus;
+    const floatv source_minus = 1.0f - 0.5f * omega_minus;
+
+    f[0] += -omega_plus * (f[0] - weight[0] * (drho - 1.5f * rho * u2)) +
+            source_plus * weight[0] * (-3.0f * uf);
+#pragma unroll
+    for (int i = 1; i < LATTICE_Q; ++i) {
+        if (opposite[i] < i) continue;
+        const int o = opposite[i];
+        const floatv eu = ex[i] * ux + ey[i] * uy + ez[i] * uz;
+        const floatv ef = ex[i] * fx + ey[i] * fy + ez[i] * fz;
+        const floatv even = 0.5f * (f[i] + f[o]);
+        const floatv odd = 0.5f * (f[i] - f[o]);
+        const floatv even_eq = weight[i] * (drho + rho * (4.5f * eu * eu - 1.5f * u2));
+        const floatv odd_eq = weight[i] * rho * 3.0f * eu;
+        const floatv d_even = -omega_plus * (even - even_eq) +
+                              source_plus * weight[i] * (9.0f * eu * ef - 3.0f * uf);
+        const floatv d_odd =
+            -omega_minus * (odd - odd_eq) + source_minus * weight[i] * 3.0f * ef;
+        f[i] += d_even + d_odd;
+        f[o] += d_even - d_odd;
+    }
+
+    // Lanes of gas and wall cells keep what they held.
+#pragma unroll
+    for (int i = 0; i < LATTICE_Q; ++i) VSTORE(select(post[i], f[i], liquid), dst + i * CELLS + cell);
+#if FREE_SURFACE
+    if (any(interface)) {
+        const floatv m = VLOAD(mass + cell);
+        VSTORE(select(m, m + dm, interface), mass + cell);
+        const floatv r = VLOAD(rho_field + cell);
+        VSTORE(select(r, rho, interface), rho_field + cell);
+    }
+#endif
+    if (any(liquid & (~(rho > 0.0f) | ~(u2 <= LATTICE_CS2)))) status[0] = 1;
+}
+#endif
+
 // ---------------------------------------------------------------------------------------------
 // Periodic faces: ghost cells of a periodic axis copy the opposite interior layer. Launched per
 // periodic axis in the order x, y, z over (2, the other two storage extents), so that edges and
@@ -282,10 +487,14 @@ inline int neighbour(int x, int y, int z, int i) {
 }
 
 // 4a: interface cells that filled, emptied, or have no gas neighbour left (those become fluid).
+// Marked cells also tell their neighbours (near_filling, near_emptying), so that 4b looks at
+// the neighbourhood of only those cells; the flags are cleared again by 4b.
 __kernel void mark_conversions(__global const uchar* restrict flags,
                                __global const float* restrict mass,
                                __global const float* restrict rho_field,
-                               __global uchar* restrict conversion) {
+                               __global uchar* restrict conversion,
+                               __global uchar* restrict near_filling,
+                               __global uchar* restrict near_emptying) {
     const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
     const int cell = storage_index(x, y, z);
     uchar mark = MARK_NONE;
@@ -298,6 +507,10 @@ __kernel void mark_conversions(__global const uchar* restrict flags,
             mark = MARK_TO_FLUID;
         else if (m < -KAPPA * rho)
             mark = MARK_TO_GAS;
+        if (mark != MARK_NONE) {
+            __global uchar* near = mark == MARK_TO_FLUID ? near_filling : near_emptying;
+            for (int i = 1; i < LATTICE_Q; ++i) near[neighbour(x, y, z, i)] = 1;
+        }
     }
     conversion[cell] = mark;
 }
@@ -330,12 +543,17 @@ __kernel void convert_cells(__global const uchar* restrict flags,
                             __global const uchar* restrict conversion, __global float* restrict f,
                             __global float* restrict mass, __global float* restrict rho_field,
                             __global float* restrict excess,
-                            __global uchar* restrict next_flags) {
+                            __global uchar* restrict next_flags,
+                            __global uchar* restrict near_filling,
+                            __global uchar* restrict near_emptying) {
     const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
     const int cell = storage_index(x, y, z);
     uchar next = flags[cell];
     const uchar type = CELL_TYPE(next);
     const uchar mark = conversion[cell];
+    const bool filling_near = near_filling[cell] != 0, emptying_near = near_emptying[cell] != 0;
+    if (filling_near) near_filling[cell] = 0;
+    if (emptying_near) near_emptying[cell] = 0;
     if (mark == MARK_TO_FLUID) {
         next = (next & ~CELL_TYPE_MASK) | CELL_FLUID;
         excess[cell] += mass[cell] - rho_field[cell];
@@ -344,7 +562,8 @@ __kernel void convert_cells(__global const uchar* restrict flags,
         next = (next & ~CELL_TYPE_MASK) | CELL_GAS;
         excess[cell] += mass[cell];
         mass[cell] = 0.0f;
-    } else if (type == CELL_GAS && next_to_mark(conversion, x, y, z, MARK_TO_FLUID)) {
+    } else if (type == CELL_GAS && filling_near &&
+               next_to_mark(conversion, x, y, z, MARK_TO_FLUID)) {
         float rho_sum = 0.0f, ux = 0.0f, uy = 0.0f, uz = 0.0f;
         int count = 0;
         for (int i = 1; i < LATTICE_Q; ++i) {
@@ -381,7 +600,7 @@ __kernel void convert_cells(__global const uchar* restrict flags,
         mass[cell] = 0.0f;
         rho_field[cell] = rho;
         next = (next & ~CELL_TYPE_MASK) | CELL_INTERFACE;
-    } else if (type == CELL_FLUID) {
+    } else if (type == CELL_FLUID && emptying_near) {
         bool next_to_new_gas = false;
         for (int i = 1; i < LATTICE_Q && !next_to_new_gas; ++i) {
             const int cx = wrap(x + ex[i], NX, PERIODIC_X), cy = wrap(y + ey[i], NY, PERIODIC_Y),
