@@ -311,8 +311,10 @@ TriangleMesh marching_cubes(const Volume<T>& volume, const MarchingCubesSettings
     const glm::i64vec3 points = glm::i64vec3(volume.cells() + 1) * r + std::int64_t(1);
     std::vector<std::vector<std::uint32_t>> remap(slabs.size());
     std::vector<std::uint32_t> first_new(slabs.size());
+    std::vector<std::size_t> first_vertex(slabs.size());
     std::size_t vertices = 0, triangles = 0;
     for (std::size_t s = 0; s < slabs.size(); ++s) {
+        first_vertex[s] = vertices;
         const Slab<T>& slab = slabs[s];
         const std::int64_t bottom = (std::int64_t(s) * kSlabLayers) * r;  // lattice z of the plane
         auto& map = remap[s];
@@ -339,7 +341,10 @@ TriangleMesh marching_cubes(const Volume<T>& volume, const MarchingCubesSettings
     tbb::parallel_for(std::size_t(0), slabs.size(), [&](std::size_t s) {
         const Slab<T>& slab = slabs[s];
         const auto& map = remap[s];
+        // A vertex shared with the slab below is that slab's to write: its normal (gradient
+        // mode) came from the cell that made it there, and two writers would race.
         for (std::size_t v = 0; v < slab.positions.size(); ++v) {
+            if (map[v] < first_vertex[s]) continue;
             mesh.positions[map[v]] = glm::vec3(slab.positions[v]);
             mesh.normals[map[v]] = slab.normals[v];
         }

@@ -294,14 +294,28 @@ TEST(MarchingCubes, SameMeshForAnyThreadCount) {
             return std::max(0.5 - (glm::length(p - glm::dvec3(20, 24, 21)) - 7), 9.2 - p.y) +
                    0.3 * std::sin(p.x * 0.7) * std::cos(p.z * 0.5);
         });
-    for (int refine : {1, 2}) {
-        TriangleMesh one, two;
-        tbb::task_arena(1).execute([&] { one = marching_cubes(volume, {0.5, refine}); });
-        tbb::task_arena(2).execute([&] { two = marching_cubes(volume, {0.5, refine}); });
-        std::printf("refine %d: %zu triangles, 1 and 2 threads identical %d\n", refine,
-                    one.triangles.size(), same_mesh(one, two));
-        EXPECT_TRUE(same_mesh(one, two));
-        EXPECT_TRUE(topology(one).closed);
+    // Gradient normals depend on the cell that made a vertex; a vertex shared by two slabs must
+    // keep the lower slab's normal however the slabs were scheduled (once it did not: the two
+    // slabs both wrote it). Several 2-thread runs, so that a race would show.
+    for (const NormalMode normals : {NormalMode::smooth, NormalMode::gradient}) {
+        for (int refine : {1, 2}) {
+            const MarchingCubesSettings settings{0.5, refine, normals};
+            TriangleMesh one;
+            tbb::task_arena(1).execute([&] { one = marching_cubes(volume, settings); });
+            int identical = 0;
+            constexpr int runs = 4;
+            for (int run = 0; run < runs; ++run) {
+                TriangleMesh two;
+                tbb::task_arena(2).execute([&] { two = marching_cubes(volume, settings); });
+                identical += same_mesh(one, two);
+            }
+            std::printf(
+                "%s normals, refine %d: %zu triangles, %d of %d 2-thread meshes identical "
+                "to the 1-thread mesh\n",
+                normal_mode_name(normals), refine, one.triangles.size(), identical, runs);
+            EXPECT_EQ(identical, runs);
+            EXPECT_TRUE(topology(one).closed);
+        }
     }
 }
 

@@ -25,6 +25,7 @@ void register_bench(CLI::App& app, const GlobalOptions& global, CommandAction& a
 void register_diff(CLI::App& app, const GlobalOptions& global, CommandAction& action);
 void register_render(CLI::App& app, const GlobalOptions& global, CommandAction& action);
 void register_ray(CLI::App& app, const GlobalOptions& global, CommandAction& action);
+void register_golden(CLI::App& app, const GlobalOptions& global, CommandAction& action);
 void register_run(CLI::App& app, const GlobalOptions& global, CommandAction& action);
 
 }  // namespace lbmtrace::cli

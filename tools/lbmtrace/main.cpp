@@ -46,8 +46,7 @@ int main(int argc, char** argv) {
     lbmtrace::cli::register_render(app, global, action);
     lbmtrace::cli::register_run(app, global, action);
     lbmtrace::cli::register_ray(app, global, action);
-    register_later(app, "golden", "update or check the golden frames", "the renderer issue",
-                   action);
+    lbmtrace::cli::register_golden(app, global, action);
     lbmtrace::cli::register_diff(app, global, action);
     register_later(app, "report", "error against run time for every method", "the renderer issue",
                    action);

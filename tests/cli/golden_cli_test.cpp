@@ -1,0 +1,62 @@
+// `lbmtrace golden --check`: every committed golden frame re-renders within its tolerance; a
+// changed frame fails with exit 1; missing goldens and bad arguments exit 2.
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "common/image_io.h"
+#include "tests/support/cli.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using lbmtrace::test::quoted;
+using lbmtrace::test::run_command;
+
+std::string golden(const std::string& arguments) {
+    return std::string(LBMTRACE_BINARY) + " golden " + arguments;
+}
+
+const fs::path golden_dir = fs::path(LBMTRACE_SOURCE_DIR) / "golden";
+
+TEST(GoldenCli, EveryGoldenFramePasses) {
+    const auto r = run_command(golden("--check --dir " + quoted(golden_dir)));
+    std::printf("%s", r.output.c_str());
+    EXPECT_EQ(r.status, 0);
+    EXPECT_NE(r.output.find("all frames pass"), std::string::npos);
+}
+
+TEST(GoldenCli, AChangedFrameFails) {
+    lbmtrace::test::TempDir temp{"golden_cli"};
+    fs::copy(golden_dir / "sphere", temp.path() / "sphere", fs::copy_options::recursive);
+    const fs::path frame = temp.path() / "sphere" / "trace_0.exr";
+    lbmtrace::Image image = lbmtrace::read_image(frame);
+    // A visible change in 1% of the pixels: over the 0.1% allowance.
+    for (std::size_t p = 0; p < image.pixels.size(); p += 300) image.pixels[p] += 0.2f;
+    lbmtrace::write_image(frame, image);
+    const auto r = run_command(golden("--check sphere --dir " + quoted(temp.path())));
+    std::printf("%s", r.output.c_str());
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.output.find("trace_0.exr"), std::string::npos);
+    EXPECT_NE(r.output.find("FAIL"), std::string::npos);
+}
+
+TEST(GoldenCli, MissingGoldensAndBadArgumentsExitTwo) {
+    lbmtrace::test::TempDir temp{"golden_cli"};
+    fs::create_directories(temp.path() / "sphere");
+    fs::copy(golden_dir / "sphere" / "scene.json", temp.path() / "sphere" / "scene.json");
+    for (const std::string& arguments : {std::string("--dir ") + quoted(golden_dir),
+                                         "--check --update --dir " + quoted(golden_dir),
+                                         "--check nosuch --dir " + quoted(golden_dir),
+                                         "--check sphere --dir " + quoted(temp.path()),
+                                         "--check drop_splash --dir " + quoted(temp.path())}) {
+        const auto r = run_command(golden(arguments));
+        std::printf("%s -> %d: %s", arguments.c_str(), r.status, r.output.c_str());
+        EXPECT_EQ(r.status, 2) << arguments;
+        EXPECT_NE(r.output.find("error"), std::string::npos) << arguments;
+    }
+}
+
+}  // namespace

@@ -1,0 +1,327 @@
+// lbmtrace golden --update | --check [SCENE...]: the golden frames of golden/<scene>/.
+//
+// Each golden scene is simulated in double to its golden steps; each step's snapshot is stored
+// (volume_<step>.vdb) and rendered from the stored file, 256 x 256 as the scene says, in four
+// kinds: trace (exact DDA, one sample at each pixel centre, with caustics), cast (step 1/4
+// cell) and mesh (marching cubes on the grid), both one sample and without caustics, and look
+// (trace, 4 stratified samples, with caustics), as EXR (linear, zip) with a PNG preview. Each
+// frame is also rendered in float; the float-versus-double difference is the frame's noise
+// floor, recorded in meta.json with the command, the settings and the check's tolerance.
+//
+// --check re-renders every frame meta.json lists from its stored volume in double and compares
+// it with the stored EXR: RMSE within a tenth of the frame's noise floor (at least 1e-6), and at
+// most 0.1% of pixels off by more than 0.05. Exit 0 when all pass, 1 when one fails, 2 when a
+// file is missing or unreadable (then `--update` makes it).
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "common/atomic_file.h"
+#include "common/errors.h"
+#include "common/image_compare.h"
+#include "common/image_io.h"
+#include "common/render_settings.h"
+#include "common/scene.h"
+#include "common/timing.h"
+#include "common/vdb_io.h"
+#include "reference/lbm/simulation.h"
+#include "tools/lbmtrace/commands.h"
+#include "tools/lbmtrace/frame_render.h"
+
+#ifndef LBMTRACE_VERSION
+#define LBMTRACE_VERSION "0.1.0"
+#endif
+
+namespace lbmtrace::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+struct GoldenScene {
+    std::string name;
+    std::vector<int> steps;
+};
+
+/// The golden scenes and the steps whose volumes they keep.
+const std::vector<GoldenScene>& golden_scenes() {
+    static const std::vector<GoldenScene> scenes = {
+        {"drop_splash", {500, 700}},
+        {"dam_break", {600}},
+        {"gas_bubble", {600}},
+        {"sphere", {0}},
+    };
+    return scenes;
+}
+
+struct FrameKind {
+    std::string name;
+    SurfaceMethod method;
+    int samples;
+    bool caustics;
+};
+
+const std::vector<FrameKind>& frame_kinds() {
+    static const std::vector<FrameKind> kinds = {
+        {"trace", SurfaceMethod::trace, 1, true},
+        {"cast", SurfaceMethod::cast, 1, false},
+        {"mesh", SurfaceMethod::mesh, 1, false},
+        {"look", SurfaceMethod::trace, 4, true},
+    };
+    return kinds;
+}
+
+/// The caustic map of golden frames whose scene does not set caustics itself: 2^19 photons on a
+/// map of 256 texels along the board, so 256 x 256 frames show little photon noise.
+constexpr std::int64_t golden_photons = std::int64_t{1} << 19;
+constexpr int golden_caustic_resolution = 256;
+constexpr double golden_cast_step = 0.25;
+/// --check: RMSE within this fraction of the noise floor, and this floor on the tolerance.
+constexpr double check_floor_fraction = 0.1;
+constexpr double check_min_rmse = 1e-6;
+constexpr double check_max_visible_fraction = 1e-3;
+
+const FrameKind& kind_named(const std::string& name, const fs::path& meta) {
+    for (const FrameKind& kind : frame_kinds())
+        if (kind.name == name) return kind;
+    throw InputError(fmt::format("{}: unknown frame kind '{}'", meta.string(), name));
+}
+
+/// The scene's render settings for one kind of golden frame.
+RenderSettings frame_settings(const Scene& scene, const FrameKind& kind) {
+    Scene copy = scene;
+    if (kind.caustics) {
+        const json* caustics = copy.render.is_object() && copy.render.contains("caustics")
+                                   ? &copy.render["caustics"]
+                                   : nullptr;
+        if (!caustics || *caustics == "off")
+            copy.render["caustics"] = {{"photons", golden_photons},
+                                       {"resolution", golden_caustic_resolution}};
+    } else {
+        copy.render["caustics"] = "off";
+    }
+    RenderSettings settings = parse_render_settings(copy);
+    settings.tracer.method = kind.method;
+    settings.tracer.cast_step = golden_cast_step;
+    settings.tracer.cast_bisection = 0;
+    settings.tracer.mesh_refine = 1;
+    settings.camera.samples_per_pixel = kind.samples;
+    return settings;
+}
+
+std::string frame_file(const FrameKind& kind, int step, const char* extension) {
+    return fmt::format("{}_{}.{}", kind.name, step, extension);
+}
+
+std::string volume_file(int step) {
+    return fmt::format("volume_{}.vdb", step);
+}
+
+struct GoldenOptions {
+    bool update = false, check = false;
+    std::vector<std::string> scenes;
+    std::string dir = "golden";
+};
+
+std::vector<GoldenScene> chosen_scenes(const GoldenOptions& o) {
+    if (o.scenes.empty()) return golden_scenes();
+    std::vector<GoldenScene> out;
+    for (const std::string& name : o.scenes) {
+        const auto it = std::find_if(golden_scenes().begin(), golden_scenes().end(),
+                                     [&](const GoldenScene& s) { return s.name == name; });
+        if (it == golden_scenes().end()) {
+            std::string names;
+            for (const GoldenScene& s : golden_scenes())
+                names += (names.empty() ? "" : ", ") + s.name;
+            throw InputError(
+                fmt::format("golden: no golden scene '{}' (they are: {})", name, names));
+        }
+        out.push_back(*it);
+    }
+    return out;
+}
+
+json comparison_figures(const ImageComparison& c) {
+    return {{"rmse", c.rms_error},
+            {"max_error", c.max_error},
+            {"visible_fraction", c.visible_fraction},
+            {"mean_error", c.mean_error}};
+}
+
+int update_scene(const GoldenScene& golden, const fs::path& dir, const GlobalOptions& g) {
+    const fs::path scene_file = dir / "scene.json";
+    const Scene scene = load_scene(scene_file);
+    json meta = {{"scene", golden.name},
+                 {"command", fmt::format("lbmtrace golden --update {}", golden.name)},
+                 {"lbmtrace_version", LBMTRACE_VERSION},
+                 {"check",
+                  {{"rmse", fmt::format("max({}, {} x noise_floor.rmse)", check_min_rmse,
+                                        check_floor_fraction)},
+                   {"visible", 0.05},
+                   {"max_visible_fraction", check_max_visible_fraction}}},
+                 {"volumes", json::array()},
+                 {"frames", json::array()}};
+    lbm::Simulation<double> simulation(scene);
+    Stopwatch simulate;
+    for (const int step : golden.steps) {
+        simulation.advance(step - int(simulation.steps_done()));
+        const fs::path volume = dir / volume_file(step);
+        write_snapshot(volume, simulation.snapshot());
+        meta["volumes"].push_back({{"file", volume_file(step)},
+                                   {"step", step},
+                                   {"precision", "double"},
+                                   {"simulation_seconds", simulate.seconds()}});
+        const Snapshot stored = read_snapshot(volume);
+        for (const FrameKind& kind : frame_kinds()) {
+            const RenderSettings settings = frame_settings(scene, kind);
+            const FrameResult d =
+                render_frame(scene, settings, stored, volume.string(), Precision::dual);
+            const FrameResult f =
+                render_frame(scene, settings, stored, volume.string(), Precision::single);
+            CompareOptions options;
+            options.fail = 1.0;  // figures only
+            const ImageComparison floor = compare_images(d.image, f.image, options);
+            write_image(dir / frame_file(kind, step, "exr"), d.image);
+            write_image(dir / frame_file(kind, step, "png"), d.image);
+            const double tolerance =
+                std::max(check_min_rmse, check_floor_fraction * floor.rms_error);
+            meta["frames"].push_back(
+                {{"file", frame_file(kind, step, "exr")},
+                 {"preview", frame_file(kind, step, "png")},
+                 {"volume", volume_file(step)},
+                 {"step", step},
+                 {"kind", kind.name},
+                 {"method", surface_method_name(settings.tracer.method)},
+                 {"samples_per_pixel", settings.camera.samples_per_pixel},
+                 {"caustics", settings.with_caustics()},
+                 {"photons", settings.with_caustics() ? settings.caustics.photons : 0},
+                 {"max_depth", settings.tracer.max_depth},
+                 {"width", d.image.width},
+                 {"height", d.image.height},
+                 {"noise_floor", comparison_figures(floor)},
+                 {"check_rmse", tolerance},
+                 {"seconds",
+                  {{"double", {{"prepare", d.prepare_seconds}, {"trace", d.trace_seconds}}},
+                   {"float", {{"prepare", f.prepare_seconds}, {"trace", f.trace_seconds}}}}}});
+            if (!g.quiet) {
+                fmt::print(
+                    "{} {}: double {:.0f} + {:.0f} ms; float noise floor RMSE {:.2e}, max "
+                    "{:.3f}, {:.3f}% visible\n",
+                    golden.name, frame_file(kind, step, "exr"), d.prepare_seconds * 1e3,
+                    d.trace_seconds * 1e3, floor.rms_error, floor.max_error,
+                    100 * floor.visible_fraction);
+            }
+        }
+    }
+    write_file_atomically(dir / "meta.json", meta.dump(2) + "\n");
+    return 0;
+}
+
+json read_meta(const fs::path& file) {
+    std::ifstream in(file);
+    if (!in) {
+        throw InputError(
+            fmt::format("{}: no such file (make the goldens with `lbmtrace golden "
+                        "--update`)",
+                        file.string()));
+    }
+    try {
+        return json::parse(in);
+    } catch (const json::exception& e) {
+        throw InputError(fmt::format("{}: not valid JSON ({})", file.string(), e.what()));
+    }
+}
+
+/// Whether every frame of one scene passes; prints a line per frame.
+bool check_scene(const GoldenScene& golden, const fs::path& dir, const GlobalOptions& g) {
+    const Scene scene = load_scene(dir / "scene.json");
+    const fs::path meta_file = dir / "meta.json";
+    const json meta = read_meta(meta_file);
+    bool all = true;
+    std::map<std::string, Snapshot> volumes;
+    try {
+        for (const json& frame : meta.at("frames")) {
+            const FrameKind& kind = kind_named(frame.at("kind").get<std::string>(), meta_file);
+            const std::string volume = frame.at("volume").get<std::string>();
+            if (!volumes.count(volume)) volumes[volume] = read_snapshot(dir / volume);
+            const RenderSettings settings = frame_settings(scene, kind);
+            const FrameResult now = render_frame(scene, settings, volumes[volume],
+                                                 (dir / volume).string(), Precision::dual);
+            const fs::path file = dir / frame.at("file").get<std::string>();
+            const Image stored = read_image(file);
+            CompareOptions options;
+            options.fail = 1.0;
+            options.warn = 1.0;
+            options.visible = 0.05;
+            options.max_visible_fraction = check_max_visible_fraction;
+            const ImageComparison c =
+                compare_images(now.image, stored, options, "render", file.string());
+            const double tolerance = frame.at("check_rmse").get<double>();
+            const double floor = frame.at("noise_floor").at("rmse").get<double>();
+            const bool pass = c.passed() && c.rms_error <= tolerance;
+            all = all && pass;
+            if (!g.quiet || !pass) {
+                fmt::print(
+                    "{} {}: RMSE {:.2e} (tolerance {:.2e}; float noise floor {:.2e}), {:.3f}% "
+                    "of pixels over 0.05 (at most {:.1f}%), {:.0f} ms: {}\n",
+                    golden.name, frame.at("file").get<std::string>(), c.rms_error, tolerance, floor,
+                    100 * c.visible_fraction, 100 * check_max_visible_fraction,
+                    (now.prepare_seconds + now.trace_seconds) * 1e3, pass ? "pass" : "FAIL");
+            }
+        }
+    } catch (const json::exception& e) {
+        throw InputError(fmt::format("{}: {}", meta_file.string(), e.what()));
+    }
+    return all;
+}
+
+int run_golden(const GoldenOptions& o, const GlobalOptions& g) {
+    if (o.update == o.check) throw InputError("golden: give exactly one of --update and --check");
+    const std::vector<GoldenScene> scenes = chosen_scenes(o);
+    bool all = true;
+    Stopwatch total;
+    for (const GoldenScene& scene : scenes) {
+        const fs::path dir = fs::path(o.dir) / scene.name;
+        if (!fs::is_directory(dir)) {
+            throw InputError(
+                fmt::format("golden: {} is not a folder (--dir names the golden/ "
+                            "folder)",
+                            dir.string()));
+        }
+        if (o.update) {
+            update_scene(scene, dir, g);
+        } else {
+            all = check_scene(scene, dir, g) && all;
+        }
+    }
+    if (o.check) {
+        fmt::print("golden --check: {} scenes in {:.1f} s: {}\n", scenes.size(), total.seconds(),
+                   all ? "all frames pass" : "FAILED");
+    }
+    return all ? 0 : 1;
+}
+
+}  // namespace
+
+void register_golden(CLI::App& app, const GlobalOptions& global, CommandAction& action) {
+    auto o = std::make_shared<GoldenOptions>();
+    CLI::App* sub = app.add_subcommand("golden", "update or check the golden frames");
+    sub->add_flag("--update", o->update, "simulate, store the volumes, render every golden frame");
+    sub->add_flag("--check", o->check,
+                  "re-render every golden frame and compare (exit 1 on failure)");
+    sub->add_option("scenes", o->scenes, "golden scenes (default: all)");
+    sub->add_option("--dir", o->dir, "the golden folder (default: golden)");
+    sub->callback(
+        [o, &global, &action] { action = [o, &global] { return run_golden(*o, global); }; });
+}
+
+}  // namespace lbmtrace::cli
