@@ -17,3 +17,8 @@ foreach(label unit validation stability cli crossval)
         PROPERTIES LABELS ${label}
         DISCOVERY_TIMEOUT 60)
 endforeach()
+
+# The render validation tests build their input as `lbmtrace render --step N` does.
+if(TARGET validation_tests)
+    target_sources(validation_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/lbmtrace/render_input.cpp)
+endif()

@@ -1,5 +1,11 @@
 #pragma once
-// Scenes built in code for tests: boxes of liquid with chosen faces, no file needed.
+// Scenes built in code for tests: boxes of liquid with chosen faces, render settings from a
+// render section, no file needed.
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "common/render_settings.h"
 #include "common/scene.h"
 
 namespace lbmtrace::test {
@@ -24,6 +30,18 @@ inline Scene box_scene(int nx, int ny, int nz, BoundaryType face_type, double li
 inline void set_axis(Scene& s, int axis, BoundaryType type) {
     s.faces[2 * axis].type = type;
     s.faces[2 * axis + 1].type = type;
+}
+
+/// The settings that `render` gives as the render section of a scene of `cells` cells (named
+/// `name`, file `name`.json in errors).
+inline RenderSettings render_settings_for(const glm::ivec3& cells, const nlohmann::json& render,
+                                          const std::string& name = "render_test") {
+    Scene s;
+    s.name = name;
+    s.file = name + ".json";
+    s.cells = cells;
+    s.render = render;
+    return parse_render_settings(s);
 }
 
 }  // namespace lbmtrace::test
