@@ -1,6 +1,7 @@
 // The `cast` baseline: convergence to the exact per-cell root (dda + iso_intersect) on a sphere as
-// the step shrinks and bisection steps grow, the one-cell droplet it misses at step 1, rays
-// starting in the liquid, rays missing the box and bad settings.
+// the step shrinks and bisection steps grow, rays starting in the liquid, rays missing the box
+// and bad settings. The one-cell droplet it misses at step 1 is
+// tests/validation/render_small_features_test.cpp's.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -237,63 +238,6 @@ TEST(VolumeCast, SphereHitsConvergeToExactRoot) {
                 f.mean_dt, f.max_dt, f.disagreements);
     EXPECT_EQ(f.disagreements, 0);
     EXPECT_LT(f.mean_dt, 1e-5);
-}
-
-TEST(VolumeCast, OneCellDropletMissedAtCoarseSteps) {
-    // One cell at fill 1 in gas: the iso 0.5 surface is a blob of radius <= 0.5 cells around the
-    // centre (0.5, 0.5, 0.5), shorter along every ray than the step-1 spacing of samples.
-    Volume<double> volume(glm::ivec3(1));
-    volume.set({0, 0, 0}, 1.0);
-    const double iso = 0.5;
-    const glm::dvec3 centre(0.5);
-    const glm::dvec3 eye =
-        centre + 5.0 * glm::normalize(glm::dvec3(1.0, 0.7, 0.4)) + glm::dvec3(0.013, -0.029, 0.007);
-    const glm::dvec3 forward = glm::normalize(centre - eye);
-    const glm::dvec3 right = glm::normalize(glm::cross(forward, glm::dvec3(0, 0, 1)));
-    const glm::dvec3 up = glm::cross(right, forward);
-    const int n = 48;
-    const double half = 0.12;  // tangent of the half angle; the blob spans about 0.1
-
-    CastSettings<double> dense;
-    dense.step = 1e-4;
-    dense.compute_normal = false;
-    const std::array<double, 3> steps{1.0, 0.25, 1.0 / 16};
-    int covered = 0, exact_misses = 0, exact_extra = 0;
-    std::array<int, 3> cast_misses{};
-    for (int y = 0; y < n; ++y)
-        for (int x = 0; x < n; ++x) {
-            const double u = -half + 2 * half * (x + 0.5) / n;
-            const double v = -half + 2 * half * (y + 0.5) / n;
-            const DdaRay<double> ray{eye, glm::normalize(forward + u * right + v * up), 0.0, 20.0};
-            const bool truth = cast_ray(volume, iso, ray, dense).hit;
-            const bool exact = exact_first_hit(volume, iso, ray).hit;
-            if (!truth) {
-                exact_extra += exact;
-                continue;
-            }
-            ++covered;
-            exact_misses += !exact;
-            for (int s = 0; s < 3; ++s) {
-                CastSettings<double> settings;
-                settings.step = steps[s];
-                settings.compute_normal = false;
-                cast_misses[s] += !cast_ray(volume, iso, ray, settings).hit;
-            }
-        }
-    std::printf(
-        "one-cell droplet, %d x %d rays: %d hit by dense sampling (step 1e-4); exact tracer "
-        "misses %d of them (bound 0), hits %d more (tangent band)\n",
-        n, n, covered, exact_misses, exact_extra);
-    std::printf(
-        "  cast misses: step 1: %d (%.1f%%), step 1/4: %d (%.1f%%), step 1/16: %d (%.1f%%)\n",
-        cast_misses[0], 100.0 * cast_misses[0] / covered, cast_misses[1],
-        100.0 * cast_misses[1] / covered, cast_misses[2], 100.0 * cast_misses[2] / covered);
-    ASSERT_GT(covered, 100);
-    EXPECT_EQ(exact_misses, 0);
-    EXPECT_LE(exact_extra, covered / 100);
-    EXPECT_GT(cast_misses[0], covered / 10) << "step 1 should miss many";
-    EXPECT_LT(cast_misses[2], cast_misses[0]);
-    EXPECT_LT(cast_misses[2], covered / 20) << "step 1/16 should miss few";
 }
 
 TEST(VolumeCast, RayStartingInsideReportsItAndFindsTheExit) {
