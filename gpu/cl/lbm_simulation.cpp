@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 
 #include <fmt/format.h>
@@ -34,7 +36,8 @@ std::string float_list(const std::array<float, 6>& v) {
     return out + "}";
 }
 
-/// Work-group: a run along x (the vectorised axis on CPU devices), grown along y to at least 64.
+/// Work-group: the longest run along x that divides nx (at most 128), then as many rows along y
+/// as keep it within 128 work-items.
 std::array<std::size_t, 3> work_group(const GridShape& s) {
     std::size_t lx = 1;
     for (int d = std::min(s.nx, 128); d >= 1; --d)
@@ -315,7 +318,9 @@ ClSimulation::ClSimulation(const Scene& scene, const lbm::SimulationOptions& opt
     m.global = {std::size_t(s.nx), std::size_t(s.ny), std::size_t(s.nz)};
     m.local = work_group(s);
     m.vector_global = {std::size_t(s.nx / m.vector_width), std::size_t(s.ny), std::size_t(s.nz)};
-    m.vector_local = {0, 0, 0};
+    // Whole rows of vectors, several rows per group: PoCL runs a work-group as one task, and
+    // small groups spend more on scheduling than on cells.
+    m.vector_local = work_group(GridShape{s.nx / m.vector_width, s.ny, s.nz});
     m.upload();
     m.run_ghosts();  // the initial state leaves the distributions' periodic ghosts unset
     // The host keeps one buffer: fetch() copies the device's current one into it.

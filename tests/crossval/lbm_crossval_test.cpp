@@ -159,6 +159,52 @@ TEST(LbmCrossval, DropSplashMassWithinTheReferenceBound) {
 
 /// A channel between bounce-back walls on y, periodic along x and z, driven along x
 /// (tests/validation/poiseuille_test.cpp's set-up, with some extent in x and z).
+/// Flags compared step by step and fields after `field_steps`, for scenes beyond drop_splash.
+void check_free_surface(const Scene& scene, int flag_steps, int field_steps, const char* what) {
+    const auto start = std::chrono::steady_clock::now();
+    lbm::Simulation<float> reference(scene);
+    auto port = open_device(scene);
+    ASSERT_TRUE(port->free_surface());
+    const GridShape& s = reference.shape();
+    int parted_at = -1;
+    for (int step = 1; step <= flag_steps && parted_at < 0; ++step) {
+        reference.step();
+        port->step();
+        const std::int64_t k = first_parting_cell(reference, port->cell_types());
+        if (k >= 0) {
+            parted_at = step;
+            std::printf("%s: flags part at step %d, first cell (%d, %d, %d)\n", what, step,
+                        int(k % s.nx), int(k / s.nx % s.ny), int(k / s.nx / s.ny));
+        }
+        if (step == field_steps) {
+            const FieldDifference d = compare_fields(reference, *port);
+            std::printf(
+                "%s after %d steps: max |drho| %.3e, max |du| %.3e (bound %.0e each), max "
+                "|dfill| %.3e\n",
+                what, field_steps, d.rho, d.u, field_bound, d.fill);
+            EXPECT_LE(d.rho, field_bound);
+            EXPECT_LE(d.u, field_bound);
+        }
+    }
+    if (parted_at < 0) std::printf("%s: flags identical for %d steps\n", what, flag_steps);
+    EXPECT_LT(parted_at, 0) << what << ": flags part at step " << parted_at;
+    std::printf("  (%.2f s)\n", seconds_since(start));
+}
+
+/// An enclosed bubble: the ideal-gas pressure per region (labelled on the host each step).
+TEST(LbmCrossval, GasBubbleWithBubblePressureAgrees) {
+    const Scene scene =
+        rescale(load_scene(LBMTRACE_SOURCE_DIR "/golden/gas_bubble/scene.json"), 32);
+    check_free_surface(scene, 60, 10, "gas_bubble 24x32x24 (bubble pressure)");
+}
+
+/// The excess mass handed on along the surface normal.
+TEST(LbmCrossval, DropSplashNormalExcessAgrees) {
+    Scene scene = rescale(load_scene(LBMTRACE_SOURCE_DIR "/golden/drop_splash/scene.json"), 32);
+    scene.physics.excess_mass = ExcessMassModel::normal;
+    check_free_surface(scene, 60, 10, "drop_splash 32^3 (normal excess weights)");
+}
+
 /// `nx` = 8 runs the vector stream-collide kernel (8 cells per work-item); an odd `nx` the
 /// scalar one.
 Scene poiseuille_channel(CollisionModel model, int nx = 8) {
