@@ -22,6 +22,20 @@ TEST(OpenClCli, UnknownDeviceExitsTwoWithAClearMessage) {
     EXPECT_NE(r.output.find("no OpenCL device matches"), std::string::npos);
 }
 
+TEST(OpenClCli, NoOpenClPlatformExitsTwoWithAClearMessage) {
+    test::TempDir dir;
+    const std::string scene = LBMTRACE_SOURCE_DIR "/golden/drop_splash/scene.json";
+    // The ICD loader (ocl-icd) reads its vendor list from OCL_ICD_VENDORS: an empty folder
+    // hides every platform.
+    const test::CommandResult r = test::run_command(
+        "OCL_ICD_VENDORS=" + test::quoted(dir.path()) + " " + std::string(LBMTRACE_BINARY) +
+        " simulate " + test::quoted(scene) + " --cells 16 --steps 1 --backend opencl --out " +
+        test::quoted(dir.path() / "out"));
+    std::printf("exit %d, output:\n%s", r.status, r.output.c_str());
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.output.find("no OpenCL device found"), std::string::npos);
+}
+
 TEST(OpenClCli, SimulateWritesTheReferenceOutputs) {
     test::TempDir dir;
     const std::string scene = LBMTRACE_SOURCE_DIR "/golden/drop_splash/scene.json";
