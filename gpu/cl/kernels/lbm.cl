@@ -277,9 +277,11 @@ __kernel void stream_collide_vector(__global const float* restrict src,
     const intv liquid = (type == CELL_FLUID) | (type == CELL_INTERFACE);
     if (!any(liquid)) return;
 
-    floatv f[LATTICE_Q], post[LATTICE_Q];
-    f[0] = VLOAD(src + cell);
-    post[0] = f[0];
+    // This cell's own post-collision values are loaded again where needed (they are in cache)
+    // rather than kept: 19 more live vectors would spill.
+#define OWN(i) VLOAD(src + (i) * CELLS + cell)
+    floatv f[LATTICE_Q];
+    f[0] = OWN(0);
 #if FREE_SURFACE
     const intv interface = type == CELL_INTERFACE;
     intv from_gas = (intv)(0), fluid_neighbour = (intv)(0);
@@ -291,8 +293,7 @@ __kernel void stream_collide_vector(__global const float* restrict src,
         const int n = cell - direction_offset(i);
         const intv neighbour_type = load_types(flags, n);
         const intv wall = neighbour_type == CELL_WALL;
-        const floatv leaving = VLOAD(src + opposite[i] * CELLS + cell);
-        post[opposite[i]] = leaving;
+        const floatv leaving = OWN(opposite[i]);
         floatv arriving = select(VLOAD(src + i * CELLS + n), leaving, wall);
 #if MOVING_WALLS
         const intv face = TO_INTV(VLOAD(wall_face + n));
@@ -321,10 +322,11 @@ __kernel void stream_collide_vector(__global const float* restrict src,
         floatv prho = (floatv)(0.0f), pjx = prho, pjy = prho, pjz = prho;
 #pragma unroll
         for (int i = 0; i < LATTICE_Q; ++i) {
-            prho += post[i];
-            pjx += ex[i] * post[i];
-            pjy += ey[i] * post[i];
-            pjz += ez[i] * post[i];
+            const floatv own = OWN(i);
+            prho += own;
+            pjx += ex[i] * own;
+            pjy += ey[i] * own;
+            pjz += ez[i] * own;
         }
         prho += 1.0f;
         const floatv shift = select((floatv)(0.0f), (floatv)(0.5f), forced);
@@ -348,7 +350,7 @@ __kernel void stream_collide_vector(__global const float* restrict src,
             const floatv eu = ex[i] * ux + ey[i] * uy + ez[i] * uz;
             const floatv rebuilt =
                 2.0f * weight[i] * ((rho_gas - 1.0f) + rho_gas * (4.5f * eu * eu - 1.5f * u2)) -
-                post[opposite[i]];
+                OWN(opposite[i]);
             f[i] = select(f[i], rebuilt, take);
         }
     }
@@ -433,8 +435,14 @@ __kernel void stream_collide_vector(__global const float* restrict src,
     }
 
     // Lanes of gas and wall cells keep what they held.
+    if (all(liquid)) {
 #pragma unroll
-    for (int i = 0; i < LATTICE_Q; ++i) VSTORE(select(post[i], f[i], liquid), dst + i * CELLS + cell);
+        for (int i = 0; i < LATTICE_Q; ++i) VSTORE(f[i], dst + i * CELLS + cell);
+    } else {
+#pragma unroll
+        for (int i = 0; i < LATTICE_Q; ++i) VSTORE(select(OWN(i), f[i], liquid), dst + i * CELLS + cell);
+    }
+#undef OWN
 #if FREE_SURFACE
     if (any(interface)) {
         const floatv m = VLOAD(mass + cell);
