@@ -144,12 +144,14 @@ TEST(RenderSettings, GoldenScenesTakeTheirDefaults) {
     for (const auto& entry : std::filesystem::directory_iterator(golden)) {
         const std::filesystem::path file = entry.path() / "scene.json";
         if (!std::filesystem::exists(file)) continue;
-        const RenderSettings s = parse_render_settings(load_scene(file));
+        const Scene scene = load_scene(file);
+        const RenderSettings s = parse_render_settings(scene);
         std::printf("  %-14s eye [%.4g, %.4g, %.4g]  board %g x %g (squares of %g)  boxes %zu\n",
                     entry.path().filename().c_str(), s.camera.position.x, s.camera.position.y,
                     s.camera.position.z, s.chessboard.extent.x, s.chessboard.extent.y,
                     s.chessboard.square_size, s.boxes.size());
-        expect_box_in_view(s);
+        // The default camera frames the whole box; a golden scene may choose a closer view.
+        if (!scene.render.contains("camera")) expect_box_in_view(s);
         ++count;
     }
     EXPECT_GE(count, 7);

@@ -1,5 +1,6 @@
 // Scene parsing, validation, shapes, unit conversion and rescaling.
 #include "common/scene.h"
+#include "common/render_settings.h"
 
 #include <unistd.h>
 #include <cmath>
@@ -636,7 +637,8 @@ TEST(SceneFiles, GoldenScenesLoad) {
                     scene.physics.tau, scene.physics.gravity.x, scene.physics.gravity.y,
                     scene.physics.gravity.z, scene.steps);
         EXPECT_EQ(scene.name, entry.path().filename().string());
-        EXPECT_EQ(scene.render, json::object());
+        // Every golden render section is valid for its scene (the renderer checks it).
+        EXPECT_NO_THROW(parse_render_settings(scene)) << scene.name;
         EXPECT_FALSE(scene.liquid.empty()) << scene.name;
         ++count;
     }

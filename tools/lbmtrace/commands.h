@@ -22,10 +22,13 @@ using CommandAction = std::function<int()>;
 void register_simulate(CLI::App& app, const GlobalOptions& global, CommandAction& action);
 void register_info(CLI::App& app, const GlobalOptions& global, CommandAction& action);
 void register_bench(CLI::App& app, const GlobalOptions& global, CommandAction& action);
+/// `bench render`, added to the bench subcommand (cmd_bench_render.cpp).
+void register_bench_render(CLI::App& bench, const GlobalOptions& global, CommandAction& action);
 void register_diff(CLI::App& app, const GlobalOptions& global, CommandAction& action);
 void register_render(CLI::App& app, const GlobalOptions& global, CommandAction& action);
 void register_ray(CLI::App& app, const GlobalOptions& global, CommandAction& action);
 void register_golden(CLI::App& app, const GlobalOptions& global, CommandAction& action);
+void register_report(CLI::App& app, const GlobalOptions& global, CommandAction& action);
 void register_run(CLI::App& app, const GlobalOptions& global, CommandAction& action);
 
 }  // namespace lbmtrace::cli

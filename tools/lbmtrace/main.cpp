@@ -13,20 +13,6 @@ namespace {
 
 using lbmtrace::cli::CommandAction;
 
-/// Subcommands DESIGN.md names whose implementation arrives with a later issue.
-void register_later(CLI::App& app, const char* name, const char* what, const char* arrives,
-                    CommandAction& action) {
-    CLI::App* sub = app.add_subcommand(name, what);
-    sub->allow_extras();
-    sub->callback([&action, name, arrives] {
-        action = [name, arrives] {
-            fmt::print(stderr, "lbmtrace {}: not available yet; it arrives with {}\n", name,
-                       arrives);
-            return 2;
-        };
-    });
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -48,13 +34,10 @@ int main(int argc, char** argv) {
     lbmtrace::cli::register_ray(app, global, action);
     lbmtrace::cli::register_golden(app, global, action);
     lbmtrace::cli::register_diff(app, global, action);
-    register_later(app, "report", "error against run time for every method", "the renderer issue",
-                   action);
+    lbmtrace::cli::register_report(app, global, action);
 
     // Global options may also follow the subcommand: `lbmtrace simulate s.json --threads 2`.
-    // (Not for the commands still to come: they take any arguments and say so.)
-    for (CLI::App* sub : app.get_subcommands({}))
-        if (!sub->get_allow_extras()) sub->fallthrough();
+    for (CLI::App* sub : app.get_subcommands({})) sub->fallthrough();
 
     try {
         app.parse(argc, argv);

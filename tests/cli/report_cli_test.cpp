@@ -1,0 +1,89 @@
+// `lbmtrace report` on a small drop_splash (24 cells, 32 x 32 pixels, one run): the CSV has a
+// row per configuration and frame with finite figures, the reference's own method at depth 8
+// is the most accurate trace, the table lists every curve, and bad options exit 2.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "tests/support/cli.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using lbmtrace::test::quoted;
+using lbmtrace::test::run_command;
+
+std::string report(const std::string& arguments) {
+    return std::string(LBMTRACE_BINARY) + " report --golden-dir " +
+           quoted(fs::path(LBMTRACE_SOURCE_DIR) / "golden") + " " + arguments;
+}
+
+std::vector<std::string> split(const std::string& line) {
+    std::vector<std::string> out;
+    std::stringstream in(line);
+    for (std::string field; std::getline(in, field, ',');) out.push_back(field);
+    return out;
+}
+
+TEST(ReportCli, SmallReportHasEveryCurveAndFiniteFigures) {
+    lbmtrace::test::TempDir temp{"report_cli"};
+    const auto r =
+        run_command(report("--cells 24 --size 32 --runs 1 -q --out " + quoted(temp.path())));
+    std::printf("%s", r.output.c_str());
+    ASSERT_EQ(r.status, 0);
+    std::ifstream csv(temp.path() / "report.csv");
+    std::string line;
+    std::getline(csv, line);
+    EXPECT_EQ(split(line).size(), 10u) << line;
+    std::map<std::string, int> rows_per_curve;
+    std::map<std::string, double> trace_rmse;
+    int rows = 0;
+    while (std::getline(csv, line)) {
+        const auto f = split(line);
+        ASSERT_EQ(f.size(), 10u) << line;
+        ++rows;
+        ++rows_per_curve[f[0]];
+        for (int c = 4; c < 10; ++c) EXPECT_TRUE(std::isfinite(std::stod(f[std::size_t(c)])));
+        if (f[0] == "trace") trace_rmse[f[1]] += std::stod(f[7]);
+    }
+    // 18 configurations (4 + 1 trace, 5 + 5 cast, 3 mesh) on 3 frames.
+    EXPECT_EQ(rows, 18 * 3);
+    EXPECT_EQ(rows_per_curve["trace"], 12);
+    EXPECT_EQ(rows_per_curve["cast"], 15);
+    EXPECT_EQ(rows_per_curve["cast+bisection"], 15);
+    EXPECT_EQ(rows_per_curve["mesh"], 9);
+    std::printf(
+        "trace RMSE summed over frames: depth 1 %.4f, depth 8 %.4f (depth 8 must be "
+        "smaller)\n",
+        trace_rmse["depth 1"], trace_rmse["depth 8"]);
+    EXPECT_LT(trace_rmse["depth 8"], trace_rmse["depth 1"]);
+    std::ifstream md(temp.path() / "report.md");
+    std::stringstream table;
+    table << md.rdbuf();
+    for (const char* curve :
+         {"| trace |", "| trace smooth |", "| cast |", "| cast+bisection |", "| mesh |"})
+        EXPECT_NE(table.str().find(curve), std::string::npos) << curve;
+    if (fs::exists("/usr/bin/python3")) {
+        EXPECT_TRUE(fs::exists(temp.path() / "report.png"));
+    }
+}
+
+TEST(ReportCli, BadOptionsExitTwo) {
+    lbmtrace::test::TempDir temp{"report_cli"};
+    for (const std::string& arguments :
+         {"--scene nosuch --out " + quoted(temp.path()), "--runs 0 --out " + quoted(temp.path()),
+          "--size 2 --out " + quoted(temp.path()), std::string("--cells 24")}) {
+        const auto r = run_command(report(arguments));
+        std::printf("%s -> %d: %s", arguments.c_str(), r.status, r.output.c_str());
+        EXPECT_EQ(r.status, 2) << arguments;
+    }
+}
+
+}  // namespace

@@ -1,0 +1,161 @@
+// lbmtrace bench render: the paper's claim measured here. drop_splash rescaled to 128^3 and run
+// to half its steps, one 512 x 512 frame at depth 8 (caustics off, one sample per pixel) by
+// trace, mesh (marching cubes on the grid, then Embree) and cast (step 1/4 cell), each the
+// median of --repeats runs (cast: one), every method's preparation counted in its frame time.
+// Errors are RMSE against trace in double at depth 32. Target: trace's frame time at most mesh's
+// total frame time, at lower error.
+#include <algorithm>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "common/errors.h"
+#include "common/image_compare.h"
+#include "common/scene.h"
+#include "common/timing.h"
+#include "reference/lbm/simulation.h"
+#include "reference/render/tracer.h"
+#include "tools/lbmtrace/commands.h"
+#include "tools/lbmtrace/render_input.h"
+
+namespace lbmtrace::cli {
+
+namespace {
+
+struct BenchRenderOptions {
+    std::string scene = "golden/drop_splash/scene.json";
+    int cells = 128;
+    int size = 512;
+    int repeats = 3;
+};
+
+struct Timed {
+    double prepare = 0, trace = 0;  ///< medians, seconds
+    render::RayCounts rays;
+    render::SurfaceStats surface;
+    double rmse = 0;
+    double total() const { return prepare + trace; }
+};
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+}
+
+Timed time_method(const Scene& scene, const RenderSettings& settings, const Snapshot& snapshot,
+                  const Image& reference, int repeats) {
+    std::vector<double> prepare, trace, extract, bvh;
+    Timed out;
+    for (int r = 0; r < repeats; ++r) {
+        Stopwatch p;
+        const render::Tracer<double> tracer(settings,
+                                            liquid_volume<double>(scene, settings, snapshot, ""));
+        prepare.push_back(p.seconds());
+        render::RenderStats stats;
+        Stopwatch t;
+        const Image image = tracer.render(&stats);
+        trace.push_back(t.seconds());
+        extract.push_back(tracer.surface_stats().mesh.extraction.extract_seconds);
+        bvh.push_back(tracer.surface_stats().mesh.bvh_seconds);
+        if (r == 0) {
+            out.rays = stats.rays;
+            out.surface = tracer.surface_stats();
+            CompareOptions options;
+            options.fail = 1.0;
+            out.rmse = compare_images(image, reference, options).rms_error;
+        }
+    }
+    out.prepare = median(prepare);
+    out.trace = median(trace);
+    out.surface.mesh.extraction.extract_seconds = median(extract);
+    out.surface.mesh.bvh_seconds = median(bvh);
+    return out;
+}
+
+int bench_render(const BenchRenderOptions& o, const GlobalOptions& g) {
+    Scene scene = rescale(load_scene(o.scene), o.cells);
+    RenderSettings base = parse_render_settings(scene);
+    base.caustics.enabled = false;
+    base.camera.samples_per_pixel = 1;
+    base.camera.width = base.camera.height = o.size;
+    base.tracer.max_depth = 8;
+    const int step = scene.steps / 2;
+    Stopwatch simulate;
+    lbm::Simulation<double> simulation(scene);
+    simulation.advance(step);
+    const Snapshot snapshot = simulation.snapshot();
+    const double simulate_seconds = simulate.seconds();
+
+    RenderSettings reference_settings = base;
+    reference_settings.tracer.max_depth = max_tracer_depth;
+    const render::Tracer<double> reference_tracer(
+        reference_settings, liquid_volume<double>(scene, reference_settings, snapshot, ""));
+    const Image reference = reference_tracer.render();
+
+    RenderSettings trace_settings = base, mesh_settings = base, cast_settings = base;
+    mesh_settings.tracer.method = SurfaceMethod::mesh;
+    mesh_settings.tracer.mesh_refine = 1;
+    cast_settings.tracer.method = SurfaceMethod::cast;
+    cast_settings.tracer.cast_step = 0.25;
+    const Timed trace = time_method(scene, trace_settings, snapshot, reference, o.repeats);
+    const Timed mesh = time_method(scene, mesh_settings, snapshot, reference, o.repeats);
+    // One cast run: at step 1/4 it is the slowest by far, and the bench must stay within two
+    // minutes.
+    const Timed cast = time_method(scene, cast_settings, snapshot, reference, 1);
+
+    const auto mrays = [](const Timed& t) { return double(t.rays.total()) / t.trace / 1e6; };
+    fmt::print(
+        "bench render: {} at {}x{}x{} cells, step {} (simulated in {:.1f} s), {}x{} pixels, 1 "
+        "sample, depth 8, caustics off, double, {} threads; medians of {} runs; RMSE against "
+        "trace at depth {}\n",
+        scene.name, scene.cells.x, scene.cells.y, scene.cells.z, step, simulate_seconds, o.size,
+        o.size, g.threads > 0 ? std::to_string(g.threads) : std::string("all"), o.repeats,
+        max_tracer_depth);
+    fmt::print(
+        "  trace     {:8.1f} ms/frame (min/max grid {:.1f} ms, tracing {:.1f} ms), {} rays "
+        "({} camera, {} secondary, {} shadow, {} contact), {:.2f} Mrays/s, RMSE {:.4f}\n",
+        trace.total() * 1e3, trace.prepare * 1e3, trace.trace * 1e3, trace.rays.total(),
+        trace.rays.camera, trace.rays.secondary, trace.rays.shadow, trace.rays.contact,
+        mrays(trace), trace.rmse);
+    fmt::print(
+        "  mesh      {:8.1f} ms/frame (extraction {:.1f} ms, BVH build {:.1f} ms, other "
+        "setup {:.1f} ms, tracing {:.1f} ms; {} triangles), {:.2f} Mrays/s, RMSE {:.4f}\n",
+        mesh.total() * 1e3, mesh.surface.mesh.extraction.extract_seconds * 1e3,
+        mesh.surface.mesh.bvh_seconds * 1e3,
+        (mesh.prepare - mesh.surface.mesh.prepare_seconds()) * 1e3, mesh.trace * 1e3,
+        mesh.surface.mesh.triangles, mrays(mesh), mesh.rmse);
+    fmt::print(
+        "  cast 1/4  {:8.1f} ms/frame (one run; tracing {:.1f} ms), {:.2f} Mrays/s, RMSE "
+        "{:.4f}\n",
+        cast.total() * 1e3, cast.trace * 1e3, mrays(cast), cast.rmse);
+    const bool faster = trace.total() <= mesh.total();
+    const bool better = trace.rmse < mesh.rmse;
+    fmt::print(
+        "  target (the paper's claim): trace frame time <= mesh total frame time: {:.1f} "
+        "<= {:.1f} ms: {}; trace error below mesh's: {:.4f} < {:.4f}: {}\n",
+        trace.total() * 1e3, mesh.total() * 1e3, faster ? "met" : "NOT met", trace.rmse, mesh.rmse,
+        better ? "met" : "NOT met");
+    return 0;
+}
+
+}  // namespace
+
+void register_bench_render(CLI::App& bench, const GlobalOptions& global, CommandAction& action) {
+    auto o = std::make_shared<BenchRenderOptions>();
+    CLI::App* sub = bench.add_subcommand(
+        "render", "trace against mesh and cast: ms/frame, rays/s and error (the paper's claim)");
+    sub->add_option("--scene", o->scene, "scene (default golden/drop_splash/scene.json)");
+    sub->add_option("--cells", o->cells, "cells on the longest axis (default 128)")
+        ->check(CLI::Range(8, 1024));
+    sub->add_option("--size", o->size, "frame width and height (default 512)")
+        ->check(CLI::Range(8, 8192));
+    sub->add_option("--repeats", o->repeats, "runs per figure; the median is shown")
+        ->check(CLI::Range(1, 100));
+    sub->fallthrough();
+    sub->callback(
+        [o, &global, &action] { action = [o, &global] { return bench_render(*o, global); }; });
+}
+
+}  // namespace lbmtrace::cli

@@ -1,0 +1,304 @@
+// lbmtrace report --scene drop_splash --out DIR: error against run time for every CPU method.
+//
+// Three frames of the scene's run (at 5/14, 1/2 and 9/14 of its steps: steps 500, 700 and 900
+// of drop_splash) are simulated once in double. Each method renders each frame with the same
+// pixel samples (the scene's camera; caustics off, so that photon noise does not blur what is
+// compared), as a curve over its own cost parameter:
+//   trace          max depth 1, 2, 4, 8 (gradient normals), and "trace smooth" (depth 8)
+//   cast           step 1, 1/2, 1/4, 1/8, 1/16 cells, without bisection and with 4 steps
+//   mesh           marching cubes on the grid and on 2x and 4x refined grids
+// The reference is trace in double at depth 32: the exact iso-surface the scene defines.
+// Error: RMSE of the frame, the fraction of pixels whose first hit (liquid or not) disagrees
+// with the reference's, and the mean angle between first-hit normals where both hit liquid.
+// Time: the median of --runs runs per frame (at least 3 by default), split into preparation
+// (min/max grid; mesh extraction and BVH build) and tracing.
+//
+// Writes DIR/report.csv (one row per configuration and frame), DIR/report.md (the table, means
+// over the frames) and DIR/report.png (tools/plot_report.py with Debian's python3-matplotlib).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <numbers>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <glm/geometric.hpp>
+
+#include "common/atomic_file.h"
+#include "common/errors.h"
+#include "common/image_compare.h"
+#include "common/render_settings.h"
+#include "common/scene.h"
+#include "common/timing.h"
+#include "reference/lbm/simulation.h"
+#include "reference/render/tracer.h"
+#include "tools/lbmtrace/commands.h"
+#include "tools/lbmtrace/render_input.h"
+#include "tools/lbmtrace/render_method.h"
+
+namespace lbmtrace::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ReportOptions {
+    std::string scene = "drop_splash";
+    std::string out;
+    std::string golden_dir = "golden";
+    std::optional<int> cells;
+    std::optional<int> size;
+    int runs = 3;
+};
+
+struct Config {
+    std::string curve;      ///< trace, trace smooth, cast, cast+bisection, mesh
+    std::string parameter;  ///< the cost parameter's value as shown
+    TracerSettings tracer;
+};
+
+std::vector<Config> configs(const TracerSettings& base) {
+    std::vector<Config> out;
+    for (const int depth : {1, 2, 4, 8}) {
+        TracerSettings t = base;
+        t.method = SurfaceMethod::trace;
+        t.normals = NormalMode::gradient;
+        t.max_depth = depth;
+        out.push_back({"trace", fmt::format("depth {}", depth), t});
+    }
+    {
+        TracerSettings t = base;
+        t.method = SurfaceMethod::trace;
+        t.normals = NormalMode::smooth;
+        t.max_depth = 8;
+        out.push_back({"trace smooth", "depth 8", t});
+    }
+    for (const int bisection : {0, 4}) {
+        for (const int inverse : {1, 2, 4, 8, 16}) {
+            TracerSettings t = base;
+            t.method = SurfaceMethod::cast;
+            t.cast_step = 1.0 / inverse;
+            t.cast_bisection = bisection;
+            t.max_depth = 8;
+            out.push_back({bisection ? "cast+bisection" : "cast",
+                           inverse == 1 ? "step 1" : fmt::format("step 1/{}", inverse), t});
+        }
+    }
+    for (const int refine : {1, 2, 4}) {
+        TracerSettings t = base;
+        t.method = SurfaceMethod::mesh;
+        t.mesh_refine = refine;
+        t.max_depth = 8;
+        out.push_back({"mesh", fmt::format("refine {}", refine), t});
+    }
+    return out;
+}
+
+/// What a camera's first rays hit, per pixel (sample 0 of each: every frame here has one).
+struct FirstHits {
+    std::vector<bool> liquid;
+    std::vector<glm::dvec3> normal;
+};
+
+FirstHits first_hits(const render::Tracer<double>& tracer) {
+    const Camera& camera = tracer.camera();
+    FirstHits out;
+    const std::size_t n = std::size_t(camera.width()) * camera.height();
+    out.liquid.resize(n);
+    out.normal.resize(n);
+    for (int y = 0; y < camera.height(); ++y) {
+        for (int x = 0; x < camera.width(); ++x) {
+            const Hit hit = tracer.first_hit(camera.primary_ray(x, y, 0));
+            const std::size_t i = std::size_t(y) * camera.width() + x;
+            out.liquid[i] = hit.kind == HitKind::liquid;
+            out.normal[i] = hit.normal;
+        }
+    }
+    return out;
+}
+
+struct Measured {
+    double prepare_ms = 0, trace_ms = 0;
+    double rmse = 0, disagree = 0, normal_deg = 0;
+};
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+Measured measure(const Scene& scene, const RenderSettings& settings, const Snapshot& snapshot,
+                 const Image& reference, const FirstHits& reference_hits, int runs) {
+    std::vector<double> prepare, trace;
+    Measured m;
+    for (int run = 0; run < runs; ++run) {
+        Stopwatch p;
+        const render::Tracer<double> tracer(settings,
+                                            liquid_volume<double>(scene, settings, snapshot, ""));
+        prepare.push_back(p.seconds() * 1e3);
+        Stopwatch t;
+        const Image image = tracer.render();
+        trace.push_back(t.seconds() * 1e3);
+        if (run > 0) continue;
+        CompareOptions options;
+        options.fail = 1.0;
+        m.rmse = compare_images(image, reference, options).rms_error;
+        const FirstHits hits = first_hits(tracer);
+        std::int64_t disagree = 0, both = 0;
+        double angle = 0;
+        for (std::size_t i = 0; i < hits.liquid.size(); ++i) {
+            if (hits.liquid[i] != reference_hits.liquid[i]) ++disagree;
+            if (hits.liquid[i] && reference_hits.liquid[i]) {
+                ++both;
+                const double c =
+                    std::clamp(glm::dot(hits.normal[i], reference_hits.normal[i]), -1.0, 1.0);
+                angle += std::acos(c) * 180.0 / std::numbers::pi;
+            }
+        }
+        m.disagree = double(disagree) / double(hits.liquid.size());
+        m.normal_deg = both ? angle / double(both) : 0.0;
+    }
+    m.prepare_ms = median(prepare);
+    m.trace_ms = median(trace);
+    return m;
+}
+
+/// Runs tools/plot_report.py with Debian's python3 (matplotlib); false when it cannot.
+bool plot(const fs::path& csv, const fs::path& png, const GlobalOptions& g) {
+    const fs::path script = fs::path(LBMTRACE_SOURCE_DIR) / "tools" / "plot_report.py";
+    const char* python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+    const std::string command =
+        fmt::format("{} '{}' '{}' '{}'", python, script.string(), csv.string(), png.string());
+    const int status = std::system(command.c_str());
+    if (status != 0 && !g.quiet) {
+        fmt::print(stderr,
+                   "report: the plot needs python3-matplotlib (`{}` exited {}); CSV and table "
+                   "are written\n",
+                   command, status);
+    }
+    return status == 0;
+}
+
+int run_report(const ReportOptions& o, const GlobalOptions& g) {
+    if (o.runs < 1 || o.runs > 100)
+        throw InputError(fmt::format("--runs {}: must be 1 to 100", o.runs));
+    if (o.size && (*o.size < 8 || *o.size > 4096))
+        throw InputError(fmt::format("--size {}: must be 8 to 4096 pixels", *o.size));
+    const fs::path scene_file = fs::path(o.golden_dir) / o.scene / "scene.json";
+    if (!fs::exists(scene_file)) {
+        throw InputError(fmt::format("report: --scene {}: no {} (--golden-dir names the folder)",
+                                     o.scene, scene_file.string()));
+    }
+    Scene scene = load_scene(scene_file);
+    if (o.cells) scene = rescale(scene, *o.cells);
+    RenderSettings base = parse_render_settings(scene);
+    base.caustics.enabled = false;
+    base.camera.samples_per_pixel = 1;
+    if (o.size) base.camera.width = base.camera.height = *o.size;
+    const fs::path out(o.out);
+    std::error_code ec;
+    fs::create_directories(out, ec);
+    if (ec) throw InputError(fmt::format("--out {}: cannot create ({})", o.out, ec.message()));
+
+    std::vector<int> steps;
+    for (const int fourteenth : {5, 7, 9})
+        steps.push_back(int(std::lround(scene.steps * fourteenth / 14.0)));
+    std::vector<Snapshot> snapshots;
+    {
+        lbm::Simulation<double> simulation(scene);
+        for (const int step : steps) {
+            simulation.advance(step - int(simulation.steps_done()));
+            snapshots.push_back(simulation.snapshot());
+        }
+    }
+    const std::vector<Config> all = configs(base.tracer);
+    std::string csv =
+        "curve,parameter,method,step,prepare_ms,trace_ms,total_ms,rmse,first_hit_disagree,"
+        "normal_error_deg\n";
+    struct Row {
+        const Config* config;
+        Measured mean;
+    };
+    std::vector<Row> rows;
+    for (const Config& c : all) rows.push_back({&c, {}});
+    for (std::size_t f = 0; f < snapshots.size(); ++f) {
+        RenderSettings reference_settings = base;
+        reference_settings.tracer.method = SurfaceMethod::trace;
+        reference_settings.tracer.max_depth = max_tracer_depth;
+        const render::Tracer<double> reference(
+            reference_settings, liquid_volume<double>(scene, reference_settings, snapshots[f], ""));
+        const Image reference_image = reference.render();
+        const FirstHits reference_hits = first_hits(reference);
+        for (Row& row : rows) {
+            RenderSettings settings = base;
+            settings.tracer = row.config->tracer;
+            const Measured m =
+                measure(scene, settings, snapshots[f], reference_image, reference_hits, o.runs);
+            csv += fmt::format("{},{},{},{},{:.3f},{:.3f},{:.3f},{:.6g},{:.6g},{:.6g}\n",
+                               row.config->curve, row.config->parameter,
+                               surface_method_name(settings.tracer.method), steps[f], m.prepare_ms,
+                               m.trace_ms, m.prepare_ms + m.trace_ms, m.rmse, m.disagree,
+                               m.normal_deg);
+            const double w = 1.0 / double(snapshots.size());
+            row.mean.prepare_ms += w * m.prepare_ms;
+            row.mean.trace_ms += w * m.trace_ms;
+            row.mean.rmse += w * m.rmse;
+            row.mean.disagree += w * m.disagree;
+            row.mean.normal_deg += w * m.normal_deg;
+            if (!g.quiet) {
+                fmt::print(
+                    "step {} {} {}: {:.1f} + {:.1f} ms, RMSE {:.4f}, first hits {:.3f}% "
+                    "off, normals {:.2f} deg\n",
+                    steps[f], row.config->curve, row.config->parameter, m.prepare_ms, m.trace_ms,
+                    m.rmse, 100 * m.disagree, m.normal_deg);
+            }
+        }
+    }
+    std::string md = fmt::format(
+        "Error against time for {} at {}x{}x{} cells, {}x{} pixels, 1 sample per pixel, caustics "
+        "off; means over steps {}, {} and {}; times are medians of {} runs per frame on {} "
+        "threads. Reference: trace, double, depth {}.\n\n"
+        "| curve | parameter | prepare ms | trace ms | total ms | RMSE | first hits off | normal "
+        "error (deg) |\n|---|---|---:|---:|---:|---:|---:|---:|\n",
+        scene.name, scene.cells.x, scene.cells.y, scene.cells.z, base.camera.width,
+        base.camera.height, steps[0], steps[1], steps[2], o.runs,
+        g.threads > 0 ? std::to_string(g.threads) : std::string("all"), max_tracer_depth);
+    for (const Row& row : rows) {
+        const Measured& m = row.mean;
+        md += fmt::format("| {} | {} | {:.1f} | {:.1f} | {:.1f} | {:.4f} | {:.3f}% | {:.2f} |\n",
+                          row.config->curve, row.config->parameter, m.prepare_ms, m.trace_ms,
+                          m.prepare_ms + m.trace_ms, m.rmse, 100 * m.disagree, m.normal_deg);
+    }
+    write_file_atomically(out / "report.csv", csv);
+    write_file_atomically(out / "report.md", md);
+    const bool plotted = plot(out / "report.csv", out / "report.png", g);
+    if (!g.quiet) {
+        fmt::print("{}\nreport: {} {} {}\n", md, (out / "report.csv").string(),
+                   (out / "report.md").string(), plotted ? (out / "report.png").string() : "");
+    }
+    return 0;
+}
+
+}  // namespace
+
+void register_report(CLI::App& app, const GlobalOptions& global, CommandAction& action) {
+    auto o = std::make_shared<ReportOptions>();
+    CLI::App* sub = app.add_subcommand("report", "error against run time for every method");
+    sub->add_option("--scene", o->scene, "golden scene (default drop_splash)");
+    sub->add_option("--out", o->out, "output folder: report.csv, report.md, report.png")
+        ->required();
+    sub->add_option("--golden-dir", o->golden_dir, "where the golden scenes are (default golden)");
+    sub->add_option("--cells", o->cells, "rescale the scene to N cells on its longest axis");
+    sub->add_option("--size", o->size, "frame width and height in pixels (default the scene's)");
+    sub->add_option("--runs", o->runs, "timed runs per frame, median taken (default 3)");
+    sub->callback(
+        [o, &global, &action] { action = [o, &global] { return run_report(*o, global); }; });
+}
+
+}  // namespace lbmtrace::cli

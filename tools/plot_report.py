@@ -1,0 +1,63 @@
+#!/usr/bin/env python3
+"""Plots `lbmtrace report`'s CSV: error against time per frame, one curve per method.
+
+Usage: plot_report.py report.csv report.png
+
+Each point is one configuration (a depth, a cast step, a mesh refinement), its time and
+errors the means over the report's frames. Left: RMSE against the reference frame; right: the
+fraction of pixels whose first hit (liquid or not) disagrees with the reference's.
+Needs Debian's python3-matplotlib.
+"""
+import csv
+import sys
+from collections import OrderedDict
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def main(csv_path, png_path):
+    points = OrderedDict()  # (curve, parameter) -> [total_ms, rmse, disagree, count]
+    with open(csv_path, newline="") as f:
+        for row in csv.DictReader(f):
+            key = (row["curve"], row["parameter"])
+            p = points.setdefault(key, [0.0, 0.0, 0.0, 0])
+            p[0] += float(row["total_ms"])
+            p[1] += float(row["rmse"])
+            p[2] += float(row["first_hit_disagree"])
+            p[3] += 1
+    curves = OrderedDict()
+    for (curve, parameter), (ms, rmse, disagree, n) in points.items():
+        curves.setdefault(curve, []).append((parameter, ms / n, rmse / n, disagree / n))
+
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
+    styles = {"trace": "o-", "trace smooth": "D", "cast": "s--", "cast+bisection": "^--",
+              "mesh": "v-."}
+    for curve, values in curves.items():
+        times = [v[1] for v in values]
+        for ax, index, floor in ((axes[0], 2, 1e-5), (axes[1], 3, 1e-6)):
+            errors = [max(v[index], floor) for v in values]
+            ax.plot(times, errors, styles.get(curve, "x-"), label=curve)
+            for v, t, e in zip(values, times, errors):
+                ax.annotate(v[0].replace("depth ", "d").replace("step ", "").replace(
+                    "refine ", "r"), (t, e), textcoords="offset points", xytext=(3, 3),
+                    fontsize=7)
+    axes[0].set_ylabel("RMSE against the reference frame")
+    axes[1].set_ylabel("fraction of pixels whose first hit disagrees")
+    for ax in axes:
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("time per frame, ms (preparation + tracing; median of runs)")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle("lbmtrace report: error against time (reference: trace, double, depth 32)")
+    fig.tight_layout()
+    fig.savefig(png_path, dpi=110)
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 3:
+        sys.exit(__doc__)
+    main(sys.argv[1], sys.argv[2])
