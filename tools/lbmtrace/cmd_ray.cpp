@@ -96,6 +96,15 @@ int run_ray(const RayOptions& o) {
     const Scene scene = load_scene(o.scene);
     RenderSettings settings = parse_render_settings(scene);
     if (o.depth) settings.tracer.max_depth = *o.depth;
+    if (settings.tracer.method != SurfaceMethod::trace) {
+        // The debugger follows the exact tracer's walk (dual cells, roots); the baselines have
+        // no such events.
+        fmt::print(stderr,
+                   "ray: the scene's render.tracer.method is {}; ray follows the exact tracer "
+                   "(trace)\n",
+                   surface_method_name(settings.tracer.method));
+        settings.tracer.method = SurfaceMethod::trace;
+    }
     const int width = settings.camera.width, height = settings.camera.height;
     if (px < 0 || py < 0 || px >= width || py >= height) {
         throw InputError(
