@@ -208,7 +208,8 @@ void weigh_excess_takers(LatticeState<T>& state, ExcessMassModel model) {
 }
 
 /// Sweep 5b and 6: interface cells gather their shares of the neighbours' excess mass, then
-/// every cell gets its fill level (m / rho clamped to [0, 1] for interface cells).
+/// (a second pass) every cell gets its fill level (m / rho clamped to [0, 1] for interface
+/// cells).
 template <class T>
 void gather_excess_and_fill(LatticeState<T>& state, ExcessMassModel model) {
     for_active_cells(state, [&](int x, int y, int z, std::int64_t cell) {
@@ -231,6 +232,11 @@ void gather_excess_and_fill(LatticeState<T>& state, ExcessMassModel model) {
             }
             state.mass[cell] += gained;
         }
+    });
+    // The fill levels in a pass of their own: the gather above reads the neighbours' fill (for
+    // their normals), so writing it there would race with neighbouring cells.
+    for_active_cells(state, [&](int, int, int, std::int64_t cell) {
+        const std::uint8_t type = type_of(state.next_flags[cell]);
         state.fill[cell] = type == cell_fluid ? T(1)
                            : type == cell_interface
                                ? std::clamp(state.mass[cell] / state.rho[cell], T(0), T(1))

@@ -96,9 +96,9 @@ Run<T> run(const Scene& scene, int threads) {
 }
 
 template <class T>
-void check_determinism() {
-    const Scene scene =
-        rescale(load_scene(LBMTRACE_SOURCE_DIR "/golden/drop_splash/scene.json"), cells);
+void check_determinism(ExcessMassModel excess = ExcessMassModel::even) {
+    Scene scene = rescale(load_scene(LBMTRACE_SOURCE_DIR "/golden/drop_splash/scene.json"), cells);
+    scene.physics.excess_mass = excess;
     tbb::global_control allow(tbb::global_control::max_allowed_parallelism, 4);
     std::vector<Run<T>> runs;
     const char* precision = sizeof(T) == 4 ? "float" : "double";
@@ -123,14 +123,15 @@ void check_determinism() {
                                      differing(ref.excess, o.excess) +
                                      differing(ref.flags, o.flags);
         std::printf(
-            "determinism drop_splash %d^3 %-6s %d steps, %d vs 1 threads: differing values: fill "
+            "determinism drop_splash %d^3 %-6s %s excess, %d steps, %d vs 1 threads: differing "
+            "values: fill "
             "%lld, density %lld, velocity %lld, flags %lld, stats mass %lld, lattice state %lld "
             "(bound 0 each); interface cells %lld; %.2f s vs %.2f s\n",
-            cells, precision, steps, thread_counts[k], static_cast<long long>(d_fill),
-            static_cast<long long>(d_density), static_cast<long long>(d_velocity),
-            static_cast<long long>(d_flags), static_cast<long long>(d_mass),
-            static_cast<long long>(d_state), static_cast<long long>(o.stats.interface), o.seconds,
-            ref.seconds);
+            cells, precision, excess_mass_name(excess), steps, thread_counts[k],
+            static_cast<long long>(d_fill), static_cast<long long>(d_density),
+            static_cast<long long>(d_velocity), static_cast<long long>(d_flags),
+            static_cast<long long>(d_mass), static_cast<long long>(d_state),
+            static_cast<long long>(o.stats.interface), o.seconds, ref.seconds);
         EXPECT_EQ(d_fill, 0);
         EXPECT_EQ(d_density, 0);
         EXPECT_EQ(d_velocity, 0);
@@ -146,6 +147,12 @@ TEST(Determinism, DropSplashFloatBitwiseEqualFor1And2And4Threads) {
 
 TEST(Determinism, DropSplashDoubleBitwiseEqualFor1And2And4Threads) {
     check_determinism<double>();
+}
+
+// The normal-weighted excess reads neighbours' fill for their normals while the gather runs;
+// once the same pass also wrote fill, which raced (the OpenCL crossval found it, 1e-5 in fill).
+TEST(Determinism, NormalExcessWeightsBitwiseEqualFor1And2And4Threads) {
+    check_determinism<float>(ExcessMassModel::normal);
 }
 
 }  // namespace
