@@ -173,7 +173,9 @@ TEST_F(SurfaceMethods, EveryMethodRendersTheSphereCloseToTheExactFrame) {
         const Tracer<double> tracer(
             s, test::sphere_fill_volume<double>(glm::ivec3(n), centre, radius));
         EXPECT_EQ(tracer.surface_stats().method, method);
-        if (method == SurfaceMethod::mesh) EXPECT_GT(tracer.surface_stats().mesh.triangles, 0u);
+        if (method == SurfaceMethod::mesh) {
+            EXPECT_GT(tracer.surface_stats().mesh.triangles, 0u);
+        }
         return tracer.render();
     };
     const Image exact_frame = frame(SurfaceMethod::trace);
