@@ -1,6 +1,8 @@
 #pragma once
 // Wall-clock timing on the steady clock.
+#include <algorithm>
 #include <chrono>
+#include <vector>
 
 namespace lbmtrace {
 
@@ -16,5 +18,12 @@ class Stopwatch {
   private:
     std::chrono::steady_clock::time_point start_;
 };
+
+/// The median of timed runs (the mean of the middle two for an even count); v must not be empty.
+inline double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
 
 }  // namespace lbmtrace

@@ -13,14 +13,7 @@ template <class T>
 CastSurface<T>::CastSurface(const LiquidVolumeIntersector<T>& exact,
                             const CastSettings<T>& settings)
     : exact_(exact), settings_(settings) {
-    // cast_ray checks its settings per ray; check them once here, where a bad one is the
-    // caller's error rather than a frame's.
-    if (!(settings.step > 0 && std::isfinite(double(settings.step))) ||
-        !(settings.normal_step > 0 && std::isfinite(double(settings.normal_step))) ||
-        settings.bisection_steps < 0) {
-        throw std::invalid_argument(
-            "cast: step and normal step must be positive and finite, bisection steps >= 0");
-    }
+    check_cast_settings(settings);  // once here, where a bad one is the caller's error
 }
 
 template <class T>

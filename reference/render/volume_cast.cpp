@@ -18,11 +18,17 @@ bool finite(const glm::vec<3, T>& v) {
 }
 
 template <class T>
-void check_settings(const DdaRay<T>& ray, const CastSettings<T>& settings) {
+void check_ray(const DdaRay<T>& ray) {
     if (!finite(ray.origin) || !finite(ray.direction))
         throw std::invalid_argument("cast: ray origin and direction must be finite");
     if (ray.direction == glm::vec<3, T>(0))
         throw std::invalid_argument("cast: ray direction is zero");
+}
+
+}  // namespace
+
+template <class T>
+void check_cast_settings(const CastSettings<T>& settings) {
     if (!(settings.step > 0) || !std::isfinite(settings.step))
         throw std::invalid_argument("cast: step " + std::to_string(settings.step) +
                                     " must be positive and finite");
@@ -34,8 +40,6 @@ void check_settings(const DdaRay<T>& ray, const CastSettings<T>& settings) {
         throw std::invalid_argument("cast: normal_step " + std::to_string(settings.normal_step) +
                                     " must be positive and finite");
 }
-
-}  // namespace
 
 template <class T>
 glm::vec<3, T> central_difference_normal(const Volume<T>& volume, const glm::vec<3, T>& p, T h) {
@@ -54,7 +58,8 @@ glm::vec<3, T> central_difference_normal(const Volume<T>& volume, const glm::vec
 template <class T>
 CastHit<T> cast_ray(const Volume<T>& volume, T iso, const DdaRay<T>& ray,
                     const CastSettings<T>& settings) {
-    check_settings(ray, settings);
+    check_ray(ray);
+    check_cast_settings(settings);
     CastHit<T> result;
     const std::optional<RaySegment<T>> segment = clip_to_grid(volume.dual_grid(), ray);
     if (!segment) return result;
@@ -122,6 +127,7 @@ CastHit<T> cast_ray(const Volume<T>& volume, T iso, const DdaRay<T>& ray,
 
 #define LBMTRACE_INSTANTIATE_CAST(T)                                                               \
     template glm::vec<3, T> central_difference_normal(const Volume<T>&, const glm::vec<3, T>&, T); \
+    template void check_cast_settings(const CastSettings<T>&);                                     \
     template CastHit<T> cast_ray(const Volume<T>&, T, const DdaRay<T>&, const CastSettings<T>&);
 
 LBMTRACE_INSTANTIATE_CAST(float)

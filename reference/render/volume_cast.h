@@ -61,6 +61,11 @@ template <class T>
 CastHit<T> cast_ray(const Volume<T>& volume, T iso, const DdaRay<T>& ray,
                     const CastSettings<T>& settings = {});
 
+/// Throws std::invalid_argument for a step or (with compute_normal) normal_step that is not
+/// positive and finite, or bisection_steps < 0: what cast_ray checks of its settings.
+template <class T>
+void check_cast_settings(const CastSettings<T>& settings);
+
 /// The liquid's outward unit normal at p by central differences of the interpolant with step h
 /// (6 samples): -grad / |grad|, or the zero vector where the difference gradient vanishes.
 template <class T>

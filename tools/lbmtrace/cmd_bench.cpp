@@ -34,12 +34,6 @@ struct BenchOptions {
     std::string device;
 };
 
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 /// STREAM-style copy bandwidth (bytes read + bytes written per second) on `threads` threads.
 double copy_bandwidth(int threads, int repeats) {
     const std::size_t n = std::size_t(1) << 26;  // 256 MiB per float array

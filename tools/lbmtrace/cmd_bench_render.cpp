@@ -16,9 +16,8 @@
 #include "common/scene.h"
 #include "common/timing.h"
 #include "reference/lbm/simulation.h"
-#include "reference/render/tracer.h"
 #include "tools/lbmtrace/commands.h"
-#include "tools/lbmtrace/render_input.h"
+#include "tools/lbmtrace/frame_render.h"
 
 namespace lbmtrace::cli {
 
@@ -31,46 +30,17 @@ struct BenchRenderOptions {
     int repeats = 3;
 };
 
+/// A method's frame, its times the medians of the runs, and its RMSE against the reference.
 struct Timed {
-    double prepare = 0, trace = 0;  ///< medians, seconds
-    render::RayCounts rays;
-    render::SurfaceStats surface;
+    FrameResult frame;
     double rmse = 0;
-    double total() const { return prepare + trace; }
+    double total() const { return frame.prepare_seconds + frame.trace_seconds; }
 };
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-}
 
 Timed time_method(const Scene& scene, const RenderSettings& settings, const Snapshot& snapshot,
                   const Image& reference, int repeats) {
-    std::vector<double> prepare, trace, extract, bvh;
-    Timed out;
-    for (int r = 0; r < repeats; ++r) {
-        Stopwatch p;
-        const render::Tracer<double> tracer(settings,
-                                            liquid_volume<double>(scene, settings, snapshot, ""));
-        prepare.push_back(p.seconds());
-        render::RenderStats stats;
-        Stopwatch t;
-        const Image image = tracer.render(&stats);
-        trace.push_back(t.seconds());
-        extract.push_back(tracer.surface_stats().mesh.extraction.extract_seconds);
-        bvh.push_back(tracer.surface_stats().mesh.bvh_seconds);
-        if (r == 0) {
-            out.rays = stats.rays;
-            out.surface = tracer.surface_stats();
-            CompareOptions options;
-            options.fail = 1.0;
-            out.rmse = compare_images(image, reference, options).rms_error;
-        }
-    }
-    out.prepare = median(prepare);
-    out.trace = median(trace);
-    out.surface.mesh.extraction.extract_seconds = median(extract);
-    out.surface.mesh.bvh_seconds = median(bvh);
+    Timed out{render_frame(scene, settings, snapshot, "", Precision::dual, {repeats, false})};
+    out.rmse = compare_images(out.frame.image, reference).rms_error;
     return out;
 }
 
@@ -90,9 +60,8 @@ int bench_render(const BenchRenderOptions& o, const GlobalOptions& g) {
 
     RenderSettings reference_settings = base;
     reference_settings.tracer.max_depth = max_tracer_depth;
-    const render::Tracer<double> reference_tracer(
-        reference_settings, liquid_volume<double>(scene, reference_settings, snapshot, ""));
-    const Image reference = reference_tracer.render();
+    const Image reference =
+        render_frame(scene, reference_settings, snapshot, "", Precision::dual).image;
 
     RenderSettings trace_settings = base, mesh_settings = base, cast_settings = base;
     mesh_settings.tracer.method = SurfaceMethod::mesh;
@@ -105,7 +74,9 @@ int bench_render(const BenchRenderOptions& o, const GlobalOptions& g) {
     // minutes.
     const Timed cast = time_method(scene, cast_settings, snapshot, reference, 1);
 
-    const auto mrays = [](const Timed& t) { return double(t.rays.total()) / t.trace / 1e6; };
+    const auto mrays = [](const Timed& t) {
+        return double(t.frame.stats.rays.total()) / t.frame.trace_seconds / 1e6;
+    };
     fmt::print(
         "bench render: {} at {}x{}x{} cells, step {} (simulated in {:.1f} s), {}x{} pixels, 1 "
         "sample, depth 8, caustics off, double, {} threads; medians of {} runs; RMSE against "
@@ -116,20 +87,21 @@ int bench_render(const BenchRenderOptions& o, const GlobalOptions& g) {
     fmt::print(
         "  trace     {:8.1f} ms/frame (min/max grid {:.1f} ms, tracing {:.1f} ms), {} rays "
         "({} camera, {} secondary, {} shadow, {} contact), {:.2f} Mrays/s, RMSE {:.4f}\n",
-        trace.total() * 1e3, trace.prepare * 1e3, trace.trace * 1e3, trace.rays.total(),
-        trace.rays.camera, trace.rays.secondary, trace.rays.shadow, trace.rays.contact,
-        mrays(trace), trace.rmse);
+        trace.total() * 1e3, trace.frame.prepare_seconds * 1e3, trace.frame.trace_seconds * 1e3,
+        trace.frame.stats.rays.total(), trace.frame.stats.rays.camera,
+        trace.frame.stats.rays.secondary, trace.frame.stats.rays.shadow,
+        trace.frame.stats.rays.contact, mrays(trace), trace.rmse);
     fmt::print(
         "  mesh      {:8.1f} ms/frame (extraction {:.1f} ms, BVH build {:.1f} ms, other "
         "setup {:.1f} ms, tracing {:.1f} ms; {} triangles), {:.2f} Mrays/s, RMSE {:.4f}\n",
-        mesh.total() * 1e3, mesh.surface.mesh.extraction.extract_seconds * 1e3,
-        mesh.surface.mesh.bvh_seconds * 1e3,
-        (mesh.prepare - mesh.surface.mesh.prepare_seconds()) * 1e3, mesh.trace * 1e3,
-        mesh.surface.mesh.triangles, mrays(mesh), mesh.rmse);
+        mesh.total() * 1e3, mesh.frame.surface.mesh.extraction.extract_seconds * 1e3,
+        mesh.frame.surface.mesh.bvh_seconds * 1e3,
+        (mesh.frame.prepare_seconds - mesh.frame.surface.mesh.prepare_seconds()) * 1e3,
+        mesh.frame.trace_seconds * 1e3, mesh.frame.surface.mesh.triangles, mrays(mesh), mesh.rmse);
     fmt::print(
         "  cast 1/4  {:8.1f} ms/frame (one run; tracing {:.1f} ms), {:.2f} Mrays/s, RMSE "
         "{:.4f}\n",
-        cast.total() * 1e3, cast.trace * 1e3, mrays(cast), cast.rmse);
+        cast.total() * 1e3, cast.frame.trace_seconds * 1e3, mrays(cast), cast.rmse);
     const bool faster = trace.total() <= mesh.total();
     const bool better = trace.rmse < mesh.rmse;
     fmt::print(

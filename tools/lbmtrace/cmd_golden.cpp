@@ -187,9 +187,7 @@ int update_scene(const GoldenScene& golden, const fs::path& dir, const GlobalOpt
                 render_frame(scene, settings, stored, volume.string(), Precision::dual);
             const FrameResult f =
                 render_frame(scene, settings, stored, volume.string(), Precision::single);
-            CompareOptions options;
-            options.fail = 1.0;  // figures only
-            const ImageComparison floor = compare_images(d.image, f.image, options);
+            const ImageComparison floor = compare_images(d.image, f.image);
             write_image(dir / frame_file(kind, step, "exr"), d.image);
             write_image(dir / frame_file(kind, step, "png"), d.image);
             const double tolerance =
@@ -258,10 +256,8 @@ bool check_scene(const GoldenScene& golden, const fs::path& dir, const GlobalOpt
                                                  (dir / volume).string(), Precision::dual);
             const fs::path file = dir / frame.at("file").get<std::string>();
             const Image stored = read_image(file);
-            CompareOptions options;
+            CompareOptions options;  // the verdict: visible pixels only (RMSE is checked below)
             options.fail = 1.0;
-            options.warn = 1.0;
-            options.visible = 0.05;
             options.max_visible_fraction = check_max_visible_fraction;
             const ImageComparison c =
                 compare_images(now.image, stored, options, "render", file.string());

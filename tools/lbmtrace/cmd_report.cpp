@@ -36,10 +36,8 @@
 #include "common/scene.h"
 #include "common/timing.h"
 #include "reference/lbm/simulation.h"
-#include "reference/render/tracer.h"
 #include "tools/lbmtrace/commands.h"
-#include "tools/lbmtrace/render_input.h"
-#include "tools/lbmtrace/render_method.h"
+#include "tools/lbmtrace/frame_render.h"
 
 namespace lbmtrace::cli {
 
@@ -99,73 +97,35 @@ std::vector<Config> configs(const TracerSettings& base) {
     return out;
 }
 
-/// What a camera's first rays hit, per pixel (sample 0 of each: every frame here has one).
-struct FirstHits {
-    std::vector<bool> liquid;
-    std::vector<glm::dvec3> normal;
-};
-
-FirstHits first_hits(const render::Tracer<double>& tracer) {
-    const Camera& camera = tracer.camera();
-    FirstHits out;
-    const std::size_t n = std::size_t(camera.width()) * camera.height();
-    out.liquid.resize(n);
-    out.normal.resize(n);
-    for (int y = 0; y < camera.height(); ++y) {
-        for (int x = 0; x < camera.width(); ++x) {
-            const Hit hit = tracer.first_hit(camera.primary_ray(x, y, 0));
-            const std::size_t i = std::size_t(y) * camera.width() + x;
-            out.liquid[i] = hit.kind == HitKind::liquid;
-            out.normal[i] = hit.normal;
-        }
-    }
-    return out;
-}
-
 struct Measured {
     double prepare_ms = 0, trace_ms = 0;
     double rmse = 0, disagree = 0, normal_deg = 0;
 };
 
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
+/// The frame's times and its errors against the reference frame (rendered with first hits).
 Measured measure(const Scene& scene, const RenderSettings& settings, const Snapshot& snapshot,
-                 const Image& reference, const FirstHits& reference_hits, int runs) {
-    std::vector<double> prepare, trace;
+                 const FrameResult& reference, int runs) {
+    const FrameResult frame =
+        render_frame(scene, settings, snapshot, "", Precision::dual, {runs, true});
     Measured m;
-    for (int run = 0; run < runs; ++run) {
-        Stopwatch p;
-        const render::Tracer<double> tracer(settings,
-                                            liquid_volume<double>(scene, settings, snapshot, ""));
-        prepare.push_back(p.seconds() * 1e3);
-        Stopwatch t;
-        const Image image = tracer.render();
-        trace.push_back(t.seconds() * 1e3);
-        if (run > 0) continue;
-        CompareOptions options;
-        options.fail = 1.0;
-        m.rmse = compare_images(image, reference, options).rms_error;
-        const FirstHits hits = first_hits(tracer);
-        std::int64_t disagree = 0, both = 0;
-        double angle = 0;
-        for (std::size_t i = 0; i < hits.liquid.size(); ++i) {
-            if (hits.liquid[i] != reference_hits.liquid[i]) ++disagree;
-            if (hits.liquid[i] && reference_hits.liquid[i]) {
-                ++both;
-                const double c =
-                    std::clamp(glm::dot(hits.normal[i], reference_hits.normal[i]), -1.0, 1.0);
-                angle += std::acos(c) * 180.0 / std::numbers::pi;
-            }
+    m.prepare_ms = frame.prepare_seconds * 1e3;
+    m.trace_ms = frame.trace_seconds * 1e3;
+    m.rmse = compare_images(frame.image, reference.image).rms_error;
+    std::int64_t disagree = 0, both = 0;
+    double angle = 0;
+    for (std::size_t i = 0; i < frame.first_hits.size(); ++i) {
+        const bool liquid = frame.first_hits[i].kind == HitKind::liquid;
+        const bool reference_liquid = reference.first_hits[i].kind == HitKind::liquid;
+        if (liquid != reference_liquid) ++disagree;
+        if (liquid && reference_liquid) {
+            ++both;
+            const double c = std::clamp(
+                glm::dot(frame.first_hits[i].normal, reference.first_hits[i].normal), -1.0, 1.0);
+            angle += std::acos(c) * 180.0 / std::numbers::pi;
         }
-        m.disagree = double(disagree) / double(hits.liquid.size());
-        m.normal_deg = both ? angle / double(both) : 0.0;
     }
-    m.prepare_ms = median(prepare);
-    m.trace_ms = median(trace);
+    m.disagree = double(disagree) / double(frame.first_hits.size());
+    m.normal_deg = both ? angle / double(both) : 0.0;
     return m;
 }
 
@@ -231,15 +191,12 @@ int run_report(const ReportOptions& o, const GlobalOptions& g) {
         RenderSettings reference_settings = base;
         reference_settings.tracer.method = SurfaceMethod::trace;
         reference_settings.tracer.max_depth = max_tracer_depth;
-        const render::Tracer<double> reference(
-            reference_settings, liquid_volume<double>(scene, reference_settings, snapshots[f], ""));
-        const Image reference_image = reference.render();
-        const FirstHits reference_hits = first_hits(reference);
+        const FrameResult reference =
+            render_frame(scene, reference_settings, snapshots[f], "", Precision::dual, {1, true});
         for (Row& row : rows) {
             RenderSettings settings = base;
             settings.tracer = row.config->tracer;
-            const Measured m =
-                measure(scene, settings, snapshots[f], reference_image, reference_hits, o.runs);
+            const Measured m = measure(scene, settings, snapshots[f], reference, o.runs);
             csv += fmt::format("{},{},{},{},{:.3f},{:.3f},{:.3f},{:.6g},{:.6g},{:.6g}\n",
                                row.config->curve, row.config->parameter,
                                surface_method_name(settings.tracer.method), steps[f], m.prepare_ms,
