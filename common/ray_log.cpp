@@ -338,4 +338,132 @@ RayEvent parse_ray_event_json(std::string_view line) {
     return e;
 }
 
+namespace {
+
+std::vector<const RayEvent*> without_notes(const std::vector<RayEvent>& events) {
+    std::vector<const RayEvent*> out;
+    for (const RayEvent& e : events)
+        if (e.kind != RayEventKind::note) out.push_back(&e);
+    return out;
+}
+
+/// Whether events[i..] starts a run of dual cells that no root follows.
+bool rootless_dual_cells(const std::vector<const RayEvent*>& events, std::size_t i) {
+    if (i >= events.size() || events[i]->kind != RayEventKind::dual_cell) return false;
+    while (i < events.size() && events[i]->kind == RayEventKind::dual_cell) ++i;
+    return i >= events.size() || events[i]->kind != RayEventKind::root;
+}
+
+}  // namespace
+
+RayLogComparison compare_ray_logs(const std::vector<RayEvent>& first,
+                                  const std::vector<RayEvent>& second, double t_tolerance) {
+    const std::vector<const RayEvent*> a = without_notes(first), b = without_notes(second);
+    RayLogComparison out;
+    // Indices into the note-free lists, mapped back to the callers' at the end.
+    std::size_t i = 0, j = 0;
+    const auto original = [](const std::vector<RayEvent>& events,
+                             const std::vector<const RayEvent*>& kept, std::size_t k) {
+        return k < kept.size() ? std::size_t(kept[k] - events.data()) : events.size();
+    };
+    const auto part = [&](std::string reason) {
+        out.agree = false;
+        out.first = original(first, a, i);
+        out.second = original(second, b, j);
+        out.reason = std::move(reason);
+        return out;
+    };
+    const auto close = [&](const char* what, double x, double y, std::string& why) {
+        if (x == y) return true;
+        const double d = std::abs(x - y);
+        if (d <= t_tolerance) {
+            out.max_t_difference = std::max(out.max_t_difference, d);
+            return true;
+        }
+        why = fmt::format("{} {:.9g} against {:.9g} (|difference| {:.3g} > {:.3g})", what, x, y, d,
+                          t_tolerance);
+        return false;
+    };
+    while (i < a.size() || j < b.size()) {
+        const bool a_cell = i < a.size() && a[i]->kind == RayEventKind::dual_cell;
+        const bool b_cell = j < b.size() && b[j]->kind == RayEventKind::dual_cell;
+        if (a_cell != b_cell) {
+            // One walk goes on where the other has stopped: fine when it finds nothing.
+            if (a_cell && rootless_dual_cells(a, i)) {
+                while (i < a.size() && a[i]->kind == RayEventKind::dual_cell) ++i, ++out.skipped;
+                continue;
+            }
+            if (b_cell && rootless_dual_cells(b, j)) {
+                while (j < b.size() && b[j]->kind == RayEventKind::dual_cell) ++j, ++out.skipped;
+                continue;
+            }
+        }
+        if (i >= a.size() || j >= b.size())
+            return part(fmt::format("one log ends: {} events against {}", a.size(), b.size()));
+        const RayEvent &x = *a[i], &y = *b[j];
+        if (x.kind != y.kind)
+            return part(fmt::format("{} against {}", ray_event_kind_name(x.kind),
+                                    ray_event_kind_name(y.kind)));
+        if (x.level != y.level) return part(fmt::format("level {} against {}", x.level, y.level));
+        std::string why;
+        bool same = true;
+        switch (x.kind) {
+            case RayEventKind::dual_cell:
+                if (x.cell != y.cell) {
+                    why = fmt::format("dual cell ({}, {}, {}) against ({}, {}, {})", x.cell.x,
+                                      x.cell.y, x.cell.z, y.cell.x, y.cell.y, y.cell.z);
+                    same = false;
+                } else {
+                    same =
+                        close("t_in", x.t_in, y.t_in, why) && close("t_out", x.t_out, y.t_out, why);
+                }
+                break;
+            case RayEventKind::root:
+                if (x.cell != y.cell || x.detail != y.detail) {
+                    why = fmt::format("root in ({}, {}, {}) {} against ({}, {}, {}) {}", x.cell.x,
+                                      x.cell.y, x.cell.z, x.detail, y.cell.x, y.cell.y, y.cell.z,
+                                      y.detail);
+                    same = false;
+                } else {
+                    same = close("t", x.t, y.t, why);
+                }
+                break;
+            case RayEventKind::liquid_hit:
+                if (x.inside != y.inside) {
+                    why = fmt::format("inside {} against {}", x.inside, y.inside);
+                    same = false;
+                } else {
+                    same = close("t", x.t, y.t, why);
+                }
+                break;
+            case RayEventKind::contact:
+            case RayEventKind::floor_hit:
+            case RayEventKind::box_hit:
+                if (x.detail != y.detail || x.box != y.box) {
+                    why = fmt::format("{} box {} against {} box {}", x.detail, x.box, y.detail,
+                                      y.box);
+                    same = false;
+                } else {
+                    same = close("t", x.t, y.t, why);
+                }
+                break;
+            case RayEventKind::shadow:
+                if (x.visible != y.visible) {
+                    why = fmt::format("light visible {} against {}", x.visible, y.visible);
+                    same = false;
+                }
+                break;
+            default:
+                break;
+        }
+        if (!same) return part(std::string(ray_event_kind_name(x.kind)) + ": " + why);
+        ++out.matched;
+        ++i;
+        ++j;
+    }
+    out.first = first.size();
+    out.second = second.size();
+    return out;
+}
+
 }  // namespace lbmtrace

@@ -94,4 +94,24 @@ std::string ray_event_json(const RayEvent& event);
 /// the problem for text that is not such an object (unknown kind, missing or mistyped field).
 RayEvent parse_ray_event_json(std::string_view line);
 
+/// Where two logs of the same sample (two tracers, say the CPU reference and the OpenCL port)
+/// agree and where they part.
+struct RayLogComparison {
+    bool agree = true;
+    std::size_t first = 0, second = 0;  ///< where they part: an index into each (or its size)
+    std::string reason;                 ///< what differs there
+    std::size_t matched = 0;            ///< event pairs that agree
+    std::size_t skipped = 0;            ///< dual cells left out as walk length (see below)
+    double max_t_difference = 0.0;      ///< over the matched t, t_in and t_out, in ray units
+};
+
+/// Compares two logs event by event: the same kind and level, the same dual cell, root kind,
+/// contact surface, box and shadow visibility, and every t (t, t_in, t_out) within
+/// `t_tolerance` (ray units). `note` events are left out. A walk may end earlier on one side
+/// than the other when it finds no root there (one tracer clips the liquid's walk at the
+/// nearest opaque surface, the other may not): such trailing dual cells, which no root follows,
+/// are skipped and counted.
+RayLogComparison compare_ray_logs(const std::vector<RayEvent>& first,
+                                  const std::vector<RayEvent>& second, double t_tolerance);
+
 }  // namespace lbmtrace

@@ -68,6 +68,8 @@ class CausticMap {
     glm::ivec2 texels() const { return texels_; }
     /// Texel (i along x, j along z), which must be on the map.
     const glm::dvec3& at(int i, int j) const { return values_[index(i, j)]; }
+    /// Sets texel (i, j), which must be on the map (a map built elsewhere, the OpenCL port's).
+    void set(int i, int j, const glm::dvec3& value) { values_[index(i, j)] = value; }
     const std::vector<glm::dvec3>& values() const { return values_; }
     /// The world (x, z) centre of texel (i, j).
     glm::dvec2 texel_centre(int i, int j) const;

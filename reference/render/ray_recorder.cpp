@@ -138,18 +138,23 @@ void RayRecorder<T>::record_shadow(const Hit& hit, int level, std::vector<RayEve
     if (light.type == LightType::none) return;
     const glm::dvec3 n = hit.normal;
     const glm::dvec3 origin = hit.position + tracer_.offset() * n;
+    // As Tracer::surface(): with caustics the liquid blocks the shadow ray (the caustic map
+    // brings the light that passes through it).
+    const LiquidShadow liquid =
+        tracer_.caustic_map() ? LiquidShadow::opaque : LiquidShadow::transparent;
     RayEvent shadow = event(RayEventKind::shadow, level);
     if (light.type == LightType::point) {
         const glm::dvec3 to_light = light.position - origin;
         const double cosine = glm::dot(n, to_light) / glm::length(to_light);
         shadow.direction = glm::normalize(to_light);
-        shadow.visible = cosine > 0 && !scene_->occluded(SceneRay{origin, to_light, 0.0, 1.0}, 1.0);
+        shadow.visible =
+            cosine > 0 && !scene_->occluded(SceneRay{origin, to_light, 0.0, 1.0}, 1.0, liquid);
     } else {
         const glm::dvec3 to_light = -light.direction;
         shadow.direction = to_light;
-        shadow.visible =
-            glm::dot(n, to_light) > 0 &&
-            !scene_->occluded(SceneRay{origin, to_light}, std::numeric_limits<double>::infinity());
+        shadow.visible = glm::dot(n, to_light) > 0 &&
+                         !scene_->occluded(SceneRay{origin, to_light},
+                                           std::numeric_limits<double>::infinity(), liquid);
     }
     events.push_back(shadow);
 }

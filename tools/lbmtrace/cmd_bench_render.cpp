@@ -18,6 +18,8 @@
 #include "reference/lbm/simulation.h"
 #include "tools/lbmtrace/commands.h"
 #include "tools/lbmtrace/frame_render.h"
+#include "tools/lbmtrace/render_backend.h"
+#include "tools/lbmtrace/render_input.h"
 
 namespace lbmtrace::cli {
 
@@ -28,6 +30,8 @@ struct BenchRenderOptions {
     int cells = 128;
     int size = 512;
     int repeats = 3;
+    std::string backend = "reference";
+    std::string device;
 };
 
 /// A method's frame, its times the medians of the runs, and its RMSE against the reference.
@@ -44,7 +48,43 @@ Timed time_method(const Scene& scene, const RenderSettings& settings, const Snap
     return out;
 }
 
+/// The OpenCL tracer on the same frame, beside the reference's trace in double and in float.
+void bench_opencl(const Scene& scene, const RenderSettings& settings, const Snapshot& snapshot,
+                  const Image& reference, const Timed& trace, const BenchRenderOptions& o) {
+    const Timed trace_float{
+        render_frame(scene, settings, snapshot, "", Precision::single, {o.repeats, false})};
+    const std::vector<float> values =
+        liquid_volume<float>(scene, settings, snapshot, "bench").values();
+    // One more run than asked: the first launch also compiles the kernel's work-group code
+    // (PoCL), which is setup, not frame time.
+    OpenClFrame cl = render_opencl_frame(settings, values, o.device, o.repeats + 1);
+    const double first = cl.run_seconds.front();
+    cl.run_seconds.erase(cl.run_seconds.begin());
+    const double seconds = median(cl.run_seconds);
+    const double rmse = compare_images(cl.image, reference).rms_error;
+    const double cl_rays = double(cl.stats.rays.total()) / seconds;
+    const double ref_rays = double(trace.frame.stats.rays.total()) / trace.frame.trace_seconds;
+    const double float_rays =
+        double(trace_float.frame.stats.rays.total()) / trace_float.frame.trace_seconds;
+    fmt::print(
+        "  trace float {:6.1f} ms/frame (reference, tracing {:.1f} ms), {:.2f} Mrays/s, RMSE "
+        "{:.4f}\n",
+        trace_float.total() * 1e3, trace_float.frame.trace_seconds * 1e3, float_rays / 1e6,
+        compare_images(trace_float.frame.image, reference).rms_error);
+    fmt::print(
+        "  opencl    {:8.1f} ms/frame on {} (median of {} runs after a first of {:.1f} ms; "
+        "setup {:.1f} ms, of it compile {:.1f} ms), {} rays, {:.2f} Mrays/s, RMSE {:.4f}\n",
+        seconds * 1e3, cl.device, cl.run_seconds.size(), first * 1e3, cl.setup_seconds * 1e3,
+        cl.compile_seconds * 1e3, cl.stats.rays.total(), cl_rays / 1e6, rmse);
+    fmt::print(
+        "  target (issue 4): OpenCL rays/s >= 0.5 x the reference tracer's: {:.2f} / {:.2f} = "
+        "{:.2f}x: {} (against the reference in float: {:.2f}x)\n",
+        cl_rays / 1e6, ref_rays / 1e6, cl_rays / ref_rays,
+        cl_rays >= 0.5 * ref_rays ? "met" : "NOT met", cl_rays / float_rays);
+}
+
 int bench_render(const BenchRenderOptions& o, const GlobalOptions& g) {
+    check_render_backend(o.backend, "", o.device);
     Scene scene = rescale(load_scene(o.scene), o.cells);
     RenderSettings base = parse_render_settings(scene);
     base.caustics.enabled = false;
@@ -109,6 +149,7 @@ int bench_render(const BenchRenderOptions& o, const GlobalOptions& g) {
         "<= {:.1f} ms: {}; trace error below mesh's: {:.4f} < {:.4f}: {}\n",
         trace.total() * 1e3, mesh.total() * 1e3, faster ? "met" : "NOT met", trace.rmse, mesh.rmse,
         better ? "met" : "NOT met");
+    if (o.backend == "opencl") bench_opencl(scene, trace_settings, snapshot, reference, trace, o);
     return 0;
 }
 
@@ -125,6 +166,10 @@ void register_bench_render(CLI::App& bench, const GlobalOptions& global, Command
         ->check(CLI::Range(8, 8192));
     sub->add_option("--repeats", o->repeats, "runs per figure; the median is shown")
         ->check(CLI::Range(1, 100));
+    sub->add_option("--backend", o->backend,
+                    "opencl: also time the OpenCL tracer on the same frame (default reference)")
+        ->check(CLI::IsMember({"reference", "opencl"}));
+    sub->add_option("--device", o->device, "opencl: device index or name substring");
     sub->fallthrough();
     sub->callback(
         [o, &global, &action] { action = [o, &global] { return bench_render(*o, global); }; });

@@ -35,6 +35,9 @@
 #include "reference/lbm/simulation.h"
 #include "tools/lbmtrace/commands.h"
 #include "tools/lbmtrace/frame_render.h"
+#include "tools/lbmtrace/golden_frames.h"
+#include "tools/lbmtrace/render_backend.h"
+#include "tools/lbmtrace/render_input.h"
 
 #ifndef LBMTRACE_VERSION
 #define LBMTRACE_VERSION "0.1.0"
@@ -47,76 +50,15 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
-struct GoldenScene {
-    std::string name;
-    std::vector<int> steps;
-};
-
-/// The golden scenes and the steps whose volumes they keep.
-const std::vector<GoldenScene>& golden_scenes() {
-    static const std::vector<GoldenScene> scenes = {
-        {"drop_splash", {500, 700}},
-        {"dam_break", {600}},
-        {"gas_bubble", {600}},
-        {"sphere", {0}},
-    };
-    return scenes;
-}
-
-struct FrameKind {
-    std::string name;
-    SurfaceMethod method;
-    int samples;
-    bool caustics;
-};
-
-const std::vector<FrameKind>& frame_kinds() {
-    static const std::vector<FrameKind> kinds = {
-        {"trace", SurfaceMethod::trace, 1, true},
-        {"cast", SurfaceMethod::cast, 1, false},
-        {"mesh", SurfaceMethod::mesh, 1, false},
-        {"look", SurfaceMethod::trace, 4, true},
-    };
-    return kinds;
-}
-
-/// The caustic map of golden frames whose scene does not set caustics itself: 2^19 photons on a
-/// map of 256 texels along the board, so 256 x 256 frames show little photon noise.
-constexpr std::int64_t golden_photons = std::int64_t{1} << 19;
-constexpr int golden_caustic_resolution = 256;
-constexpr double golden_cast_step = 0.25;
 /// --check: RMSE within this fraction of the noise floor, and this floor on the tolerance.
 constexpr double check_floor_fraction = 0.1;
 constexpr double check_min_rmse = 1e-6;
 constexpr double check_max_visible_fraction = 1e-3;
-
-const FrameKind& kind_named(const std::string& name, const fs::path& meta) {
-    for (const FrameKind& kind : frame_kinds())
-        if (kind.name == name) return kind;
-    throw InputError(fmt::format("{}: unknown frame kind '{}'", meta.string(), name));
-}
-
-/// The scene's render settings for one kind of golden frame.
-RenderSettings frame_settings(const Scene& scene, const FrameKind& kind) {
-    Scene copy = scene;
-    if (kind.caustics) {
-        const json* caustics = copy.render.is_object() && copy.render.contains("caustics")
-                                   ? &copy.render["caustics"]
-                                   : nullptr;
-        if (!caustics || *caustics == "off")
-            copy.render["caustics"] = {{"photons", golden_photons},
-                                       {"resolution", golden_caustic_resolution}};
-    } else {
-        copy.render["caustics"] = "off";
-    }
-    RenderSettings settings = parse_render_settings(copy);
-    settings.tracer.method = kind.method;
-    settings.tracer.cast_step = golden_cast_step;
-    settings.tracer.cast_bisection = 0;
-    settings.tracer.mesh_refine = 1;
-    settings.camera.samples_per_pixel = kind.samples;
-    return settings;
-}
+/// --check --backend opencl (issue 4): RMSE within this multiple of the noise floor, at least
+/// the minimum, and at most this fraction of pixels over 0.05.
+constexpr double opencl_floor_multiple = 2.0;
+constexpr double opencl_min_rmse = 1e-3;
+constexpr double opencl_max_visible_fraction = 5e-3;
 
 std::string frame_file(const FrameKind& kind, int step, const char* extension) {
     return fmt::format("{}_{}.{}", kind.name, step, extension);
@@ -130,6 +72,8 @@ struct GoldenOptions {
     bool update = false, check = false;
     std::vector<std::string> scenes;
     std::string dir = "golden";
+    std::string backend = "reference";
+    std::string device;
 };
 
 std::vector<GoldenScene> chosen_scenes(const GoldenOptions& o) {
@@ -182,7 +126,7 @@ int update_scene(const GoldenScene& golden, const fs::path& dir, const GlobalOpt
                                    {"simulation_seconds", simulate.seconds()}});
         const Snapshot stored = read_snapshot(volume);
         for (const FrameKind& kind : frame_kinds()) {
-            const RenderSettings settings = frame_settings(scene, kind);
+            const RenderSettings settings = golden_frame_settings(scene, kind);
             const FrameResult d =
                 render_frame(scene, settings, stored, volume.string(), Precision::dual);
             const FrameResult f =
@@ -240,7 +184,8 @@ json read_meta(const fs::path& file) {
 }
 
 /// Whether every frame of one scene passes; prints a line per frame.
-bool check_scene(const GoldenScene& golden, const fs::path& dir, const GlobalOptions& g) {
+bool check_scene(const GoldenScene& golden, const fs::path& dir, const GoldenOptions& o,
+                 const GlobalOptions& g) {
     const Scene scene = load_scene(dir / "scene.json");
     const fs::path meta_file = dir / "meta.json";
     const json meta = read_meta(meta_file);
@@ -248,30 +193,63 @@ bool check_scene(const GoldenScene& golden, const fs::path& dir, const GlobalOpt
     std::map<std::string, Snapshot> volumes;
     try {
         for (const json& frame : meta.at("frames")) {
-            const FrameKind& kind = kind_named(frame.at("kind").get<std::string>(), meta_file);
+            const FrameKind& kind =
+                frame_kind_named(frame.at("kind").get<std::string>(), meta_file);
             const std::string volume = frame.at("volume").get<std::string>();
             if (!volumes.count(volume)) volumes[volume] = read_snapshot(dir / volume);
-            const RenderSettings settings = frame_settings(scene, kind);
-            const FrameResult now = render_frame(scene, settings, volumes[volume],
-                                                 (dir / volume).string(), Precision::dual);
+            const RenderSettings settings = golden_frame_settings(scene, kind);
+            const bool opencl = o.backend == "opencl";
+            if (opencl && kind.method == SurfaceMethod::mesh) {
+                if (!g.quiet)
+                    fmt::print("{} {}: skipped (the mesh baseline runs on the reference only)\n",
+                               golden.name, frame.at("file").get<std::string>());
+                continue;
+            }
+            Image image;
+            double seconds = 0.0;
+            std::string extra;
+            if (opencl) {
+                std::vector<float> values;
+                if (settings.needs_liquid_tracing())
+                    values = liquid_volume<float>(scene, settings, volumes[volume],
+                                                  (dir / volume).string())
+                                 .values();
+                OpenClFrame cl = render_opencl_frame(settings, values, o.device);
+                image = std::move(cl.image);
+                seconds = cl.stats.seconds;
+                extra = fmt::format(" (setup {:.0f} ms: compile {:.0f} ms{})",
+                                    cl.setup_seconds * 1e3, cl.compile_seconds * 1e3,
+                                    cl.stats.caustics ? fmt::format(", photons {:.0f} ms",
+                                                                    cl.stats.photons.seconds * 1e3)
+                                                      : std::string());
+            } else {
+                FrameResult now = render_frame(scene, settings, volumes[volume],
+                                               (dir / volume).string(), Precision::dual);
+                image = std::move(now.image);
+                seconds = now.prepare_seconds + now.trace_seconds;
+            }
             const fs::path file = dir / frame.at("file").get<std::string>();
             const Image stored = read_image(file);
+            const double floor = frame.at("noise_floor").at("rmse").get<double>();
+            const double max_visible =
+                opencl ? opencl_max_visible_fraction : check_max_visible_fraction;
             CompareOptions options;  // the verdict: visible pixels only (RMSE is checked below)
             options.fail = 1.0;
-            options.max_visible_fraction = check_max_visible_fraction;
+            options.max_visible_fraction = max_visible;
             const ImageComparison c =
-                compare_images(now.image, stored, options, "render", file.string());
-            const double tolerance = frame.at("check_rmse").get<double>();
-            const double floor = frame.at("noise_floor").at("rmse").get<double>();
+                compare_images(image, stored, options, opencl ? "opencl" : "render", file.string());
+            const double tolerance = opencl
+                                         ? std::max(opencl_min_rmse, opencl_floor_multiple * floor)
+                                         : frame.at("check_rmse").get<double>();
             const bool pass = c.passed() && c.rms_error <= tolerance;
             all = all && pass;
             if (!g.quiet || !pass) {
                 fmt::print(
-                    "{} {}: RMSE {:.2e} (tolerance {:.2e}; float noise floor {:.2e}), {:.3f}% "
-                    "of pixels over 0.05 (at most {:.1f}%), {:.0f} ms: {}\n",
-                    golden.name, frame.at("file").get<std::string>(), c.rms_error, tolerance, floor,
-                    100 * c.visible_fraction, 100 * check_max_visible_fraction,
-                    (now.prepare_seconds + now.trace_seconds) * 1e3, pass ? "pass" : "FAIL");
+                    "{} {}{}: RMSE {:.2e} (tolerance {:.2e}; float noise floor {:.2e}), {:.3f}% "
+                    "of pixels over 0.05 (at most {:.1f}%), {:.0f} ms{}: {}\n",
+                    golden.name, frame.at("file").get<std::string>(), opencl ? " on OpenCL" : "",
+                    c.rms_error, tolerance, floor, 100 * c.visible_fraction, 100 * max_visible,
+                    seconds * 1e3, extra, pass ? "pass" : "FAIL");
             }
         }
     } catch (const json::exception& e) {
@@ -282,6 +260,9 @@ bool check_scene(const GoldenScene& golden, const fs::path& dir, const GlobalOpt
 
 int run_golden(const GoldenOptions& o, const GlobalOptions& g) {
     if (o.update == o.check) throw InputError("golden: give exactly one of --update and --check");
+    check_render_backend(o.backend, "", o.device);
+    if (o.update && o.backend != "reference")
+        throw InputError("golden --update: the goldens are the reference's (no --backend opencl)");
     const std::vector<GoldenScene> scenes = chosen_scenes(o);
     bool all = true;
     Stopwatch total;
@@ -296,7 +277,7 @@ int run_golden(const GoldenOptions& o, const GlobalOptions& g) {
         if (o.update) {
             update_scene(scene, dir, g);
         } else {
-            all = check_scene(scene, dir, g) && all;
+            all = check_scene(scene, dir, o, g) && all;
         }
     }
     if (o.check) {
@@ -316,6 +297,11 @@ void register_golden(CLI::App& app, const GlobalOptions& global, CommandAction& 
                   "re-render every golden frame and compare (exit 1 on failure)");
     sub->add_option("scenes", o->scenes, "golden scenes (default: all)");
     sub->add_option("--dir", o->dir, "the golden folder (default: golden)");
+    sub->add_option("--backend", o->backend,
+                    "--check with opencl: compare the OpenCL renderer's frames (tolerance 2x the "
+                    "noise floor, at least 1e-3; 0.5% of pixels over 0.05)")
+        ->check(CLI::IsMember({"reference", "opencl"}));
+    sub->add_option("--device", o->device, "opencl: device index or name substring");
     sub->callback(
         [o, &global, &action] { action = [o, &global] { return run_golden(*o, global); }; });
 }

@@ -18,6 +18,7 @@
 #include "reference/render/ray_recorder.h"
 #include "reference/render/tracer.h"
 #include "tools/lbmtrace/commands.h"
+#include "tools/lbmtrace/render_backend.h"
 #include "tools/lbmtrace/render_input.h"
 
 namespace lbmtrace::cli {
@@ -32,7 +33,9 @@ struct RayOptions {
     int sample = 0;
     std::optional<int> depth;
     bool json = false;
-    std::string precision = "double";
+    std::string precision;  ///< the reference's; empty: double
+    std::string backend = "reference";
+    std::string device;
 };
 
 /// "X,Y" as two integers; InputError otherwise.
@@ -57,9 +60,16 @@ std::pair<int, int> parse_pixel(const std::string& text) {
     return {integer(text.substr(0, comma)), integer(text.substr(comma + 1))};
 }
 
+/// One recorded sample, whichever tracer recorded it.
+struct Recorded {
+    std::vector<RayEvent> events;
+    glm::dvec3 radiance{0.0};
+    bool liquid = false;  ///< the liquid is traced
+};
+
 template <class T>
-int trace_ray(const Scene& scene, const RenderSettings& settings, const RayOptions& o, int px,
-              int py) {
+Recorded record_reference(const Scene& scene, const RenderSettings& settings, const RayOptions& o,
+                          int px, int py) {
     std::optional<render::Volume<T>> volume;
     if (settings.needs_liquid_tracing()) {
         const Snapshot snapshot = fill_snapshot(scene, o.volume, o.step);
@@ -67,18 +77,104 @@ int trace_ray(const Scene& scene, const RenderSettings& settings, const RayOptio
     }
     const render::Tracer<T> tracer(settings, std::move(volume));
     const render::RayRecorder<T> recorder(tracer);
-    const render::RayRecording recording = recorder.record(px, py, o.sample);
+    render::RayRecording recording = recorder.record(px, py, o.sample);
+    return {std::move(recording.events), recording.radiance, tracer.liquid() != nullptr};
+}
+
+Recorded record_opencl(const Scene& scene, const RenderSettings& settings, const RayOptions& o,
+                       int px, int py) {
+    std::vector<float> values;
+    if (settings.needs_liquid_tracing()) {
+        const Snapshot snapshot = fill_snapshot(scene, o.volume, o.step);
+        values = liquid_volume<float>(scene, settings, snapshot, o.volume).values();
+    }
+    OpenClRay ray = record_opencl_ray(settings, values, o.device, px, py, o.sample);
+    return {std::move(ray.events), ray.radiance, !values.empty()};
+}
+
+void print_radiance(const char* who, const Recorded& r) {
+    fmt::print("{}sample radiance ({:.9g}, {:.9g}, {:.9g}) from {} events\n", who, r.radiance.x,
+               r.radiance.y, r.radiance.z, r.events.size());
+}
+
+/// Both logs side by side, up to and including the first event where they part.
+int print_both(const Recorded& reference, const Recorded& opencl, const RayLogComparison& c,
+               double tolerance) {
+    const auto line = [](const std::vector<RayEvent>& events, std::size_t k) {
+        return k < events.size() ? format_ray_event(events[k]) : std::string("(end of log)");
+    };
+    std::size_t i = 0, j = 0;
+    fmt::print("{:<96} | {}\n", "reference", "opencl");
+    const std::size_t stop_i = c.agree ? reference.events.size() : c.first;
+    const std::size_t stop_j = c.agree ? opencl.events.size() : c.second;
+    while (i < stop_i || j < stop_j) {
+        // Notes and skipped dual cells show on their side alone.
+        const bool left = i < stop_i, right = j < stop_j;
+        const RayEvent* a = left ? &reference.events[i] : nullptr;
+        const RayEvent* b = right ? &opencl.events[j] : nullptr;
+        if (a && b && a->kind == b->kind) {
+            fmt::print("{:<96} | {}\n", line(reference.events, i++), line(opencl.events, j++));
+        } else if (a &&
+                   (!b || a->kind == RayEventKind::note || a->kind == RayEventKind::dual_cell)) {
+            fmt::print("{:<96} |\n", line(reference.events, i++));
+        } else {
+            fmt::print("{:<96} | {}\n", "", line(opencl.events, j++));
+        }
+    }
+    print_radiance("reference: ", reference);
+    print_radiance("opencl:    ", opencl);
+    if (c.agree) {
+        fmt::print(
+            "agree: {} events alike (kinds, levels, dual cells, roots, hits; t within {:.3g}, "
+            "largest difference {:.3g}); {} trailing dual cells without a root skipped\n",
+            c.matched, tolerance, c.max_t_difference, c.skipped);
+        return 0;
+    }
+    fmt::print("PART at reference event {} / opencl event {}: {}\n", c.first, c.second, c.reason);
+    fmt::print("  reference: {}\n  opencl:    {}\n", line(reference.events, c.first),
+               line(opencl.events, c.second));
+    fmt::print("(the {} events before agree; t within {:.3g})\n", c.matched, tolerance);
+    return 1;
+}
+
+int trace_ray(const Scene& scene, const RenderSettings& settings, const RayOptions& o, int px,
+              int py) {
+    const auto reference = [&] {
+        return o.precision == "float" ? record_reference<float>(scene, settings, o, px, py)
+                                      : record_reference<double>(scene, settings, o, px, py);
+    };
+    if (o.backend == "both") {
+        const Recorded ref = reference();
+        const Recorded cl = record_opencl(scene, settings, o, px, py);
+        const double tolerance = ray_log_t_tolerance_cells * settings.volume.cell_size;
+        const RayLogComparison c = compare_ray_logs(ref.events, cl.events, tolerance);
+        if (o.json) {
+            for (const RayEvent& e : ref.events) fmt::print("{}\n", ray_event_json(e));
+            for (const RayEvent& e : cl.events) fmt::print("{}\n", ray_event_json(e));
+            return c.agree ? 0 : 1;
+        }
+        fmt::print(
+            "{}: pixel ({}, {}) sample {} of {}, {}x{}, depth {}; reference {} against "
+            "OpenCL float\n",
+            scene.name, px, py, o.sample, settings.camera.samples_per_pixel, settings.camera.width,
+            settings.camera.height, settings.tracer.max_depth,
+            o.precision.empty() ? "double" : o.precision);
+        return print_both(ref, cl, c, tolerance);
+    }
+    const Recorded r =
+        o.backend == "opencl" ? record_opencl(scene, settings, o, px, py) : reference();
     if (o.json) {
-        for (const RayEvent& e : recording.events) fmt::print("{}\n", ray_event_json(e));
+        for (const RayEvent& e : r.events) fmt::print("{}\n", ray_event_json(e));
         return 0;
     }
     fmt::print("{}: pixel ({}, {}) sample {} of {}, {}x{}, depth {}, {}{}\n", scene.name, px, py,
                o.sample, settings.camera.samples_per_pixel, settings.camera.width,
-               settings.camera.height, settings.tracer.max_depth, o.precision,
-               tracer.liquid() ? "" : ", liquid not traced (IOR 1, no absorption)");
-    fmt::print("{}", format_ray_log(recording.events));
-    fmt::print("sample radiance ({:.9g}, {:.9g}, {:.9g}) from {} events\n", recording.radiance.x,
-               recording.radiance.y, recording.radiance.z, recording.events.size());
+               settings.camera.height, settings.tracer.max_depth,
+               o.backend == "opencl" ? std::string("OpenCL float")
+                                     : (o.precision.empty() ? "double" : o.precision),
+               r.liquid ? "" : ", liquid not traced (IOR 1, no absorption)");
+    fmt::print("{}", format_ray_log(r.events));
+    print_radiance("", r);
     return 0;
 }
 
@@ -116,8 +212,9 @@ int run_ray(const RayOptions& o) {
         throw InputError(fmt::format("--sample {}: must be 0 to {} ({} samples per pixel)",
                                      o.sample, spp - 1, spp));
     }
-    if (o.precision == "float") return trace_ray<float>(scene, settings, o, px, py);
-    return trace_ray<double>(scene, settings, o, px, py);
+    check_render_backend(o.backend == "both" ? "opencl" : o.backend,
+                         o.backend == "both" ? "" : o.precision, o.device);
+    return trace_ray(scene, settings, o, px, py);
 }
 
 }  // namespace
@@ -132,8 +229,13 @@ void register_ray(CLI::App& app, const GlobalOptions& /*global*/, CommandAction&
     sub->add_option("--sample", o->sample, "which of the pixel's samples (default 0)");
     sub->add_option("--depth", o->depth, "max tracer depth, 1 to 32 (camera ray = level 1)");
     sub->add_flag("--json", o->json, "one JSON event per line");
-    sub->add_option("--precision", o->precision, "tracer precision: float or double")
+    sub->add_option("--precision", o->precision,
+                    "the reference's precision: float or double (default double; OpenCL is float)")
         ->check(CLI::IsMember({"float", "double"}));
+    sub->add_option("--backend", o->backend,
+                    "reference, opencl, or both side by side with the first event where they part")
+        ->check(CLI::IsMember({"reference", "opencl", "both"}));
+    sub->add_option("--device", o->device, "opencl: device index or name substring");
     sub->callback([o, &action] { action = [o] { return run_ray(*o); }; });
 }
 

@@ -18,6 +18,7 @@
 #include "common/vdb_io.h"
 #include "reference/render/tracer.h"
 #include "tools/lbmtrace/commands.h"
+#include "tools/lbmtrace/render_backend.h"
 #include "tools/lbmtrace/render_input.h"
 #include "tools/lbmtrace/render_method.h"
 #include "tools/lbmtrace/user_grid.h"
@@ -40,7 +41,9 @@ struct RenderOptions {
     std::string grid;
     std::optional<double> iso;
     std::string out;
-    std::string precision = "double";
+    std::string precision;  ///< empty: double on the reference, float on OpenCL
+    std::string backend = "reference";
+    std::string device;
 };
 
 /// What the method's preparation took, for the summary line.
@@ -88,10 +91,38 @@ int render(const Scene& scene, const RenderSettings& settings, const Snapshot& s
             "{}), {} rays ({} camera, {} secondary, {} shadow, {} contact), {:.2f} Mrays/s -> "
             "{}\n",
             scene.name, image.width, image.height, settings.camera.samples_per_pixel,
-            settings.tracer.max_depth, method_text(settings.tracer), o.precision,
-            stats.seconds * 1e3, build_seconds * 1e3, preparation_text(tracer.surface_stats()),
+            settings.tracer.max_depth, method_text(settings.tracer),
+            o.precision.empty() ? "double" : o.precision, stats.seconds * 1e3, build_seconds * 1e3,
+            preparation_text(tracer.surface_stats()), r.total(), r.camera, r.secondary, r.shadow,
+            r.contact, double(r.total()) / std::max(stats.seconds, 1e-9) / 1e6, o.out);
+    }
+    return 0;
+}
+
+int render_opencl(const Scene& scene, const RenderSettings& settings, const Snapshot& snapshot,
+                  const RenderOptions& o, const GlobalOptions& g) {
+    std::vector<float> values;
+    if (settings.needs_liquid_tracing()) {
+        values = liquid_volume<float>(scene, settings, snapshot,
+                                      o.grid.empty() ? o.volume : o.volume + ":" + o.grid)
+                     .values();
+    }
+    const OpenClFrame frame = render_opencl_frame(settings, values, o.device);
+    write_image(o.out, frame.image);
+    if (!g.quiet) {
+        const render::RayCounts& r = frame.stats.rays;
+        fmt::print(
+            "{}: {}x{}, {} spp, depth {}, {}, OpenCL float on {}: frame {:.1f} ms (setup {:.1f} "
+            "ms, of it kernel compile {:.1f} ms{}), {} rays ({} camera, {} secondary, {} shadow, "
+            "{} contact), {:.2f} Mrays/s -> {}\n",
+            scene.name, frame.image.width, frame.image.height, settings.camera.samples_per_pixel,
+            settings.tracer.max_depth, method_text(settings.tracer), frame.device,
+            frame.stats.seconds * 1e3, frame.setup_seconds * 1e3, frame.compile_seconds * 1e3,
+            frame.stats.caustics
+                ? fmt::format(", photon map {:.1f} ms", frame.stats.photons.seconds * 1e3)
+                : std::string(),
             r.total(), r.camera, r.secondary, r.shadow, r.contact,
-            double(r.total()) / std::max(stats.seconds, 1e-9) / 1e6, o.out);
+            double(r.total()) / std::max(frame.stats.seconds, 1e-9) / 1e6, o.out);
     }
     return 0;
 }
@@ -148,6 +179,8 @@ int run_render(const RenderOptions& o, const GlobalOptions& g) {
     } else {
         snapshot = fill_snapshot(scene, o.volume, o.step);
     }
+    check_render_backend(o.backend, o.precision, o.device);
+    if (o.backend == "opencl") return render_opencl(scene, settings, snapshot, o, g);
     if (o.precision == "float") return render<float>(scene, settings, snapshot, o, g);
     return render<double>(scene, settings, snapshot, o, g);
 }
@@ -156,7 +189,7 @@ int run_render(const RenderOptions& o, const GlobalOptions& g) {
 
 void register_render(CLI::App& app, const GlobalOptions& global, CommandAction& action) {
     auto o = std::make_shared<RenderOptions>();
-    CLI::App* sub = app.add_subcommand("render", "render a frame (CPU reference tracer)");
+    CLI::App* sub = app.add_subcommand("render", "render a frame (CPU reference or OpenCL)");
     sub->add_option("scene", o->scene, "scene file (JSON)")->required();
     sub->add_option("--volume", o->volume, "snapshot file (.vdb) whose fill grid to render");
     sub->add_option("--step", o->step, "simulate N steps and render (0: the initial state)");
@@ -173,8 +206,13 @@ void register_render(CLI::App& app, const GlobalOptions& global, CommandAction& 
                     "OpenVDB file; voxel (i,j,k) is cell (i,j,k))");
     sub->add_option("--iso", o->iso, "with --grid: the grid's level to render (default 0.5)");
     sub->add_option("--out", o->out, "output image (.exr linear, .png sRGB)")->required();
-    sub->add_option("--precision", o->precision, "tracer precision: float or double")
+    sub->add_option("--precision", o->precision,
+                    "tracer precision: float or double (default: double; OpenCL: float only)")
         ->check(CLI::IsMember({"float", "double"}));
+    sub->add_option("--backend", o->backend, "reference (CPU, Embree) or opencl")
+        ->check(CLI::IsMember({"reference", "opencl"}));
+    sub->add_option("--device", o->device,
+                    "opencl: device index or name substring (default $LBMTRACE_CL_DEVICE)");
     sub->callback(
         [o, &global, &action] { action = [o, &global] { return run_render(*o, global); }; });
 }

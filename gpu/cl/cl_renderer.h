@@ -1,0 +1,75 @@
+#pragma once
+// The OpenCL port of the renderer (gpu/cl/kernels/trace.cl): the same frames as the reference
+// tracer (reference/render/tracer.h) from the same render settings and fill levels, in float,
+// one work-item per pixel; the photon map traced and splatted on the device; and one sample's
+// path as ray_log.h events, recorded by the tracer kernel itself.
+//
+// What it covers: methods trace and cast (mesh is the reference's alone: InputError), gradient
+// and smooth normals, point and directional lights, boxes, absorption, the environment map and
+// the caustic map. The scene geometry is analytic on the device (no Embree). The photon map is
+// built once, in the constructor, as the reference's Tracer does.
+//
+// Ray log: the events are the reference recorder's kinds in its order (ray_recorder.h). Two
+// differences in what they carry: the device walks the liquid only up to the nearest opaque
+// surface (Embree may call the reference's liquid callback before or after it finds that
+// surface, so the reference may list a few more dual cells past it), and it never writes `note`
+// events (it has no second intersector to disagree with).
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "common/image_io.h"
+#include "common/ray_log.h"
+#include "common/render_settings.h"
+#include "gpu/cl/opencl_adapter.h"
+#include "reference/render/photon_map.h"
+#include "reference/render/tracer.h"  // RayCounts
+
+namespace lbmtrace::gpu {
+
+struct ClRenderStats {
+    render::RayCounts rays;
+    double seconds = 0.0;  ///< the frame's kernel and read-back (photon map excluded)
+    bool caustics = false;
+    render::PhotonStats photons;  ///< the photon map's build (seconds: device time)
+};
+
+struct ClRayRecording {
+    std::vector<RayEvent> events;
+    glm::dvec3 radiance{0.0};
+    bool truncated = false;  ///< the path had more events than the log buffer holds
+};
+
+class ClRenderer {
+  public:
+    /// `volume`: the fill levels of settings.volume.cells, x fastest (empty: no liquid).
+    /// `device` as for choose_opencl_device. Throws InputError for the mesh method, a volume
+    /// of the wrong size or no matching device, std::runtime_error with the build log when the
+    /// kernels do not compile.
+    ClRenderer(const RenderSettings& settings, std::span<const float> volume,
+               const std::string& device = "");
+    ~ClRenderer();
+    ClRenderer(const ClRenderer&) = delete;
+    ClRenderer& operator=(const ClRenderer&) = delete;
+
+    /// The frame, RGB linear, camera.width x camera.height.
+    Image render(ClRenderStats* stats = nullptr);
+    /// Sample `sample` of pixel (px, py) as events; std::out_of_range outside the image.
+    ClRayRecording record(int px, int py, int sample = 0);
+
+    /// The caustic map the device built, or null without one.
+    const render::CausticMap* caustic_map() const;
+    const render::PhotonStats& photon_stats() const;
+    /// Seconds the OpenCL compiler took for this scene's program.
+    double compile_seconds() const;
+    const ClDeviceInfo& device() const;
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace lbmtrace::gpu

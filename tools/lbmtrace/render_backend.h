@@ -1,0 +1,54 @@
+#pragma once
+// The one dispatch point for the render backends: the CPU reference (float or double, Embree)
+// or the OpenCL port (float, gpu/cl/cl_renderer.h), for render, ray and bench render.
+#include <span>
+#include <string>
+
+#include "common/image_io.h"
+#include "common/ray_log.h"
+#include "common/render_settings.h"
+#include "reference/render/tracer.h"
+
+namespace lbmtrace::cli {
+
+/// InputError for a backend other than reference or opencl, double precision on OpenCL, or a
+/// --device without OpenCL. An empty precision is each backend's default.
+void check_render_backend(const std::string& backend, const std::string& precision,
+                          const std::string& device);
+
+/// One frame from the OpenCL renderer, with what it took.
+struct OpenClFrame {
+    Image image;
+    std::string device;            ///< the device's name
+    double setup_seconds = 0.0;    ///< the renderer's construction: compile, upload, photon map
+    double compile_seconds = 0.0;  ///< of it, the OpenCL compiler
+    /// The frame (seconds: the first run's kernel and read-back).
+    struct Stats {
+        render::RayCounts rays;
+        double seconds = 0.0;
+        bool caustics = false;
+        render::PhotonStats photons;
+    } stats;
+    std::vector<double> run_seconds;  ///< every timed run's
+};
+
+/// Renders `values` (the fill levels of settings.volume.cells, or empty for no liquid) on the
+/// OpenCL device `device`, `runs` times (>= 1). InputError when this build has no OpenCL.
+OpenClFrame render_opencl_frame(const RenderSettings& settings, std::span<const float> values,
+                                const std::string& device, int runs = 1);
+
+/// `ray --backend both` and the crossval compare t to this many cells (issue 4).
+inline constexpr double ray_log_t_tolerance_cells = 1e-4;
+
+/// One sample's path recorded by the OpenCL tracer.
+struct OpenClRay {
+    std::vector<RayEvent> events;
+    glm::dvec3 radiance{0.0};
+};
+
+/// Records sample `sample` of pixel (px, py) on the OpenCL device (InputError without OpenCL,
+/// std::out_of_range for a pixel outside the image).
+OpenClRay record_opencl_ray(const RenderSettings& settings, std::span<const float> values,
+                            const std::string& device, int px, int py, int sample);
+
+}  // namespace lbmtrace::cli
