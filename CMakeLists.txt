@@ -13,7 +13,10 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
     set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-add_compile_options(-Wall -Wextra -fno-math-errno)
+# No contraction into fused multiply-adds: GCC fuses by default for C++ (-ffp-contract=fast)
+# wherever -march=native finds FMA, so the reference's float results would depend on the build
+# machine, and the OpenCL kernels (FP_CONTRACT OFF) could not reproduce them.
+add_compile_options(-Wall -Wextra -fno-math-errno -ffp-contract=off)
 if(LBMTRACE_NATIVE)
     add_compile_options(-march=native)
 endif()

@@ -354,6 +354,24 @@ bool rootless_dual_cells(const std::vector<const RayEvent*>& events, std::size_t
     return i >= events.size() || events[i]->kind != RayEventKind::root;
 }
 
+/// The liquid's exit found on the floor or a box (contact): events[i..] is a run of dual cells,
+/// then root, liquid_hit (from inside) and contact, then the opaque hit `other` is too (same
+/// kind, t within tolerance). The number of events before that hit, or 0 when it is not so.
+std::size_t exit_at_contact(const std::vector<const RayEvent*>& events, std::size_t i,
+                            const RayEvent& other, double tolerance) {
+    if (other.kind != RayEventKind::floor_hit && other.kind != RayEventKind::box_hit) return 0;
+    std::size_t k = i;
+    while (k < events.size() && events[k]->kind == RayEventKind::dual_cell) ++k;
+    if (k + 3 >= events.size()) return 0;
+    const RayEvent &root = *events[k], &hit = *events[k + 1], &contact = *events[k + 2],
+                   &opaque = *events[k + 3];
+    if (root.kind != RayEventKind::root || hit.kind != RayEventKind::liquid_hit || !hit.inside ||
+        contact.kind != RayEventKind::contact || opaque.kind != other.kind ||
+        opaque.level != other.level || !(std::abs(opaque.t - other.t) <= tolerance))
+        return 0;
+    return k + 3 - i;
+}
+
 }  // namespace
 
 RayLogComparison compare_ray_logs(const std::vector<RayEvent>& first,
@@ -395,6 +413,21 @@ RayLogComparison compare_ray_logs(const std::vector<RayEvent>& first,
             }
             if (b_cell && rootless_dual_cells(b, j)) {
                 while (j < b.size() && b[j]->kind == RayEventKind::dual_cell) ++j, ++out.skipped;
+                continue;
+            }
+        }
+        // Where the liquid's exit coincides with the floor or a box, one side may find the root
+        // and apply the contact rule while the other meets the opaque surface first: the same
+        // hit either way.
+        if (i < a.size() && j < b.size() && a[i]->kind != b[j]->kind) {
+            if (const std::size_t n = exit_at_contact(a, i, *b[j], t_tolerance)) {
+                i += n;
+                out.skipped += n;
+                continue;
+            }
+            if (const std::size_t n = exit_at_contact(b, j, *a[i], t_tolerance)) {
+                j += n;
+                out.skipped += n;
                 continue;
             }
         }

@@ -101,7 +101,7 @@ struct RayLogComparison {
     std::size_t first = 0, second = 0;  ///< where they part: an index into each (or its size)
     std::string reason;                 ///< what differs there
     std::size_t matched = 0;            ///< event pairs that agree
-    std::size_t skipped = 0;            ///< dual cells left out as walk length (see below)
+    std::size_t skipped = 0;            ///< events left out as equivalent (see below)
     double max_t_difference = 0.0;      ///< over the matched t, t_in and t_out, in ray units
 };
 
@@ -110,7 +110,9 @@ struct RayLogComparison {
 /// `t_tolerance` (ray units). `note` events are left out. A walk may end earlier on one side
 /// than the other when it finds no root there (one tracer clips the liquid's walk at the
 /// nearest opaque surface, the other may not): such trailing dual cells, which no root follows,
-/// are skipped and counted.
+/// are skipped and counted. So are the root, liquid_hit and contact events of a liquid exit
+/// that lies on the floor or a box, where the other side meets that surface directly (the
+/// contact rule of tracer.h makes the two the same hit).
 RayLogComparison compare_ray_logs(const std::vector<RayEvent>& first,
                                   const std::vector<RayEvent>& second, double t_tolerance);
 

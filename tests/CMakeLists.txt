@@ -22,3 +22,9 @@ endforeach()
 if(TARGET validation_tests)
     target_sources(validation_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/lbmtrace/render_input.cpp)
 endif()
+
+# The render cross-validation renders the golden frames as `lbmtrace golden` defines them.
+if(TARGET crossval_tests)
+    target_sources(crossval_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/lbmtrace/render_input.cpp
+                                          ${PROJECT_SOURCE_DIR}/tools/lbmtrace/golden_frames.cpp)
+endif()

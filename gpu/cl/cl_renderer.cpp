@@ -45,6 +45,10 @@ class Defines {
     void real(const std::string& name, double x) {
         text_ += "#define " + name + " " + float_literal(x) + "\n";
     }
+    /// A double literal, for the kernel's optional double paths (cl_khr_fp64) alone.
+    void real_double(const std::string& name, double x) {
+        text_ += fmt::format("#define {} ({:.17e})\n", name, x);
+    }
     void integer(const std::string& name, std::int64_t x) {
         text_ += fmt::format("#define {} {}\n", name, x);
     }
@@ -269,6 +273,15 @@ std::string ClRenderer::Impl::defines(const glm::ivec3& cells, const glm::ivec3&
     const double tan_h = std::tan(0.5 * s.camera.fov_deg * pi / 180.0);
     d.real("CAM_TAN_H", tan_h);
     d.real("CAM_TAN_W", tan_h * double(camera.width()) / camera.height());
+    const char* const axes[3] = {"X", "Y", "Z"};
+    for (int c = 0; c < 3; ++c) {
+        d.real_double(std::string("CAMD_P") + axes[c], camera.position()[c]);
+        d.real_double(std::string("CAMD_F") + axes[c], camera.forward()[c]);
+        d.real_double(std::string("CAMD_R") + axes[c], camera.right()[c]);
+        d.real_double(std::string("CAMD_U") + axes[c], camera.up()[c]);
+    }
+    d.real_double("CAMD_TAN_H", tan_h);
+    d.real_double("CAMD_TAN_W", tan_h * double(camera.width()) / camera.height());
     return d.text() + event_defines();
 }
 

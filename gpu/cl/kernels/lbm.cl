@@ -17,8 +17,9 @@
 // The distributions are stored as deviations f_i - w_i from the rest state at rho = 1, the
 // reference's convention: float keeps its precision on the small part.
 
-// No contraction into fused multiply-adds: the reference is built without them, and the
-// cross-validation compares conversion decisions that sit on thresholds.
+// No contraction into fused multiply-adds: the reference is built without them (CMakeLists.txt,
+// -ffp-contract=off), and the cross-validation compares conversion decisions that sit on
+// thresholds.
 #pragma OPENCL FP_CONTRACT OFF
 
 __constant int ex[LATTICE_Q] = LATTICE_EX;

@@ -25,6 +25,21 @@
 
 #pragma OPENCL FP_CONTRACT OFF
 
+// Positions between bounces (ray origins, hit points, the floor and box planes) are kept in
+// double where the device has doubles, as the reference keeps its scene in double: a ray that
+// refracts five times would otherwise carry five float roundings of a point 50 cells from the
+// origin. The walk, the roots, normals and optics are float either way.
+#ifdef cl_khr_fp64
+#pragma OPENCL EXTENSION cl_khr_fp64 : enable
+typedef double real;
+typedef double3 real3;
+#define convert_real3 convert_double3
+#else
+typedef float real;
+typedef float3 real3;
+#define convert_real3 convert_float3
+#endif
+
 #define PI_F 3.14159265358979f
 #define INF_F INFINITY
 // tracer.cpp: below this cosine a new origin moves along the normal.
@@ -32,6 +47,17 @@
 // iso_intersect.cpp
 #define MAX_REFINEMENT_STEPS 100
 #define ROOT_TOLERANCE 1e-6f
+
+// ---- vector helpers -------------------------------------------------------------------------
+// As glm computes them (the reference's library), not as the built-ins may (fused, or with a
+// reciprocal square root of a few ulp): (x + y) + z, sqrt of that, and v * (1 / sqrt).
+
+float dot3(float3 a, float3 b) {
+    const float x = a.x * b.x, y = a.y * b.y, z = a.z * b.z;
+    return x + y + z;
+}
+float length3(float3 v) { return sqrt(dot3(v, v)); }
+float3 normalize3(float3 v) { return v * (1.0f / sqrt(dot3(v, v))); }
 
 // ---- the volume ---------------------------------------------------------------------------
 
@@ -386,6 +412,13 @@ __global float* log_event(Log* log, int kind, int level) {
     return e;
 }
 
+void put3r(__global float* e, int slot, real3 v) {
+    if (!e) return;
+    e[slot] = (float)v.x;
+    e[slot + 1] = (float)v.y;
+    e[slot + 2] = (float)v.z;
+}
+
 void put3(__global float* e, int slot, float3 v) {
     if (!e) return;
     e[slot] = v.x;
@@ -403,18 +436,19 @@ void put3(__global float* e, int slot, float3 v) {
 typedef struct {
     int kind;
     float t;
-    float3 position;
+    real3 position;
     float3 normal;
     int box;
     int inside;  // liquid: the ray started in the liquid
 } Hit;
 
 #if WITH_LIQUID
-float3 to_cells(float3 world) {
-    return (world - (float3)(VOLUME_ORIGIN_X, VOLUME_ORIGIN_Y, VOLUME_ORIGIN_Z)) / CELL_SIZE;
+float3 to_cells(real3 world) {
+    return convert_float3((world - (real3)(VOLUME_ORIGIN_X, VOLUME_ORIGIN_Y, VOLUME_ORIGIN_Z)) /
+                          (real)CELL_SIZE);
 }
 
-bool liquid_contains(__global const float* v, float3 world) {
+bool liquid_contains(__global const float* v, real3 world) {
     return sample_volume(v, to_cells(world)) >= ISO;
 }
 
@@ -453,7 +487,7 @@ bool cast_cells(__global const float* v, float3 o, float3 d, float t_min, float 
     const float of[3] = {o.x, o.y, o.z}, df[3] = {d.x, d.y, d.z};
     float t_in = t_min, t_out = t_max;
     if (!clip_lattice(&grid, of, df, &t_in, &t_out)) return false;
-    const float dt = (float)CAST_STEP / length(d);
+    const float dt = (float)CAST_STEP / length3(d);
     const float span = t_out - t_in;
     const float steps_real = ceil(span / dt);
     const int steps = max(1, (int)steps_real);
@@ -493,7 +527,7 @@ bool cast_cells(__global const float* v, float3 o, float3 d, float t_min, float 
                                   sample_volume(v, p + (float3)(0, 0, h)) -
                                       sample_volume(v, p - (float3)(0, 0, h))) /
                          (2.0f * h);
-        const float len = length(g);
+        const float len = length3(g);
         *normal = len > 0.0f && isfinite(len) ? -g / len : (float3)(0.0f);
         return true;
     }
@@ -503,11 +537,11 @@ bool cast_cells(__global const float* v, float3 o, float3 d, float t_min, float 
 
 // The first hit of the world ray over [t_min, t_max] with the liquid; logs each dual cell and
 // the root. The normal is the outward one (against the ray on entry where it vanishes).
-bool intersect_liquid(__global const float* v, __global const float2* ranges, float3 origin,
-                      float3 direction, float t_min, float t_max, Hit* hit, Log* log,
+bool intersect_liquid(__global const float* v, __global const float2* ranges, real3 origin,
+                      real3 direction, float t_min, float t_max, Hit* hit, Log* log,
                       int level) {
     const float3 o = to_cells(origin);
-    const float3 d = direction / CELL_SIZE;
+    const float3 d = convert_float3(direction / (real)CELL_SIZE);
     float t;
     float3 normal;
     int inside;
@@ -520,7 +554,7 @@ bool intersect_liquid(__global const float* v, __global const float2* ranges, fl
     const Lattice blocks = {{-1, -1, -1}, BLOCK, {0, 0, 0}, {BX, BY, BZ}};
     float seg_in = t_min, seg_out = t_max;
     if (!clip_lattice(&grid, of, df, &seg_in, &seg_out)) return false;
-    const float tolerance = ROOT_TOLERANCE / length(d);
+    const float tolerance = ROOT_TOLERANCE / length3(d);
     bool found = false;
     int3 found_cell = (int3)(0);
     Walk block;
@@ -583,17 +617,17 @@ bool intersect_liquid(__global const float* v, __global const float2* ranges, fl
     if (!found) return false;
     inside = sample_volume(v, o + t_min * d) >= ISO;
     const float3 g = gradient_at(v, found_cell, o + t * d);
-    const float len = length(g);
+    const float len = length3(g);
     normal = len > 0.0f ? -g / len : (float3)(0.0f);
 #endif
     if (!(t >= t_min && t <= t_max)) return false;
-    if (!(dot(normal, normal) > 0.0f)) {
-        const float3 along = normalize(direction);
+    if (!(dot3(normal, normal) > 0.0f)) {
+        const float3 along = normalize3(convert_float3(direction));
         normal = inside ? along : -along;
     }
     hit->kind = HIT_LIQUID;
     hit->t = t;
-    hit->position = origin + t * direction;
+    hit->position = origin + (real)t * direction;
     hit->normal = normal;
     hit->inside = inside;
     hit->box = -1;
@@ -602,7 +636,8 @@ bool intersect_liquid(__global const float* v, __global const float2* ranges, fl
 
 // Whether the ray meets the liquid's box over [t_min, t_max] (the reference's user geometry
 // bounds, rounded outward).
-bool meets_liquid_box(float3 o, float3 d, float t_min, float t_max) {
+bool meets_liquid_box(real3 origin, real3 direction, float t_min, float t_max) {
+    const float3 o = convert_float3(origin), d = convert_float3(direction);
     const float3 lo = (float3)(VOLUME_ORIGIN_X, VOLUME_ORIGIN_Y, VOLUME_ORIGIN_Z);
     const float3 hi = lo + CELL_SIZE * (float3)(NX, NY, NZ);
     const float of[3] = {o.x, o.y, o.z}, df[3] = {d.x, d.y, d.z};
@@ -631,39 +666,39 @@ bool meets_liquid_box(float3 o, float3 d, float t_min, float t_max) {
 // ---- floor and boxes ----------------------------------------------------------------------
 
 // The nearest of floor and boxes over [t_min, t_max]: their geometric normals face the ray.
-void intersect_opaque(__global const float* boxes, float3 o, float3 d, float t_min, float t_max,
+void intersect_opaque(__global const float* boxes, real3 o, real3 d, float t_min, float t_max,
                       Hit* hit) {
     hit->kind = HIT_NONE;
     hit->t = t_max;
     hit->box = -1;
     hit->inside = 0;
-    if (d.y != 0.0f) {
-        const float t = (FLOOR_Y - o.y) / d.y;
+    if (d.y != 0) {
+        const real t = ((real)FLOOR_Y - o.y) / d.y;
         if (t >= t_min && t <= hit->t) {
-            const float3 p = o + t * d;
+            const real3 p = o + t * d;
             if (p.x >= FLOOR_X0 && p.x <= FLOOR_X1 && p.z >= FLOOR_Z0 && p.z <= FLOOR_Z1) {
                 hit->kind = HIT_FLOOR;
-                hit->t = t;
-                hit->position = (float3)(p.x, FLOOR_Y, p.z);
+                hit->t = (float)t;
+                hit->position = (real3)(p.x, FLOOR_Y, p.z);
                 hit->normal = (float3)(0.0f, d.y > 0.0f ? -1.0f : 1.0f, 0.0f);
             }
         }
     }
-    const float of[3] = {o.x, o.y, o.z}, df[3] = {d.x, d.y, d.z};
+    const real of[3] = {o.x, o.y, o.z}, df[3] = {d.x, d.y, d.z};
     for (int b = 0; b < BOX_COUNT; ++b) {
         __global const float* box = boxes + 9 * b;
-        float t_enter = -INF_F, t_exit = INF_F;
+        real t_enter = -INF_F, t_exit = INF_F;
         int axis_enter = -1, axis_exit = -1;
         bool miss = false;
         for (int a = 0; a < 3; ++a) {
-            const float lo = box[a], hi = box[3 + a];
-            if (df[a] == 0.0f) {
+            const real lo = box[a], hi = box[3 + a];
+            if (df[a] == 0) {
                 if (of[a] < lo || of[a] > hi) miss = true;
                 continue;
             }
-            float ta = (lo - of[a]) / df[a], tb = (hi - of[a]) / df[a];
+            real ta = (lo - of[a]) / df[a], tb = (hi - of[a]) / df[a];
             if (ta > tb) {
-                const float s = ta;
+                const real s = ta;
                 ta = tb;
                 tb = s;
             }
@@ -677,7 +712,7 @@ void intersect_opaque(__global const float* boxes, float3 o, float3 d, float t_m
             }
         }
         if (miss || !(t_enter <= t_exit)) continue;
-        float t;
+        real t;
         int axis;
         if (t_enter >= t_min && axis_enter >= 0) {
             t = t_enter;
@@ -688,10 +723,10 @@ void intersect_opaque(__global const float* boxes, float3 o, float3 d, float t_m
         } else {
             continue;
         }
-        if (!(t <= hit->t) || (hit->kind != HIT_NONE && t == hit->t)) continue;
+        if (!(t <= hit->t) || (hit->kind != HIT_NONE && (float)t == hit->t)) continue;
         const float plane =
             (df[axis] > 0.0f) == (t == t_enter) ? box[axis] : box[3 + axis];
-        float3 p = o + t * d;
+        real3 p = o + t * d;
         float3 n = (float3)(0.0f);
         if (axis == 0) {
             p.x = plane;
@@ -704,7 +739,7 @@ void intersect_opaque(__global const float* boxes, float3 o, float3 d, float t_m
             n.z = df[2] > 0.0f ? -1.0f : 1.0f;
         }
         hit->kind = HIT_BOX;
-        hit->t = t;
+        hit->t = (float)t;
         hit->position = p;
         hit->normal = n;
         hit->box = b;
@@ -714,7 +749,7 @@ void intersect_opaque(__global const float* boxes, float3 o, float3 d, float t_m
 // The nearest surface (the tracer's scene query with the contact rule, tracer.h): a liquid hit
 // from inside with an opaque surface within 2 OFFSET past it is that surface.
 void intersect_scene(__global const float* v, __global const float2* ranges,
-                     __global const float* boxes, float3 o, float3 d, Hit* hit, Log* log,
+                     __global const float* boxes, real3 o, real3 d, Hit* hit, Log* log,
                      int level, int* contacts) {
     intersect_opaque(boxes, o, d, 0.0f, INF_F, hit);
 #if WITH_LIQUID
@@ -726,7 +761,7 @@ void intersect_scene(__global const float* v, __global const float2* ranges,
         if (opaque.kind == HIT_NONE || liquid.t <= opaque.t) {
             *hit = liquid;
             __global float* e = log_event(log, EV_LIQUID_HIT, level);
-            put3(e, LOG_POSITION, liquid.position);
+            put3r(e, LOG_POSITION, liquid.position);
             if (e) {
                 e[LOG_T] = liquid.t;
                 e[LOG_INSIDE] = liquid.inside;
@@ -750,7 +785,7 @@ void intersect_scene(__global const float* v, __global const float2* ranges,
 
 // Whether anything blocks origin + t d over [0, t_stop]; the liquid counts only with caustics.
 bool occluded(__global const float* v, __global const float2* ranges,
-              __global const float* boxes, float3 o, float3 d, float t_stop) {
+              __global const float* boxes, real3 o, real3 d, float t_stop) {
     Hit hit;
     intersect_opaque(boxes, o, d, 0.0f, t_stop, &hit);
     if (hit.kind != HIT_NONE) return true;
@@ -788,7 +823,7 @@ void fresnel(float cos_theta, float n1, float n2, float* R, float* T) {
 }
 
 bool refract(float3 incident, float3 normal, float n1, float n2, float3* out) {
-    const float dt = dot(incident, normal);
+    const float dt = dot3(incident, normal);
     const float3 facing = dt > 0.0f ? -normal : normal;
     const float cos_i = fmin(fabs(dt), 1.0f);
     const float eta = n1 / n2;
@@ -798,16 +833,17 @@ bool refract(float3 incident, float3 normal, float n1, float n2, float3* out) {
     return true;
 }
 
-float3 leave(float3 point, float3 side_normal, float3 direction) {
-    const float cosine = dot(direction, side_normal);
-    if (cosine >= MIN_OFFSET_COSINE) return point + (OFFSET / cosine) * direction;
-    return point + OFFSET * side_normal;
+real3 leave(real3 point, float3 side_normal, float3 direction) {
+    const float cosine = dot3(direction, side_normal);
+    if (cosine >= MIN_OFFSET_COSINE)
+        return point + ((real)OFFSET / (real)cosine) * convert_real3(direction);
+    return point + (real)OFFSET * convert_real3(side_normal);
 }
 
 // ---- shading ------------------------------------------------------------------------------
 
-float3 board_color(float x, float z) {
-    const float u = x - FLOOR_X0, w = z - FLOOR_Z0;
+float3 board_color(real x, real z) {
+    const real u = x - FLOOR_X0, w = z - FLOOR_Z0;
     if (!(u >= 0.0f && w >= 0.0f && x < FLOOR_X1 && z < FLOOR_Z1))
         return (float3)(OUTSIDE_R, OUTSIDE_G, OUTSIDE_B);
     const long i = (long)floor(u / BOARD_SQUARE), j = (long)floor(w / BOARD_SQUARE);
@@ -817,7 +853,7 @@ float3 board_color(float x, float z) {
 
 float3 sky(__global const float* env, float3 direction) {
 #if WITH_ENV_MAP
-    const float3 d = normalize(direction);
+    const float3 d = normalize3(direction);
     const float u = 0.5f + atan2(d.x, -d.z) / (2.0f * PI_F);
     const float vv = acos(clamp(d.y, -1.0f, 1.0f)) / PI_F;
     const float x = u * ENV_W - 0.5f, y = vv * ENV_H - 0.5f;
@@ -870,28 +906,29 @@ float3 shade(__global const float* v, __global const float2* ranges, __global co
     return (float3)(0.0f);
 #else
     const float3 n = hit->normal;
-    const float3 origin = hit->position + OFFSET * n;
+    const real3 origin = hit->position + (real)OFFSET * convert_real3(n);
     float3 irradiance = (float3)(0.0f);
     __global float* e = log_event(log, EV_SHADOW, level);
 #if LIGHT_TYPE == 1
-    const float3 to_light = (float3)(LIGHT_X, LIGHT_Y, LIGHT_Z) - origin;
-    const float distance2 = dot(to_light, to_light);
-    const float cosine = dot(n, to_light) / sqrt(distance2);
-    put3(e, LOG_DIRECTION, normalize(to_light));
+    const real3 towards = (real3)(LIGHT_X, LIGHT_Y, LIGHT_Z) - origin;
+    const float3 to_light = convert_float3(towards);
+    const float distance2 = dot3(to_light, to_light);
+    const float cosine = dot3(n, to_light) / sqrt(distance2);
+    put3(e, LOG_DIRECTION, normalize3(to_light));
     if (cosine > 0.0f) {
         ++*shadows;
-        if (!occluded(v, ranges, boxes, origin, to_light, 1.0f)) {
+        if (!occluded(v, ranges, boxes, origin, towards, 1.0f)) {
             irradiance = (float3)(LIGHT_R, LIGHT_G, LIGHT_B) * (cosine / distance2);
             if (e) e[LOG_VISIBLE] = 1.0f;
         }
     }
 #else
     const float3 to_light = -(float3)(LIGHT_X, LIGHT_Y, LIGHT_Z);
-    const float cosine = dot(n, to_light);
+    const float cosine = dot3(n, to_light);
     put3(e, LOG_DIRECTION, to_light);
     if (cosine > 0.0f) {
         ++*shadows;
-        if (!occluded(v, ranges, boxes, origin, to_light, INF_F)) {
+        if (!occluded(v, ranges, boxes, origin, convert_real3(to_light), INF_F)) {
             irradiance = (float3)(LIGHT_R, LIGHT_G, LIGHT_B) * cosine;
             if (e) e[LOG_VISIBLE] = 1.0f;
         }
@@ -899,7 +936,7 @@ float3 shade(__global const float* v, __global const float2* ranges, __global co
 #endif
 #if WITH_CAUSTICS
     if (hit->kind == HIT_FLOOR && hit->normal.y > 0.0f)
-        irradiance += caustic_at(map, hit->position.x, hit->position.z);
+        irradiance += caustic_at(map, (float)hit->position.x, (float)hit->position.z);
 #endif
     return color / PI_F * irradiance;
 #endif
@@ -916,8 +953,9 @@ float3 shade(__global const float* v, __global const float2* ranges, __global co
 #define ENTRY_FINISH 2
 
 typedef struct {
-    float3 a;           // ray: origin; TIR: (cosine, n1, n2); finish: absorption factor
-    float3 b;           // ray: direction; finish: (t, absorbed?, 0)
+    real3 origin;       // ray: its origin
+    float3 a;           // TIR: (cosine, n1, n2); finish: absorption factor
+    real3 b;            // ray: direction; finish: (t, absorbed?, 0)
     float3 throughput;  // the ray's weight in the pixel (before its own absorption)
     float weight;       // R or T: the factor from the parent's radiance to this one
     int level;
@@ -935,14 +973,14 @@ typedef struct {
 // reference's events in its order and the per-ray radiance events.
 float3 trace_ray(__global const float* v, __global const float2* ranges,
                  __global const float* boxes, __global const float* env,
-                 __global const float* map, float3 origin, float3 direction, Counts* counts,
+                 __global const float* map, real3 origin, real3 direction, Counts* counts,
                  Log* log) {
     Entry stack[STACK_SIZE];
     float3 acc[MAX_DEPTH + 2];  // logging: the radiance summed into each level's parent
     int top = 0;
     float3 pixel = (float3)(0.0f);
     const bool logging = log->events != 0;
-    stack[top].a = origin;
+    stack[top].origin = origin;
     stack[top].b = direction;
     stack[top].throughput = (float3)(1.0f);
     stack[top].weight = 1.0f;
@@ -965,11 +1003,11 @@ float3 trace_ray(__global const float* v, __global const float2* ranges,
         }
         if (entry.type == ENTRY_FINISH) {
             float3 out = acc[level] * entry.a;
-            if (entry.b.y != 0.0f) {
+            if (entry.b.y != 0) {
                 __global float* e = log_event(log, EV_ABSORBED, level);
                 put3(e, LOG_COLOR, entry.a);
                 put3(e, LOG_THROUGHPUT, entry.throughput);
-                if (e) e[LOG_T] = entry.b.x;
+                if (e) e[LOG_T] = (float)entry.b.x;
             }
             __global float* r = log_event(log, EV_RADIANCE, level);
             put3(r, LOG_COLOR, out);
@@ -979,8 +1017,8 @@ float3 trace_ray(__global const float* v, __global const float2* ranges,
         }
         if (logging) {
             __global float* e = log_event(log, entry.spawn, level);
-            put3(e, LOG_ORIGIN, entry.a);
-            put3(e, LOG_DIRECTION, entry.b);
+            put3r(e, LOG_ORIGIN, entry.origin);
+            put3r(e, LOG_DIRECTION, entry.b);
             if (entry.spawn != EV_CAMERA_RAY) put3(e, LOG_THROUGHPUT, entry.throughput);
         }
         if (level > MAX_DEPTH) {
@@ -993,10 +1031,12 @@ float3 trace_ray(__global const float* v, __global const float2* ranges,
             ++counts->camera;
         else
             ++counts->secondary;
-        const float3 o = entry.a, d = entry.b;
+        const real3 o = entry.origin;
+        const real3 dr = entry.b;
+        const float3 d = convert_float3(dr);
         const int log_start = log->count;
         Hit hit;
-        intersect_scene(v, ranges, boxes, o, d, &hit, log, level, &counts->contact);
+        intersect_scene(v, ranges, boxes, o, dr, &hit, log, level, &counts->contact);
         if (logging) {
             // The liquid_hit event (if any) takes this ray's throughput.
             for (int i = log_start; i < min(log->count, log->capacity); ++i) {
@@ -1035,7 +1075,7 @@ float3 trace_ray(__global const float* v, __global const float2* ranges,
                                          ? board_color(hit.position.x, hit.position.z)
                                          : vload3(3 * hit.box + 2, boxes);
                 e = log_event(log, hit.kind == HIT_FLOOR ? EV_FLOOR_HIT : EV_BOX_HIT, level);
-                put3(e, LOG_POSITION, hit.position);
+                put3r(e, LOG_POSITION, hit.position);
                 put3(e, LOG_NORMAL, hit.normal);
                 put3(e, LOG_COLOR, color);
                 if (e) {
@@ -1065,8 +1105,8 @@ float3 trace_ray(__global const float* v, __global const float2* ranges,
         // A liquid hit (Tracer::liquid_surface): exact Fresnel, both branches traced.
         const bool inside = hit.inside;
         const float n1 = inside ? IOR : 1.0f, n2 = inside ? 1.0f : IOR;
-        const float3 facing = dot(d, hit.normal) < 0.0f ? hit.normal : -hit.normal;
-        const float cosine = -dot(d, facing);
+        const float3 facing = dot3(d, hit.normal) < 0.0f ? hit.normal : -hit.normal;
+        const float cosine = -dot3(d, facing);
         float R, T;
         fresnel(cosine, n1, n2, &R, &T);
         {
@@ -1086,7 +1126,7 @@ float3 trace_ray(__global const float* v, __global const float2* ranges,
             acc[level] = (float3)(0.0f);
             Entry finish;
             finish.a = absorb;
-            finish.b = (float3)(hit.t, absorbed ? 1.0f : 0.0f, 0.0f);
+            finish.b = (real3)(hit.t, absorbed ? 1.0f : 0.0f, 0.0f);
             finish.throughput = entry.throughput;
             finish.weight = entry.weight;
             finish.level = level;
@@ -1098,8 +1138,8 @@ float3 trace_ray(__global const float* v, __global const float2* ranges,
         const bool refracts = T > 0.0f && refract(d, facing, n1, n2, &t_dir);
         if (refracts && (logging || level + 1 <= MAX_DEPTH)) {
             Entry e;
-            e.a = leave(hit.position, -facing, t_dir);
-            e.b = t_dir;
+            e.origin = leave(hit.position, -facing, t_dir);
+            e.b = convert_real3(t_dir);
             e.throughput = carried * T;
             e.weight = T;
             e.level = level + 1;
@@ -1109,7 +1149,7 @@ float3 trace_ray(__global const float* v, __global const float2* ranges,
         } else if (!refracts && logging) {
             Entry e;
             e.a = (float3)(cosine, n1, n2);
-            e.b = (float3)(0.0f);
+            e.b = (real3)(0.0f);
             e.throughput = entry.throughput;
             e.weight = 0.0f;
             e.level = level;
@@ -1118,10 +1158,10 @@ float3 trace_ray(__global const float* v, __global const float2* ranges,
             stack[top++] = e;
         }
         if (R > 0.0f && (logging || level + 1 <= MAX_DEPTH)) {
-            const float3 r_dir = d - 2.0f * dot(d, facing) * facing;
+            const float3 r_dir = d - 2.0f * dot3(d, facing) * facing;
             Entry e;
-            e.a = leave(hit.position, facing, r_dir);
-            e.b = r_dir;
+            e.origin = leave(hit.position, facing, r_dir);
+            e.b = convert_real3(r_dir);
             e.throughput = carried * R;
             e.weight = R;
             e.level = level + 1;
@@ -1156,14 +1196,32 @@ float2 sample_offset(int px, int py, int s) {
     return (float2)(((float)column + jx) / STRATA_X, ((float)row + jy) / STRATA_Y);
 }
 
-float3 camera_direction(float x, float y) {
-    const float ndc_x = 2.0f * x / WIDTH - 1.0f;
-    const float ndc_y = 1.0f - 2.0f * y / HEIGHT;
+// The camera ray's direction through image point (x, y), pixels. Where the device has doubles
+// the direction is computed in double and rounded once, as the reference's is: a camera ray
+// runs 100 cells and more before it meets the liquid, where float rounding of the direction
+// alone would move the hit by 1e-5 cells.
+#ifdef cl_khr_fp64
+#define EYE ((real3)(CAMD_PX, CAMD_PY, CAMD_PZ))
+real3 camera_direction(int px, int py, float2 offset) {
+    const double ndc_x = 2.0 * ((double)px + (double)offset.x) / WIDTH - 1.0;
+    const double ndc_y = 1.0 - 2.0 * ((double)py + (double)offset.y) / HEIGHT;
+    const double3 dir = (double3)(CAMD_FX, CAMD_FY, CAMD_FZ) +
+                        (ndc_x * CAMD_TAN_W) * (double3)(CAMD_RX, CAMD_RY, CAMD_RZ) +
+                        (ndc_y * CAMD_TAN_H) * (double3)(CAMD_UX, CAMD_UY, CAMD_UZ);
+    const double x = dir.x * dir.x, y = dir.y * dir.y, z = dir.z * dir.z;
+    return dir * (1.0 / sqrt(x + y + z));  // glm::normalize
+}
+#else
+#define EYE ((real3)(CAM_PX, CAM_PY, CAM_PZ))
+float3 camera_direction(int px, int py, float2 offset) {
+    const float ndc_x = 2.0f * ((float)px + offset.x) / WIDTH - 1.0f;
+    const float ndc_y = 1.0f - 2.0f * ((float)py + offset.y) / HEIGHT;
     const float3 dir = (float3)(CAM_FX, CAM_FY, CAM_FZ) +
                        (ndc_x * CAM_TAN_W) * (float3)(CAM_RX, CAM_RY, CAM_RZ) +
                        (ndc_y * CAM_TAN_H) * (float3)(CAM_UX, CAM_UY, CAM_UZ);
-    return normalize(dir);
+    return normalize3(dir);
 }
+#endif
 
 // One work-item per pixel; counts: camera, secondary, shadow and contact rays per pixel.
 __kernel void render_frame(__global const float* v, __global const float2* ranges,
@@ -1175,10 +1233,10 @@ __kernel void render_frame(__global const float* v, __global const float2* range
     Counts c = {0, 0, 0, 0};
     Log none = {0, 0, 0};
     float3 sum = (float3)(0.0f);
-    const float3 eye = (float3)(CAM_PX, CAM_PY, CAM_PZ);
+    const real3 eye = EYE;
     for (int s = 0; s < SPP; ++s) {
         const float2 offset = sample_offset(px, py, s);
-        const float3 d = camera_direction((float)px + offset.x, (float)py + offset.y);
+        const real3 d = camera_direction(px, py, offset);
         sum += trace_ray(v, ranges, boxes, env, map, eye, d, &c, &none);
     }
     const int pixel = px + WIDTH * py;
@@ -1196,8 +1254,8 @@ __kernel void record_ray(__global const float* v, __global const float2* ranges,
     Counts c = {0, 0, 0, 0};
     Log log = {events, 0, capacity};
     const float2 offset = sample_offset(px, py, s);
-    const float3 eye = (float3)(CAM_PX, CAM_PY, CAM_PZ);
-    const float3 d = camera_direction((float)px + offset.x, (float)py + offset.y);
+    const real3 eye = EYE;
+    const real3 d = camera_direction(px, py, offset);
     const float3 out = trace_ray(v, ranges, boxes, env, map, eye, d, &c, &log);
     if (capacity > 0) {
         events[LOG_PIXEL] = px;
@@ -1267,7 +1325,8 @@ void splat(volatile __global uint* map, float x, float z, float3 power) {
         }
 }
 
-bool ray_meets_box(float3 o, float3 d, float3 lo, float3 hi) {
+bool ray_meets_box(real3 origin, float3 d, float3 lo, float3 hi) {
+    const float3 o = convert_float3(origin);
     const float of[3] = {o.x, o.y, o.z}, df[3] = {d.x, d.y, d.z};
     const float lf[3] = {lo.x, lo.y, lo.z}, hf[3] = {hi.x, hi.y, hi.z};
     float t0 = 0.0f, t1 = INF_F;
@@ -1301,16 +1360,17 @@ __kernel void trace_photons(__global const float* v, __global const float2* rang
     const float r1 = rng_uniform(&rng), r2 = rng_uniform(&rng);
     const float3 axis = (float3)(EMIT_AX, EMIT_AY, EMIT_AZ);
     const float3 eu = (float3)(EMIT_UX, EMIT_UY, EMIT_UZ), ev = (float3)(EMIT_VX, EMIT_VY, EMIT_VZ);
-    float3 origin, direction;
+    real3 origin;
+    float3 direction;
 #if LIGHT_TYPE == 1
     const float cosine = 1.0f - r1 * (1.0f - EMIT_COS_MAX);
     const float sine = sqrt(fmax(0.0f, 1.0f - cosine * cosine));
     const float phi = 2.0f * PI_F * r2;
-    direction = normalize(cosine * axis + sine * (cos(phi) * eu + sin(phi) * ev));
-    origin = (float3)(LIGHT_X, LIGHT_Y, LIGHT_Z);
+    direction = normalize3(cosine * axis + sine * (cos(phi) * eu + sin(phi) * ev));
+    origin = (real3)(LIGHT_X, LIGHT_Y, LIGHT_Z);
 #else
     const float a = EMIT_A_MIN + r1 * EMIT_A_SIZE, b = EMIT_B_MIN + r2 * EMIT_B_SIZE;
-    origin = a * eu + b * ev + EMIT_S_START * axis;
+    origin = convert_real3(a * eu + b * ev + EMIT_S_START * axis);
     direction = axis;
 #endif
     const float3 lo = (float3)(VOLUME_ORIGIN_X, VOLUME_ORIGIN_Y, VOLUME_ORIGIN_Z);
@@ -1323,7 +1383,8 @@ __kernel void trace_photons(__global const float* v, __global const float2* rang
     int contacts = 0;
     for (int level = 1; level <= MAX_DEPTH; ++level) {
         Hit hit;
-        intersect_scene(v, ranges, boxes, origin, direction, &hit, &none, level, &contacts);
+        intersect_scene(v, ranges, boxes, origin, convert_real3(direction), &hit, &none, level,
+                        &contacts);
         if (hit.kind == HIT_NONE) return;
 #if WITH_ABSORPTION
         {
@@ -1338,7 +1399,7 @@ __kernel void trace_photons(__global const float* v, __global const float2* rang
 #endif
         if (hit.kind == HIT_FLOOR) {
             if (!specular) return;
-            splat(map, hit.position.x, hit.position.z, power);
+            splat(map, (float)hit.position.x, (float)hit.position.z, power);
             atomic_inc(&stats[1]);
             const float pw[3] = {power.x, power.y, power.z};
             for (int c = 0; c < 3; ++c)
@@ -1348,16 +1409,16 @@ __kernel void trace_photons(__global const float* v, __global const float2* rang
         if (hit.kind != HIT_LIQUID) return;  // a box absorbs it
         const bool inside = hit.inside;
         const float n1 = inside ? IOR : 1.0f, n2 = inside ? 1.0f : IOR;
-        const float3 facing = dot(direction, hit.normal) < 0.0f ? hit.normal : -hit.normal;
+        const float3 facing = dot3(direction, hit.normal) < 0.0f ? hit.normal : -hit.normal;
         float R, T;
-        fresnel(-dot(direction, facing), n1, n2, &R, &T);
+        fresnel(-dot3(direction, facing), n1, n2, &R, &T);
         specular = true;
         float3 t_dir;
         if (rng_uniform(&rng) >= R && refract(direction, facing, n1, n2, &t_dir)) {
             direction = t_dir;
             origin = leave(hit.position, -facing, direction);
         } else {
-            direction = direction - 2.0f * dot(direction, facing) * facing;
+            direction = direction - 2.0f * dot3(direction, facing) * facing;
             origin = leave(hit.position, facing, direction);
         }
     }

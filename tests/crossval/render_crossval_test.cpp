@@ -1,0 +1,209 @@
+// The OpenCL renderer against the CPU reference (issue 4, "Cross-validation tests"):
+// - every golden frame the port renders (trace, cast, look; mesh is the reference's alone),
+//   rendered by OpenCL from the golden's stored volume, against the golden EXR: RMSE within
+//   2x the recorded float/double noise floor (at least 1e-3), at most 0.5% of pixels over 0.05
+//   (`lbmtrace golden --check --backend opencl`, one test per golden scene);
+// - the device's caustic map against the reference's, within the bound the photon count sets;
+// - ray logs of 100 pixels spread over each golden trace frame: the same events (kinds, levels,
+//   dual cells, roots, hits) on both sides, t within 1e-4 cells.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "common/ray_log.h"
+#include "common/render_settings.h"
+#include "common/scene.h"
+#include "common/timing.h"
+#include "common/vdb_io.h"
+#include "gpu/cl/cl_renderer.h"
+#include "reference/render/liquid_intersector.h"
+#include "reference/render/photon_map.h"
+#include "reference/render/ray_recorder.h"
+#include "reference/render/tracer.h"
+#include "tests/support/cli.h"
+#include "tools/lbmtrace/golden_frames.h"
+#include "tools/lbmtrace/render_input.h"
+
+namespace lbmtrace {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path golden_dir(const std::string& scene) {
+    return fs::path(LBMTRACE_SOURCE_DIR) / "golden" / scene;
+}
+
+class GoldenOnOpenCl : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(GoldenOnOpenCl, FramesMatchTheGoldenWithinTwiceTheNoiseFloor) {
+    const test::CommandResult r = test::run_command(
+        std::string(LBMTRACE_BINARY) + " golden --check --backend opencl " + GetParam() +
+        " --dir " + test::quoted(fs::path(LBMTRACE_SOURCE_DIR) / "golden"));
+    std::printf("exit %d, output:\n%s", r.status, r.output.c_str());
+    EXPECT_EQ(r.status, 0);
+    EXPECT_NE(r.output.find("all frames pass"), std::string::npos);
+    EXPECT_EQ(r.output.find("FAIL"), std::string::npos);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllScenes, GoldenOnOpenCl,
+                         ::testing::Values("drop_splash", "dam_break", "gas_bubble", "sphere"));
+
+/// One golden step's scene, its trace-frame settings and its stored fill levels.
+struct GoldenStep {
+    Scene scene;
+    RenderSettings settings;
+    render::Volume<float> volume;
+};
+
+GoldenStep golden_step(const std::string& name, int step) {
+    const fs::path dir = golden_dir(name);
+    GoldenStep out{load_scene(dir / "scene.json"), {}, {}};
+    out.settings = cli::golden_frame_settings(out.scene, cli::frame_kinds().front());  // trace
+    const fs::path volume = dir / ("volume_" + std::to_string(step) + ".vdb");
+    out.volume =
+        cli::liquid_volume<float>(out.scene, out.settings, read_snapshot(volume), volume.string());
+    return out;
+}
+
+TEST(CausticMapOnOpenCl, MatchesTheReferenceWithinItsPhotonNoise) {
+    const GoldenStep g = golden_step("drop_splash", 500);
+    ASSERT_TRUE(g.settings.with_caustics());
+    Stopwatch reference_watch;
+    const render::LiquidVolumeIntersector<float> liquid(
+        render::Volume<float>(g.volume), g.settings.volume, float(g.settings.tracer.iso),
+        g.settings.tracer.normals);
+    render::PhotonStats ref_stats;
+    const render::CausticMap ref = render::build_photon_map(g.settings, liquid, &ref_stats);
+    const double reference_seconds = reference_watch.seconds();
+    gpu::ClRenderer renderer(g.settings, g.volume.values());
+    ASSERT_NE(renderer.caustic_map(), nullptr);
+    const render::CausticMap& cl = *renderer.caustic_map();
+    const render::PhotonStats& cl_stats = renderer.photon_stats();
+    ASSERT_EQ(cl.texels(), ref.texels());
+
+    // The bound. Each photon carries at most p (the emitted power per photon) and spreads it
+    // over its kernel's disc, area a = pi R^2, so a texel of irradiance E holds at least
+    // n = E a / p photons, and a photon-map estimate of it has a relative standard deviation of
+    // at most 1 / sqrt(n): sigma = sqrt(E p / a). Two independent maps of N photons would differ
+    // by sqrt(2) sigma per texel in RMS; the two here share every photon's random numbers, so
+    // they must differ by less. The bound is that independent-estimate RMS over the lit texels.
+    const double p = ref_stats.emitted_power.x / double(ref_stats.emitted);
+    const double radius = g.settings.caustics.kernel_radius;
+    const double a = M_PI * radius * radius;
+    double diff2 = 0, sigma2 = 0, signal2 = 0;
+    int lit = 0;
+    for (int j = 0; j < ref.texels().y; ++j)
+        for (int i = 0; i < ref.texels().x; ++i) {
+            const double e_ref = ref.at(i, j).x, e_cl = cl.at(i, j).x;
+            if (!(e_ref > 0 || e_cl > 0)) continue;
+            ++lit;
+            diff2 += (e_ref - e_cl) * (e_ref - e_cl);
+            sigma2 += 2.0 * std::max(e_ref, e_cl) * p / a;
+            signal2 += e_ref * e_ref;
+        }
+    ASSERT_GT(lit, 0);
+    const double rms = std::sqrt(diff2 / lit), bound = std::sqrt(sigma2 / lit);
+    const double total_ref = ref.total_power().x, total_cl = cl.total_power().x;
+    const double power_bound = 3.0 / std::sqrt(double(ref_stats.on_floor));
+    std::printf(
+        "caustic map, drop_splash step 500, %lld photons on %dx%d texels (red channel):\n"
+        "  photons through the box %lld (reference) / %lld (OpenCL), on the floor %lld / %lld\n"
+        "  texel RMS difference %.4g over %d lit texels (RMS irradiance %.4g); bound %.4g "
+        "(independent maps' photon noise)\n"
+        "  map power %.6g / %.6g: relative difference %.3g (bound 3 / sqrt(floor photons) = "
+        "%.3g)\n"
+        "  build: reference %.0f ms, OpenCL %.0f ms\n",
+        (long long)ref_stats.emitted, ref.texels().x, ref.texels().y,
+        (long long)ref_stats.through_box, (long long)cl_stats.through_box,
+        (long long)ref_stats.on_floor, (long long)cl_stats.on_floor, rms, lit,
+        std::sqrt(signal2 / lit), bound, total_ref, total_cl,
+        std::abs(total_cl - total_ref) / total_ref, power_bound, reference_seconds * 1e3,
+        cl_stats.seconds * 1e3);
+    EXPECT_LE(rms, bound);
+    EXPECT_LE(std::abs(total_cl - total_ref) / total_ref, power_bound);
+    EXPECT_LE(std::abs(double(cl_stats.on_floor - ref_stats.on_floor)),
+              3.0 * std::sqrt(double(ref_stats.on_floor)));
+}
+
+TEST(CausticMapOnOpenCl, IsTheSameWhateverTheOrderOfArrival) {
+    // Two builds run the photons in whatever order the device schedules them; fixed-point sums
+    // make the maps bitwise equal anyway.
+    const GoldenStep g = golden_step("gas_bubble", 600);
+    gpu::ClRenderer first(g.settings, g.volume.values());
+    gpu::ClRenderer second(g.settings, g.volume.values());
+    ASSERT_NE(first.caustic_map(), nullptr);
+    std::size_t differ = 0;
+    for (std::size_t t = 0; t < first.caustic_map()->values().size(); ++t)
+        differ += first.caustic_map()->values()[t] != second.caustic_map()->values()[t];
+    std::printf("%zu of %zu texels differ between two builds\n", differ,
+                first.caustic_map()->values().size());
+    EXPECT_EQ(differ, 0u);
+}
+
+class RayLogsOnOpenCl : public ::testing::TestWithParam<std::pair<std::string, int>> {};
+
+// Against the reference in float. (Against the reference in double the bound cannot hold: the
+// reference's own float build parts from its double build by more than 1e-4 on 3 to 14% of
+// these pixels, where a ray crosses a dual-cell face at a grazing angle after a few
+// refractions.)
+TEST_P(RayLogsOnOpenCl, HundredPixelsFollowTheSamePath) {
+    const auto& [name, step] = GetParam();
+    GoldenStep g = golden_step(name, step);
+    const double tolerance = 1e-4 * g.settings.volume.cell_size;
+    gpu::ClRenderer device(g.settings, g.volume.values());
+    const render::Tracer<float> tracer(g.settings, render::Volume<float>(g.volume));
+    const render::RayRecorder<float> recorder(tracer);
+    const int w = g.settings.camera.width, h = g.settings.camera.height;
+    int agree = 0, pixels = 0;
+    std::size_t events = 0, skipped = 0;
+    double max_dt = 0;
+    const auto line = [](const std::vector<RayEvent>& e, std::size_t k) {
+        return k < e.size() ? format_ray_event(e[k]) : std::string("(end of log)");
+    };
+    for (int row = 0; row < 10; ++row)
+        for (int column = 0; column < 10; ++column) {
+            const int px = (2 * column + 1) * w / 20, py = (2 * row + 1) * h / 20;
+            const render::RayRecording ref = recorder.record(px, py, 0);
+            const gpu::ClRayRecording cl = device.record(px, py, 0);
+            const RayLogComparison c = compare_ray_logs(ref.events, cl.events, tolerance);
+            ++pixels;
+            events += c.matched;
+            skipped += c.skipped;
+            max_dt = std::max(max_dt, c.max_t_difference);
+            if (c.agree) {
+                ++agree;
+                continue;
+            }
+            ADD_FAILURE() << name << " step " << step << " pixel (" << px << ", " << py
+                          << "): the logs part at reference event " << c.first << ", OpenCL event "
+                          << c.second << ": " << c.reason
+                          << "\n  reference: " << line(ref.events, c.first)
+                          << "\n  opencl:    " << line(cl.events, c.second)
+                          << "\n  (lbmtrace ray --backend both --precision float shows both logs)";
+        }
+    std::printf(
+        "%s step %d: %d of %d pixels follow the reference's path (%zu events alike: kinds, "
+        "levels, dual cells, roots, hits; %zu equivalent ones skipped), largest t difference "
+        "%.3g (bound %.3g)\n",
+        name.c_str(), step, agree, pixels, events, skipped, max_dt, tolerance);
+    EXPECT_EQ(agree, pixels);
+}
+
+INSTANTIATE_TEST_SUITE_P(GoldenTraceFrames, RayLogsOnOpenCl,
+                         ::testing::Values(std::pair{std::string("drop_splash"), 500},
+                                           std::pair{std::string("drop_splash"), 700},
+                                           std::pair{std::string("dam_break"), 600},
+                                           std::pair{std::string("gas_bubble"), 600},
+                                           std::pair{std::string("sphere"), 0}),
+                         [](const auto& info) {
+                             return info.param.first + "_" + std::to_string(info.param.second);
+                         });
+
+}  // namespace
+}  // namespace lbmtrace
