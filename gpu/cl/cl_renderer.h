@@ -4,8 +4,9 @@
 // one work-item per pixel; the photon map traced and splatted on the device; and one sample's
 // path as ray_log.h events, recorded by the tracer kernel itself.
 //
-// What it covers: methods trace and cast (mesh is the reference's alone: InputError), gradient
-// and smooth normals, point and directional lights, boxes, absorption, the environment map and
+// What it covers: methods trace, cast and mesh (the mesh is the reference's marching cubes,
+// extracted on the host, binned by dual cell and traced on the device), gradient and smooth
+// normals, point and directional lights, boxes, absorption, the environment map and
 // the caustic map. The scene geometry is analytic on the device (no Embree). The photon map is
 // built once, in the constructor, as the reference's Tracer does.
 //
@@ -46,8 +47,8 @@ struct ClRayRecording {
 class ClRenderer {
   public:
     /// `volume`: the fill levels of settings.volume.cells, x fastest (empty: no liquid).
-    /// `device` as for choose_opencl_device. Throws InputError for the mesh method, a volume
-    /// of the wrong size or no matching device, std::runtime_error with the build log when the
+    /// `device` as for choose_opencl_device. Throws InputError for a volume of the wrong size
+    /// or no matching device, std::runtime_error with the build log when the
     /// kernels do not compile.
     ClRenderer(const RenderSettings& settings, std::span<const float> volume,
                const std::string& device = "");

@@ -177,6 +177,7 @@ class PhotonTracer {
         const glm::dvec3& absorption = settings_.liquid.absorption;
         const T ior = T(settings_.liquid.ior);
         bool specular = false;
+        std::optional<bool> in_liquid;  // from the path once it has met the liquid (tracer.h)
         for (int level = 1; level <= settings_.tracer.max_depth; ++level) {
             Hit hit = scene_.intersect(SceneRay{origin, direction});
             if (hit.kind == HitKind::liquid && hit.starts_inside) {
@@ -186,8 +187,9 @@ class PhotonTracer {
             }
             if (!hit.hit()) return std::nullopt;
             if (absorption != glm::dvec3(0.0)) {
-                const bool inside =
-                    hit.kind == HitKind::liquid ? hit.starts_inside : liquid_.contains(origin);
+                const bool inside = hit.kind == HitKind::liquid
+                                        ? hit.starts_inside
+                                        : (in_liquid ? *in_liquid : liquid_.contains(origin));
                 if (inside) {
                     for (int c = 0; c < 3; ++c) {
                         if (absorption[c] > 0) power[c] *= std::exp(-absorption[c] * hit.t);
@@ -210,6 +212,7 @@ class PhotonTracer {
             std::optional<Vec3> refracted;
             if (rng.uniform() >= double(fresnel.reflectance))
                 refracted = refracted_direction(d, facing, n1, n2);
+            in_liquid = refracted ? !inside : inside;
             if (refracted) {
                 direction = glm::dvec3(*refracted);
                 origin = leave(hit.position, -facing_d, direction);

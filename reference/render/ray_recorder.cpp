@@ -161,6 +161,7 @@ void RayRecorder<T>::record_shadow(const Hit& hit, int level, std::vector<RayEve
 
 template <class T>
 glm::dvec3 RayRecorder<T>::trace(const Ray& ray, int level, const glm::dvec3& throughput,
+                                 std::optional<bool> in_liquid,
                                  std::vector<RayEvent>& events) const {
     using Vec3 = glm::vec<3, T>;
     const RenderSettings& settings = tracer_.settings();
@@ -202,8 +203,9 @@ glm::dvec3 RayRecorder<T>::trace(const Ray& ray, int level, const glm::dvec3& th
     const glm::dvec3& absorption = settings.liquid.absorption;
     std::optional<glm::dvec3> absorbed;
     if (liquid && absorption != glm::dvec3(0.0)) {
-        const bool inside =
-            hit.kind == HitKind::liquid ? hit.starts_inside : liquid->contains(ray.origin);
+        const bool inside = hit.kind == HitKind::liquid
+                                ? hit.starts_inside
+                                : (in_liquid ? *in_liquid : liquid->contains(ray.origin));
         if (inside) {
             glm::dvec3 factor(1.0);
             if (!hit.hit()) factor = glm::dvec3(0.0);
@@ -243,7 +245,7 @@ glm::dvec3 RayRecorder<T>::trace(const Ray& ray, int level, const glm::dvec3& th
             }
         }
         RayCounts counts;
-        const glm::dvec3 out = tracer_.radiance(ray, level, counts);
+        const glm::dvec3 out = tracer_.radiance(ray, level, counts, in_liquid);
         if (hit.kind == HitKind::none) e.color = out;
         events.push_back(e);
         if (hit.hit()) record_shadow(hit, level, events);
@@ -283,7 +285,8 @@ glm::dvec3 RayRecorder<T>::trace(const Ray& ray, int level, const glm::dvec3& th
         e.direction = reflected.direction;
         e.throughput = carried * double(fresnel.reflectance);
         events.push_back(e);
-        out += double(fresnel.reflectance) * trace(reflected, level + 1, e.throughput, events);
+        out +=
+            double(fresnel.reflectance) * trace(reflected, level + 1, e.throughput, inside, events);
     }
     std::optional<Vec3> t_dir;
     if (fresnel.transmittance > 0) t_dir = refracted_direction(d, facing, n1, n2);
@@ -295,7 +298,8 @@ glm::dvec3 RayRecorder<T>::trace(const Ray& ray, int level, const glm::dvec3& th
         e.direction = refracted.direction;
         e.throughput = carried * double(fresnel.transmittance);
         events.push_back(e);
-        out += double(fresnel.transmittance) * trace(refracted, level + 1, e.throughput, events);
+        out += double(fresnel.transmittance) *
+               trace(refracted, level + 1, e.throughput, !inside, events);
     } else {
         RayEvent e = event(RayEventKind::total_internal_reflection, level);
         e.cosine = double(cosine);
@@ -318,7 +322,7 @@ RayRecording RayRecorder<T>::record_ray(const Ray& ray, int level) const {
     e.origin = ray.origin;
     e.direction = ray.direction;
     recording.events.push_back(e);
-    recording.radiance = trace(ray, level, glm::dvec3(1.0), recording.events);
+    recording.radiance = trace(ray, level, glm::dvec3(1.0), std::nullopt, recording.events);
     return recording;
 }
 

@@ -58,7 +58,7 @@ class RayRecorder {
 
   private:
     glm::dvec3 trace(const Ray& ray, int level, const glm::dvec3& throughput,
-                     std::vector<RayEvent>& events) const;
+                     std::optional<bool> in_liquid, std::vector<RayEvent>& events) const;
     Hit intersect_recording(const Ray& ray, int level, std::vector<RayEvent>& events) const;
     void record_shadow(const Hit& hit, int level, std::vector<RayEvent>& events) const;
     glm::dvec3 leave(const glm::dvec3& point, const glm::dvec3& side_normal,

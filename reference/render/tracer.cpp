@@ -171,13 +171,13 @@ glm::dvec3 Tracer<T>::liquid_surface(const Ray& ray, const Hit& hit, int level,
     if (fresnel.reflectance > 0) {
         const glm::dvec3 r(reflected_direction(d, facing));
         const Ray reflected{leave(hit.position, facing_d, r), r};
-        out += double(fresnel.reflectance) * radiance(reflected, level + 1, counts);
+        out += double(fresnel.reflectance) * radiance(reflected, level + 1, counts, inside);
     }
     if (fresnel.transmittance > 0) {
         if (const std::optional<Vec3> t = refracted_direction(d, facing, n1, n2)) {
             const glm::dvec3 td(*t);
             const Ray refracted{leave(hit.position, -facing_d, td), td};
-            out += double(fresnel.transmittance) * radiance(refracted, level + 1, counts);
+            out += double(fresnel.transmittance) * radiance(refracted, level + 1, counts, !inside);
         }
     }
     return out;
@@ -189,7 +189,8 @@ Hit Tracer<T>::first_hit(const Ray& ray) const {
 }
 
 template <class T>
-glm::dvec3 Tracer<T>::radiance(const Ray& ray, int level, RayCounts& counts) const {
+glm::dvec3 Tracer<T>::radiance(const Ray& ray, int level, RayCounts& counts,
+                               std::optional<bool> in_liquid) const {
     if (level > settings_.tracer.max_depth) return glm::dvec3(0.0);
     ++(level == 1 ? counts.camera : counts.secondary);
     Hit hit = first_hit(ray);
@@ -218,8 +219,9 @@ glm::dvec3 Tracer<T>::radiance(const Ray& ray, int level, RayCounts& counts) con
     }
     const glm::dvec3& absorption = settings_.liquid.absorption;
     if (liquid_ && absorption != glm::dvec3(0.0)) {
-        const bool inside =
-            hit.kind == HitKind::liquid ? hit.starts_inside : surface_->contains(ray.origin);
+        const bool inside = hit.kind == HitKind::liquid
+                                ? hit.starts_inside
+                                : (in_liquid ? *in_liquid : surface_->contains(ray.origin));
         if (inside) {
             // A ray inside never escapes (the liquid is closed), but guard inf * 0 anyway.
             if (!hit.hit()) return glm::dvec3(0.0);

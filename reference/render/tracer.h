@@ -32,6 +32,14 @@
 // tangent plane the origin moves along the new direction by eps / cos, so a ray the surface
 // does not bend (IOR 1) keeps its line exactly; otherwise it moves along the normal by eps.
 //
+// Absorption: Beer-Lambert applies to a ray's segment when the ray travels in the liquid. A ray
+// that meets the liquid knows from the hit (starts_inside); one that meets the floor, a box or
+// nothing takes it from its path: a reflected ray stays on its parent's side, a refracted one
+// crosses over. Only a camera ray (or a caller's ray) asks the surface's contains() at its
+// origin. (The side from the path, not from contains(), matters where they differ: the origin
+// of a refracted ray lies 1e-4 cells inside the method's surface, which for cast and mesh is not
+// the exact iso-surface that contains() tests.)
+//
 // Contact: liquid resting on the floor or a box has its surface there too (outside samples are
 // 0, so the iso-surface of a full bottom layer lies in the floor plane). A ray leaving the liquid
 // is therefore checked against the opaque surfaces alone up to 2 eps past its exit point; one
@@ -137,8 +145,10 @@ class Tracer {
     /// The mean radiance of one pixel's samples (as render() computes it).
     glm::dvec3 pixel(int px, int py, RayCounts& counts) const;
     /// The radiance arriving along a ray (unit direction) at recursion level `level` (camera
-    /// ray: 1).
-    glm::dvec3 radiance(const Ray& ray, int level, RayCounts& counts) const;
+    /// ray: 1). `in_liquid`: whether the ray travels in the liquid, as the path that spawned it
+    /// knows (see "Absorption"); empty: the liquid's contains() at the origin decides.
+    glm::dvec3 radiance(const Ray& ray, int level, RayCounts& counts,
+                        std::optional<bool> in_liquid = std::nullopt) const;
     /// The nearest surface the ray meets (no shading): what a camera ray hits first.
     Hit first_hit(const Ray& ray) const;
 

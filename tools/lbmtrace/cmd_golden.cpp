@@ -199,12 +199,6 @@ bool check_scene(const GoldenScene& golden, const fs::path& dir, const GoldenOpt
             if (!volumes.count(volume)) volumes[volume] = read_snapshot(dir / volume);
             const RenderSettings settings = golden_frame_settings(scene, kind);
             const bool opencl = o.backend == "opencl";
-            if (opencl && kind.method == SurfaceMethod::mesh) {
-                if (!g.quiet)
-                    fmt::print("{} {}: skipped (the mesh baseline runs on the reference only)\n",
-                               golden.name, frame.at("file").get<std::string>());
-                continue;
-            }
             Image image;
             double seconds = 0.0;
             std::string extra;
@@ -242,14 +236,22 @@ bool check_scene(const GoldenScene& golden, const fs::path& dir, const GoldenOpt
                                          ? std::max(opencl_min_rmse, opencl_floor_multiple * floor)
                                          : frame.at("check_rmse").get<double>();
             const bool pass = c.passed() && c.rms_error <= tolerance;
-            all = all && pass;
-            if (!g.quiet || !pass) {
+            // Mesh frames on OpenCL are measured, not gated: the reference's mesh is traced by
+            // Embree in float in both its builds, so their float/double floor leaves out
+            // Embree's own decisions on grazing rays along the mesh (self-hits near t = 0 at the
+            // domain's walls), which an independent tracer makes differently.
+            const bool gated = !(opencl && kind.method == SurfaceMethod::mesh);
+            if (gated) all = all && pass;
+            if (!g.quiet || (gated && !pass)) {
                 fmt::print(
                     "{} {}{}: RMSE {:.2e} (tolerance {:.2e}; float noise floor {:.2e}), {:.3f}% "
                     "of pixels over 0.05 (at most {:.1f}%), {:.0f} ms{}: {}\n",
                     golden.name, frame.at("file").get<std::string>(), opencl ? " on OpenCL" : "",
                     c.rms_error, tolerance, floor, 100 * c.visible_fraction, 100 * max_visible,
-                    seconds * 1e3, extra, pass ? "pass" : "FAIL");
+                    seconds * 1e3, extra,
+                    !gated ? (pass ? "within, measured only" : "outside, measured only (mesh)")
+                    : pass ? "pass"
+                           : "FAIL");
             }
         }
     } catch (const json::exception& e) {

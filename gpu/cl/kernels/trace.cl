@@ -535,6 +535,67 @@ bool cast_cells(__global const float* v, float3 o, float3 d, float t_min, float 
 }
 #endif
 
+#if METHOD_MESH
+// The `mesh` baseline: the reference's marching-cubes mesh (extracted on the host,
+// marching_cubes.h), traced here. Its data follow the fill levels in the volume buffer, from
+// MESH_AT on: per dual cell (x fastest, from -1) the first triangle and the count of those whose
+// centroid lies in it (2 ints), then the triangles (3 vertex indices each), the positions and
+// the unit vertex normals (3 floats each), all in cells. The walk over dual cells is the mesh's
+// acceleration structure: the first cell with a triangle hit in its t range holds the nearest.
+#define MESH_CELLS(c) (MESH_AT + 2 * ((c.x + 1) + (NX + 1) * ((c.y + 1) + (NY + 1) * (c.z + 1))))
+#define MESH_TRIS (MESH_AT + 2 * (NX + 1) * (NY + 1) * (NZ + 1))
+#define MESH_POS (MESH_TRIS + 3 * MESH_TRIANGLES)
+#define MESH_NRM (MESH_POS + 3 * MESH_VERTICES)
+
+real3 mesh_vertex(__global const float* v, int base, uint i) {
+    return convert_real3(vload3(0, v + base + 3 * (size_t)i));
+}
+
+// The ray o + t d (cells) against the triangles of dual cell c over [lo, hi]: the nearest hit's
+// t, from the triangle's plane as the reference recomputes it, its normal (vertex normals
+// blended, else the geometric one) and side.
+bool mesh_cell_hit(__global const float* v, int3 c, real3 o, real3 d, real lo, real hi, real* t,
+                   float3* normal, int* inside) {
+    const int at = MESH_CELLS(c);
+    const int first = as_int(v[at]), count = as_int(v[at + 1]);
+    bool found = false;
+    for (int k = first; k < first + count; ++k) {
+        const uint i0 = as_uint(v[MESH_TRIS + 3 * k]), i1 = as_uint(v[MESH_TRIS + 3 * k + 1]),
+                   i2 = as_uint(v[MESH_TRIS + 3 * k + 2]);
+        const real3 p0 = mesh_vertex(v, MESH_POS, i0), p1 = mesh_vertex(v, MESH_POS, i1),
+                    p2 = mesh_vertex(v, MESH_POS, i2);
+        // Moller-Trumbore for the barycentrics, with a rounding margin on the edges so that
+        // rays through a shared edge do not slip between its two triangles.
+        const real3 e1 = p1 - p0, e2 = p2 - p0;
+        const real3 pv = cross(d, e2);
+        const real det = dot(e1, pv);
+        if (det == 0) continue;
+        const real inv = 1 / det;
+        const real3 tv = o - p0;
+        const real u = dot(tv, pv) * inv;
+        const real3 qv = cross(tv, e1);
+        const real w = dot(d, qv) * inv;
+        const real margin = 1e-7;
+        if (u < -margin || w < -margin || u + w > 1 + margin) continue;
+        const real3 outward = cross(e1, e2);
+        const real along = dot(d, outward);
+        const real th = along != 0 ? dot(p0 - o, outward) / along : dot(e2, qv) * inv;
+        if (!(th >= lo && th <= hi) || (found && !(th < *t))) continue;
+        found = true;
+        *t = th;
+        *inside = along > 0;
+        const real3 blend = (1 - u - w) * mesh_vertex(v, MESH_NRM, i0) +
+                            u * mesh_vertex(v, MESH_NRM, i1) + w * mesh_vertex(v, MESH_NRM, i2);
+        const real len = sqrt(dot(blend, blend));
+        const real area2 = sqrt(dot(outward, outward));
+        *normal = len > 1e-12 ? convert_float3(blend / len)
+                  : area2 > 0 ? convert_float3(outward / area2)
+                              : (float3)(0.0f);
+    }
+    return found;
+}
+#endif
+
 // The first hit of the world ray over [t_min, t_max] with the liquid; logs each dual cell and
 // the root. The normal is the outward one (against the ray on entry where it vanishes).
 bool intersect_liquid(__global const float* v, __global const float2* ranges, real3 origin,
@@ -548,6 +609,47 @@ bool intersect_liquid(__global const float* v, __global const float2* ranges, re
 #if METHOD_CAST
     if (!cast_cells(v, o, d, t_min, t_max, &t, &normal, &inside)) return false;
     t = clamp(t, t_min, t_max);
+#elif METHOD_MESH
+    {
+        const real3 od = (origin - (real3)(VOLUME_ORIGIN_X, VOLUME_ORIGIN_Y, VOLUME_ORIGIN_Z)) /
+                         (real)CELL_SIZE;
+        const real3 dd = direction / (real)CELL_SIZE;
+        const float of[3] = {o.x, o.y, o.z}, df[3] = {d.x, d.y, d.z};
+        const Lattice grid = {{0, 0, 0}, 1, {-1, -1, -1}, {NX, NY, NZ}};
+        float seg_in = t_min, seg_out = t_max;
+        if (!clip_lattice(&grid, of, df, &seg_in, &seg_out)) return false;
+        // A triangle on a face shared by two cells may be hit just outside its cell's range.
+        const real slack = 1e-4 / length3(d);
+        bool found = false;
+        real th = 0;
+        Walk walk;
+        for (walk_init(&walk, &grid, of, df, seg_in, seg_out); !walk.done && !found;
+             walk_advance(&walk)) {
+            const int3 c = (int3)(walk.cell[0], walk.cell[1], walk.cell[2]);
+            found = mesh_cell_hit(v, c, od, dd, fmax((real)t_min, walk.t_in - slack),
+                                  fmin((real)t_max, walk.t_out + slack), &th, &normal, &inside);
+            if (!found) continue;
+            // A nearer triangle of the next cells may still lie within the slack.
+            Walk next = walk;
+            for (int n = 0; n < 2; ++n) {
+                walk_advance(&next);
+                if (next.done) break;
+                const int3 cn = (int3)(next.cell[0], next.cell[1], next.cell[2]);
+                real tn;
+                float3 nn;
+                int in;
+                if (mesh_cell_hit(v, cn, od, dd, fmax((real)t_min, next.t_in - slack), th, &tn,
+                                  &nn, &in) &&
+                    tn < th) {
+                    th = tn;
+                    normal = nn;
+                    inside = in;
+                }
+            }
+        }
+        if (!found) return false;
+        t = (float)clamp(th, (real)t_min, (real)t_max);
+    }
 #else
     const float of[3] = {o.x, o.y, o.z}, df[3] = {d.x, d.y, d.z};
     const Lattice grid = {{0, 0, 0}, 1, {-1, -1, -1}, {NX, NY, NZ}};
@@ -961,6 +1063,7 @@ typedef struct {
     int level;
     int type;
     int spawn;  // ray: the event kind that spawned it
+    int medium;  // ray: 1 in the liquid, 0 outside (from its path, tracer.h), -1 not known
 } Entry;
 
 #define STACK_SIZE (2 * MAX_DEPTH + 3)
@@ -987,6 +1090,7 @@ float3 trace_ray(__global const float* v, __global const float2* ranges,
     stack[top].level = 1;
     stack[top].type = ENTRY_RAY;
     stack[top].spawn = EV_CAMERA_RAY;
+    stack[top].medium = -1;
     ++top;
     acc[0] = (float3)(0.0f);
     while (top > 0) {
@@ -1049,7 +1153,9 @@ float3 trace_ray(__global const float* v, __global const float2* ranges,
         bool absorbed = false;
 #if WITH_LIQUID && WITH_ABSORPTION
         {
-            const bool inside = hit.kind == HIT_LIQUID ? hit.inside : liquid_contains(v, o);
+            const bool inside = hit.kind == HIT_LIQUID ? hit.inside
+                                : entry.medium >= 0   ? entry.medium
+                                                      : liquid_contains(v, o);
             if (inside) {
                 absorbed = true;
                 if (hit.kind == HIT_NONE) {
@@ -1132,6 +1238,7 @@ float3 trace_ray(__global const float* v, __global const float2* ranges,
             finish.level = level;
             finish.type = ENTRY_FINISH;
             finish.spawn = 0;
+            finish.medium = -1;
             stack[top++] = finish;
         }
         float3 t_dir;
@@ -1145,6 +1252,7 @@ float3 trace_ray(__global const float* v, __global const float2* ranges,
             e.level = level + 1;
             e.type = ENTRY_RAY;
             e.spawn = EV_REFRACTED;
+            e.medium = !inside;
             stack[top++] = e;
         } else if (!refracts && logging) {
             Entry e;
@@ -1155,6 +1263,7 @@ float3 trace_ray(__global const float* v, __global const float2* ranges,
             e.level = level;
             e.type = ENTRY_TIR;
             e.spawn = 0;
+            e.medium = -1;
             stack[top++] = e;
         }
         if (R > 0.0f && (logging || level + 1 <= MAX_DEPTH)) {
@@ -1167,6 +1276,7 @@ float3 trace_ray(__global const float* v, __global const float2* ranges,
             e.level = level + 1;
             e.type = ENTRY_RAY;
             e.spawn = EV_REFLECTED;
+            e.medium = inside;
             stack[top++] = e;
         }
     }
@@ -1379,6 +1489,7 @@ __kernel void trace_photons(__global const float* v, __global const float2* rang
     atomic_inc(&stats[0]);
     float3 power = (float3)(EMIT_POWER_R, EMIT_POWER_G, EMIT_POWER_B);
     bool specular = false;
+    int medium = -1;  // from the path once it has met the liquid (tracer.h)
     Log none = {0, 0, 0};
     int contacts = 0;
     for (int level = 1; level <= MAX_DEPTH; ++level) {
@@ -1388,8 +1499,9 @@ __kernel void trace_photons(__global const float* v, __global const float2* rang
         if (hit.kind == HIT_NONE) return;
 #if WITH_ABSORPTION
         {
-            const bool inside =
-                hit.kind == HIT_LIQUID ? hit.inside : liquid_contains(v, origin);
+            const bool inside = hit.kind == HIT_LIQUID ? hit.inside
+                                : medium >= 0          ? medium
+                                                       : liquid_contains(v, origin);
             if (inside) {
                 if (ABSORPTION_R > 0) power.x *= exp(-ABSORPTION_R * hit.t);
                 if (ABSORPTION_G > 0) power.y *= exp(-ABSORPTION_G * hit.t);
@@ -1415,9 +1527,11 @@ __kernel void trace_photons(__global const float* v, __global const float2* rang
         specular = true;
         float3 t_dir;
         if (rng_uniform(&rng) >= R && refract(direction, facing, n1, n2, &t_dir)) {
+            medium = !inside;
             direction = t_dir;
             origin = leave(hit.position, -facing, direction);
         } else {
+            medium = inside;
             direction = direction - 2.0f * dot3(direction, facing) * facing;
             origin = leave(hit.position, facing, direction);
         }
