@@ -5,6 +5,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
@@ -439,7 +440,10 @@ ClRenderer::ClRenderer(const RenderSettings& settings, std::span<const float> va
     std::vector<float> liquid_data(values.begin(), values.end());
     if (m.liquid && s.tracer.method == SurfaceMethod::mesh)
         m.mesh_counts = append_mesh(s, values, liquid_data);
-    const std::string source = m.defines(device_cells, blocks, env ? &*env : nullptr) +
+    const char* float_only = std::getenv("LBMTRACE_CL_FLOAT_ONLY");
+    const bool force_float = float_only && *float_only && std::string(float_only) != "0";
+    const std::string source = (force_float ? "#define LBMTRACE_FLOAT_ONLY 1\n" : "") +
+                               m.defines(device_cells, blocks, env ? &*env : nullptr) +
                                "#line 1 \"trace.cl\"\n" + cl_sources::trace_source;
     m.program =
         m.context.build("trace.cl", source, "-cl-std=CL1.2 -cl-fp32-correctly-rounded-divide-sqrt");

@@ -10,6 +10,11 @@
 // the caustic map. The scene geometry is analytic on the device (no Embree). The photon map is
 // built once, in the constructor, as the reference's Tracer does.
 //
+// Precision: the walk, the roots, normals and optics run in float. Ray origins, hit points, the
+// floor and box planes and the camera ray are double where the device has cl_khr_fp64 (as the
+// reference's scene is double), float where it has not; LBMTRACE_CL_FLOAT_ONLY=1 in the
+// environment takes the float path anyway.
+//
 // Ray log: the events are the reference recorder's kinds in its order (ray_recorder.h). Two
 // differences in what they carry: the device walks the liquid only up to the nearest opaque
 // surface (Embree may call the reference's liquid callback before or after it finds that

@@ -51,6 +51,17 @@ TEST_P(GoldenOnOpenCl, FramesMatchTheGoldenWithinTwiceTheNoiseFloor) {
     EXPECT_EQ(r.output.find("FAIL"), std::string::npos);
 }
 
+TEST(GoldenOnOpenClFloatOnly, DropSplashFramesMatchTheGoldenWithoutDoubles) {
+    // The path a device without cl_khr_fp64 takes (positions in float too), forced on PoCL.
+    const test::CommandResult r = test::run_command(
+        "LBMTRACE_CL_FLOAT_ONLY=1 " + std::string(LBMTRACE_BINARY) +
+        " golden --check --backend opencl drop_splash --dir " +
+        test::quoted(fs::path(LBMTRACE_SOURCE_DIR) / "golden"));
+    std::printf("exit %d, output:\n%s", r.status, r.output.c_str());
+    EXPECT_EQ(r.status, 0);
+    EXPECT_NE(r.output.find("all frames pass"), std::string::npos);
+}
+
 INSTANTIATE_TEST_SUITE_P(AllScenes, GoldenOnOpenCl,
                          ::testing::Values("drop_splash", "dam_break", "gas_bubble", "sphere"));
 

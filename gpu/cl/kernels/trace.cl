@@ -29,7 +29,14 @@
 // double where the device has doubles, as the reference keeps its scene in double: a ray that
 // refracts five times would otherwise carry five float roundings of a point 50 cells from the
 // origin. The walk, the roots, normals and optics are float either way.
-#ifdef cl_khr_fp64
+// LBMTRACE_FLOAT_ONLY (the host's LBMTRACE_CL_FLOAT_ONLY=1) takes the float path on a device
+// that has doubles, so that path is tested where there is no device without them.
+#if defined(cl_khr_fp64) && !defined(LBMTRACE_FLOAT_ONLY)
+#define USE_DOUBLE 1
+#else
+#define USE_DOUBLE 0
+#endif
+#if USE_DOUBLE
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
 typedef double real;
 typedef double3 real3;
@@ -1310,7 +1317,7 @@ float2 sample_offset(int px, int py, int s) {
 // the direction is computed in double and rounded once, as the reference's is: a camera ray
 // runs 100 cells and more before it meets the liquid, where float rounding of the direction
 // alone would move the hit by 1e-5 cells.
-#ifdef cl_khr_fp64
+#if USE_DOUBLE
 #define EYE ((real3)(CAMD_PX, CAMD_PY, CAMD_PZ))
 real3 camera_direction(int px, int py, float2 offset) {
     const double ndc_x = 2.0 * ((double)px + (double)offset.x) / WIDTH - 1.0;
