@@ -372,6 +372,48 @@ std::size_t exit_at_contact(const std::vector<const RayEvent*>& events, std::siz
     return k + 3 - i;
 }
 
+/// What differs between two events of one kind besides their t's (which cell, root kind,
+/// surface, box, side or visibility), or empty.
+std::string identity_difference(const RayEvent& x, const RayEvent& y) {
+    switch (x.kind) {
+        case RayEventKind::dual_cell:
+            if (x.cell != y.cell)
+                return fmt::format("dual cell ({}, {}, {}) against ({}, {}, {})", x.cell.x,
+                                   x.cell.y, x.cell.z, y.cell.x, y.cell.y, y.cell.z);
+            break;
+        case RayEventKind::root:
+            if (x.cell != y.cell || x.detail != y.detail)
+                return fmt::format("root in ({}, {}, {}) {} against ({}, {}, {}) {}", x.cell.x,
+                                   x.cell.y, x.cell.z, x.detail, y.cell.x, y.cell.y, y.cell.z,
+                                   y.detail);
+            break;
+        case RayEventKind::liquid_hit:
+            if (x.inside != y.inside)
+                return fmt::format("inside {} against {}", x.inside, y.inside);
+            break;
+        case RayEventKind::contact:
+        case RayEventKind::floor_hit:
+        case RayEventKind::box_hit:
+            if (x.detail != y.detail || x.box != y.box)
+                return fmt::format("{} box {} against {} box {}", x.detail, x.box, y.detail, y.box);
+            break;
+        case RayEventKind::shadow:
+            if (x.visible != y.visible)
+                return fmt::format("light visible {} against {}", x.visible, y.visible);
+            break;
+        default:
+            break;
+    }
+    return {};
+}
+
+/// The kinds whose t the comparison checks (dual cells check t_in and t_out).
+bool carries_t(RayEventKind kind) {
+    return kind == RayEventKind::root || kind == RayEventKind::liquid_hit ||
+           kind == RayEventKind::contact || kind == RayEventKind::floor_hit ||
+           kind == RayEventKind::box_hit;
+}
+
 }  // namespace
 
 RayLogComparison compare_ray_logs(const std::vector<RayEvent>& first,
@@ -438,56 +480,12 @@ RayLogComparison compare_ray_logs(const std::vector<RayEvent>& first,
             return part(fmt::format("{} against {}", ray_event_kind_name(x.kind),
                                     ray_event_kind_name(y.kind)));
         if (x.level != y.level) return part(fmt::format("level {} against {}", x.level, y.level));
-        std::string why;
-        bool same = true;
-        switch (x.kind) {
-            case RayEventKind::dual_cell:
-                if (x.cell != y.cell) {
-                    why = fmt::format("dual cell ({}, {}, {}) against ({}, {}, {})", x.cell.x,
-                                      x.cell.y, x.cell.z, y.cell.x, y.cell.y, y.cell.z);
-                    same = false;
-                } else {
-                    same =
-                        close("t_in", x.t_in, y.t_in, why) && close("t_out", x.t_out, y.t_out, why);
-                }
-                break;
-            case RayEventKind::root:
-                if (x.cell != y.cell || x.detail != y.detail) {
-                    why = fmt::format("root in ({}, {}, {}) {} against ({}, {}, {}) {}", x.cell.x,
-                                      x.cell.y, x.cell.z, x.detail, y.cell.x, y.cell.y, y.cell.z,
-                                      y.detail);
-                    same = false;
-                } else {
-                    same = close("t", x.t, y.t, why);
-                }
-                break;
-            case RayEventKind::liquid_hit:
-                if (x.inside != y.inside) {
-                    why = fmt::format("inside {} against {}", x.inside, y.inside);
-                    same = false;
-                } else {
-                    same = close("t", x.t, y.t, why);
-                }
-                break;
-            case RayEventKind::contact:
-            case RayEventKind::floor_hit:
-            case RayEventKind::box_hit:
-                if (x.detail != y.detail || x.box != y.box) {
-                    why = fmt::format("{} box {} against {} box {}", x.detail, x.box, y.detail,
-                                      y.box);
-                    same = false;
-                } else {
-                    same = close("t", x.t, y.t, why);
-                }
-                break;
-            case RayEventKind::shadow:
-                if (x.visible != y.visible) {
-                    why = fmt::format("light visible {} against {}", x.visible, y.visible);
-                    same = false;
-                }
-                break;
-            default:
-                break;
+        std::string why = identity_difference(x, y);
+        bool same = why.empty();
+        if (same && x.kind == RayEventKind::dual_cell) {
+            same = close("t_in", x.t_in, y.t_in, why) && close("t_out", x.t_out, y.t_out, why);
+        } else if (same && carries_t(x.kind)) {
+            same = close("t", x.t, y.t, why);
         }
         if (!same) return part(std::string(ray_event_kind_name(x.kind)) + ": " + why);
         ++out.matched;

@@ -219,10 +219,12 @@ struct ClRenderer::Impl {
     ClProgram program;
     ClKernel frame, recorder;
     ClBuffer volume, ranges, boxes, environment, map, image, counts;
+    ClBuffer log_events, log_count, log_result;  ///< record()'s, made at its first call
     bool liquid = false;
     bool caustics = false;
     std::optional<render::CausticMap> caustic_map;
     render::PhotonStats photons;
+    Emission emitted;  ///< caustics: how photons leave the light
     double fixed_scale = 1.0, fixed_power_scale = 1.0;
     glm::ivec3 mesh_counts{0};  ///< mesh method: offset, triangles, vertices (else zero)
 
@@ -309,7 +311,7 @@ std::string ClRenderer::Impl::defines(const glm::ivec3& cells, const glm::ivec3&
         d.real("KERNEL_RADIUS", s.caustics.kernel_radius);
         d.real("FIXED_SCALE", fixed_scale);
         d.real("FIXED_POWER_SCALE", fixed_power_scale);
-        const Emission e = emission(s);
+        const Emission& e = emitted;
         d.xyz("EMIT_A", e.axis);
         d.xyz("EMIT_U", e.u);
         d.xyz("EMIT_V", e.v);
@@ -351,7 +353,7 @@ std::string ClRenderer::Impl::defines(const glm::ivec3& cells, const glm::ivec3&
 void ClRenderer::Impl::build_photon_map() {
     Stopwatch watch;
     const render::CausticMap& m = *caustic_map;
-    const std::int64_t emitted = settings.caustics.photons;
+    const std::int64_t photon_count = settings.caustics.photons;
     const std::size_t texels = std::size_t(m.texels().x) * m.texels().y;
     ClBuffer fixed = context.allocate(texels * 3 * sizeof(std::uint64_t), "the caustic map");
     ClBuffer stats = context.allocate(8 * sizeof(std::uint32_t), "the photon counters");
@@ -361,8 +363,8 @@ void ClRenderer::Impl::build_photon_map() {
     kernel.set_arg(2, boxes);
     kernel.set_arg(3, fixed);
     kernel.set_arg(4, stats);
-    for (std::int64_t first = 0; first < emitted; first += photons_per_launch) {
-        const std::int64_t count = std::min(photons_per_launch, emitted - first);
+    for (std::int64_t first = 0; first < photon_count; first += photons_per_launch) {
+        const std::int64_t count = std::min(photons_per_launch, photon_count - first);
         kernel.set_arg(5, std::int64_t(first));
         kernel.set_arg(6, std::int64_t(count));
         const std::size_t group = 64;
@@ -387,11 +389,11 @@ void ClRenderer::Impl::build_photon_map() {
         }
     caustic_map = std::move(out);
     map = upload(irradiance, "the caustic map");
-    photons.emitted = emitted;
+    photons.emitted = photon_count;
     photons.through_box = counters[0];
     photons.on_floor = counters[1];
-    const Emission e = emission(settings);
-    photons.emitted_power = e.power * double(emitted);
+    const Emission& e = emitted;
+    photons.emitted_power = e.power * double(photon_count);
     photons.box_power = e.power * double(counters[0]);
     for (int c = 0; c < 3; ++c) {
         const std::uint64_t word =
@@ -429,7 +431,8 @@ ClRenderer::ClRenderer(const RenderSettings& settings, std::span<const float> va
     if (m.caustics) {
         m.caustic_map = render::CausticMap::over_board(s);
         const double area = m.caustic_map->texel_size() * m.caustic_map->texel_size();
-        const double total = max_channel(emission(s).power) * double(s.caustics.photons);
+        m.emitted = emission(s);
+        const double total = max_channel(m.emitted.power) * double(s.caustics.photons);
         // No texel, and no sum of photon powers, can exceed the power emitted: 2^62 units for
         // it leaves two bits of headroom in the 64-bit words.
         m.fixed_scale = total > 0 ? std::ldexp(1.0, 62) / (total / area) : 1.0;
@@ -482,7 +485,7 @@ ClRenderer::ClRenderer(const RenderSettings& settings, std::span<const float> va
 
 ClRenderer::~ClRenderer() = default;
 
-Image ClRenderer::render(ClRenderStats* stats) {
+Image ClRenderer::render(render::RenderStats* stats) {
     Impl& m = *impl_;
     Stopwatch watch;
     const int w = m.camera.width(), h = m.camera.height();
@@ -512,7 +515,7 @@ Image ClRenderer::render(ClRenderStats* stats) {
     return image;
 }
 
-ClRayRecording ClRenderer::record(int px, int py, int sample) {
+render::RayRecording ClRenderer::record(int px, int py, int sample) {
     Impl& m = *impl_;
     if (px < 0 || py < 0 || px >= m.camera.width() || py >= m.camera.height())
         throw std::out_of_range(fmt::format("pixel ({}, {}) is outside the {}x{} image", px, py,
@@ -520,24 +523,31 @@ ClRayRecording ClRenderer::record(int px, int py, int sample) {
     if (sample < 0 || sample >= m.camera.samples_per_pixel())
         throw std::out_of_range(
             fmt::format("sample {} is outside 0 to {}", sample, m.camera.samples_per_pixel() - 1));
-    ClBuffer events =
-        m.context.allocate(std::size_t(log_capacity) * log_floats * sizeof(float), "the ray log");
-    ClBuffer count = m.context.allocate(sizeof(std::int32_t), "the ray log's length");
-    ClBuffer result = m.context.allocate(4 * sizeof(float), "the sample's radiance");
+    // The log's buffers, once per renderer (the kernel writes every event it counts, so they
+    // need no clearing between samples).
+    ClBuffer& events = m.log_events;
+    ClBuffer& count = m.log_count;
+    ClBuffer& result = m.log_result;
+    if (!events) {
+        events = m.context.allocate(std::size_t(log_capacity) * log_floats * sizeof(float),
+                                    "the ray log");
+        count = m.context.allocate(sizeof(std::int32_t), "the ray log's length");
+        result = m.context.allocate(4 * sizeof(float), "the sample's radiance");
+        m.recorder.set_arg(8, events);
+        m.recorder.set_arg(9, std::int32_t(log_capacity));
+        m.recorder.set_arg(10, count);
+        m.recorder.set_arg(11, result);
+    }
     m.recorder.set_arg(5, std::int32_t(px));
     m.recorder.set_arg(6, std::int32_t(py));
     m.recorder.set_arg(7, std::int32_t(sample));
-    m.recorder.set_arg(8, events);
-    m.recorder.set_arg(9, std::int32_t(log_capacity));
-    m.recorder.set_arg(10, count);
-    m.recorder.set_arg(11, result);
     m.context.run(m.recorder, {1, 1, 1}, {1, 1, 1});
     std::int32_t n = 0;
     m.context.read(count, &n, sizeof(n));
     float radiance[3];
     m.context.read(result, radiance, sizeof(radiance));
-    ClRayRecording out;
-    out.truncated = n > log_capacity;
+    render::RayRecording out;
+    const bool truncated = n > log_capacity;
     const int kept = std::min(n, log_capacity);
     std::vector<float> raw(std::size_t(kept) * log_floats);
     if (kept > 0) m.context.read(events, raw.data(), raw.size() * sizeof(float));
@@ -581,7 +591,7 @@ ClRayRecording ClRenderer::record(int px, int py, int sample) {
         if (e.kind == RayEventKind::contact) e.detail = hit_kind_name(HitKind(detail - 10));
         out.events.push_back(std::move(e));
     }
-    if (out.truncated) {
+    if (truncated) {
         RayEvent note;
         note.kind = RayEventKind::note;
         note.detail =

@@ -32,22 +32,10 @@
 #include "common/render_settings.h"
 #include "gpu/cl/opencl_adapter.h"
 #include "reference/render/photon_map.h"
-#include "reference/render/tracer.h"  // RayCounts
+#include "reference/render/ray_recorder.h"  // RayRecording
+#include "reference/render/tracer.h"        // RenderStats
 
 namespace lbmtrace::gpu {
-
-struct ClRenderStats {
-    render::RayCounts rays;
-    double seconds = 0.0;  ///< the frame's kernel and read-back (photon map excluded)
-    bool caustics = false;
-    render::PhotonStats photons;  ///< the photon map's build (seconds: device time)
-};
-
-struct ClRayRecording {
-    std::vector<RayEvent> events;
-    glm::dvec3 radiance{0.0};
-    bool truncated = false;  ///< the path had more events than the log buffer holds
-};
 
 class ClRenderer {
   public:
@@ -61,10 +49,12 @@ class ClRenderer {
     ClRenderer(const ClRenderer&) = delete;
     ClRenderer& operator=(const ClRenderer&) = delete;
 
-    /// The frame, RGB linear, camera.width x camera.height.
-    Image render(ClRenderStats* stats = nullptr);
-    /// Sample `sample` of pixel (px, py) as events; std::out_of_range outside the image.
-    ClRayRecording record(int px, int py, int sample = 0);
+    /// The frame, RGB linear, camera.width x camera.height. Stats as the reference's: seconds
+    /// is the frame's kernel and read-back, photons the device's photon map build.
+    Image render(render::RenderStats* stats = nullptr);
+    /// Sample `sample` of pixel (px, py) as events; std::out_of_range outside the image. A path
+    /// with more events than the log buffer holds ends in a `note` saying so.
+    render::RayRecording record(int px, int py, int sample = 0);
 
     /// The caustic map the device built, or null without one.
     const render::CausticMap* caustic_map() const;

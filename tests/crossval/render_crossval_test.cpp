@@ -181,7 +181,7 @@ TEST_P(RayLogsOnOpenCl, HundredPixelsFollowTheSamePath) {
         for (int column = 0; column < 10; ++column) {
             const int px = (2 * column + 1) * w / 20, py = (2 * row + 1) * h / 20;
             const render::RayRecording ref = recorder.record(px, py, 0);
-            const gpu::ClRayRecording cl = device.record(px, py, 0);
+            const render::RayRecording cl = device.record(px, py, 0);
             const RayLogComparison c = compare_ray_logs(ref.events, cl.events, tolerance);
             ++pixels;
             events += c.matched;

@@ -60,46 +60,33 @@ std::pair<int, int> parse_pixel(const std::string& text) {
     return {integer(text.substr(0, comma)), integer(text.substr(comma + 1))};
 }
 
-/// One recorded sample, whichever tracer recorded it.
-struct Recorded {
-    std::vector<RayEvent> events;
-    glm::dvec3 radiance{0.0};
-    bool liquid = false;  ///< the liquid is traced
-};
-
+/// The sample's path through the reference tracer, from `snapshot`'s fill levels (null: the
+/// liquid is not traced).
 template <class T>
-Recorded record_reference(const Scene& scene, const RenderSettings& settings, const RayOptions& o,
-                          int px, int py) {
+render::RayRecording record_reference(const Scene& scene, const RenderSettings& settings,
+                                      const Snapshot* snapshot, const RayOptions& o, int px,
+                                      int py) {
     std::optional<render::Volume<T>> volume;
-    if (settings.needs_liquid_tracing()) {
-        const Snapshot snapshot = fill_snapshot(scene, o.volume, o.step);
-        volume.emplace(liquid_volume<T>(scene, settings, snapshot, o.volume));
-    }
+    if (snapshot) volume.emplace(liquid_volume<T>(scene, settings, *snapshot, o.volume));
     const render::Tracer<T> tracer(settings, std::move(volume));
-    const render::RayRecorder<T> recorder(tracer);
-    render::RayRecording recording = recorder.record(px, py, o.sample);
-    return {std::move(recording.events), recording.radiance, tracer.liquid() != nullptr};
+    return render::RayRecorder<T>(tracer).record(px, py, o.sample);
 }
 
-Recorded record_opencl(const Scene& scene, const RenderSettings& settings, const RayOptions& o,
-                       int px, int py) {
+render::RayRecording record_opencl(const Scene& scene, const RenderSettings& settings,
+                                   const Snapshot* snapshot, const RayOptions& o, int px, int py) {
     std::vector<float> values;
-    if (settings.needs_liquid_tracing()) {
-        const Snapshot snapshot = fill_snapshot(scene, o.volume, o.step);
-        values = liquid_volume<float>(scene, settings, snapshot, o.volume).values();
-    }
-    OpenClRay ray = record_opencl_ray(settings, values, o.device, px, py, o.sample);
-    return {std::move(ray.events), ray.radiance, !values.empty()};
+    if (snapshot) values = liquid_volume<float>(scene, settings, *snapshot, o.volume).values();
+    return record_opencl_ray(settings, values, o.device, px, py, o.sample);
 }
 
-void print_radiance(const char* who, const Recorded& r) {
+void print_radiance(const char* who, const render::RayRecording& r) {
     fmt::print("{}sample radiance ({:.9g}, {:.9g}, {:.9g}) from {} events\n", who, r.radiance.x,
                r.radiance.y, r.radiance.z, r.events.size());
 }
 
 /// Both logs side by side, up to and including the first event where they part.
-int print_both(const Recorded& reference, const Recorded& opencl, const RayLogComparison& c,
-               double tolerance) {
+int print_both(const render::RayRecording& reference, const render::RayRecording& opencl,
+               const RayLogComparison& c, double tolerance) {
     const auto line = [](const std::vector<RayEvent>& events, std::size_t k) {
         return k < events.size() ? format_ray_event(events[k]) : std::string("(end of log)");
     };
@@ -139,13 +126,17 @@ int print_both(const Recorded& reference, const Recorded& opencl, const RayLogCo
 
 int trace_ray(const Scene& scene, const RenderSettings& settings, const RayOptions& o, int px,
               int py) {
+    // Read (or simulated) once, whichever tracers record the sample.
+    std::optional<Snapshot> snapshot;
+    if (settings.needs_liquid_tracing()) snapshot = fill_snapshot(scene, o.volume, o.step);
+    const Snapshot* fill = snapshot ? &*snapshot : nullptr;
     const auto reference = [&] {
-        return o.precision == "float" ? record_reference<float>(scene, settings, o, px, py)
-                                      : record_reference<double>(scene, settings, o, px, py);
+        return o.precision == "float" ? record_reference<float>(scene, settings, fill, o, px, py)
+                                      : record_reference<double>(scene, settings, fill, o, px, py);
     };
     if (o.backend == "both") {
-        const Recorded ref = reference();
-        const Recorded cl = record_opencl(scene, settings, o, px, py);
+        const render::RayRecording ref = reference();
+        const render::RayRecording cl = record_opencl(scene, settings, fill, o, px, py);
         const double tolerance = ray_log_t_tolerance_cells * settings.volume.cell_size;
         const RayLogComparison c = compare_ray_logs(ref.events, cl.events, tolerance);
         if (o.json) {
@@ -161,8 +152,8 @@ int trace_ray(const Scene& scene, const RenderSettings& settings, const RayOptio
             o.precision.empty() ? "double" : o.precision);
         return print_both(ref, cl, c, tolerance);
     }
-    const Recorded r =
-        o.backend == "opencl" ? record_opencl(scene, settings, o, px, py) : reference();
+    const render::RayRecording r =
+        o.backend == "opencl" ? record_opencl(scene, settings, fill, o, px, py) : reference();
     if (o.json) {
         for (const RayEvent& e : r.events) fmt::print("{}\n", ray_event_json(e));
         return 0;
@@ -172,7 +163,7 @@ int trace_ray(const Scene& scene, const RenderSettings& settings, const RayOptio
                settings.camera.height, settings.tracer.max_depth,
                o.backend == "opencl" ? std::string("OpenCL float")
                                      : (o.precision.empty() ? "double" : o.precision),
-               r.liquid ? "" : ", liquid not traced (IOR 1, no absorption)");
+               fill ? "" : ", liquid not traced (IOR 1, no absorption)");
     fmt::print("{}", format_ray_log(r.events));
     print_radiance("", r);
     return 0;

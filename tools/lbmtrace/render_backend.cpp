@@ -38,12 +38,12 @@ OpenClFrame render_opencl_frame(const RenderSettings& settings, std::span<const 
     frame.compile_seconds = renderer.compile_seconds();
     frame.device = renderer.device().device;
     for (int run = 0; run < std::max(1, runs); ++run) {
-        gpu::ClRenderStats stats;
+        render::RenderStats stats;
         Image image = renderer.render(&stats);
         frame.run_seconds.push_back(stats.seconds);
         if (run > 0) continue;
         frame.image = std::move(image);
-        frame.stats = {stats.rays, stats.seconds, stats.caustics, stats.photons};
+        frame.stats = stats;
     }
     return frame;
 #else
@@ -55,12 +55,12 @@ OpenClFrame render_opencl_frame(const RenderSettings& settings, std::span<const 
 #endif
 }
 
-OpenClRay record_opencl_ray(const RenderSettings& settings, std::span<const float> values,
-                            const std::string& device, int px, int py, int sample) {
+render::RayRecording record_opencl_ray(const RenderSettings& settings,
+                                       std::span<const float> values, const std::string& device,
+                                       int px, int py, int sample) {
 #if LBMTRACE_WITH_OPENCL
     gpu::ClRenderer renderer(settings, values, device);
-    gpu::ClRayRecording recording = renderer.record(px, py, sample);
-    return {std::move(recording.events), recording.radiance};
+    return renderer.record(px, py, sample);
 #else
     (void)settings;
     (void)values;

@@ -7,6 +7,7 @@
 #include "common/image_io.h"
 #include "common/ray_log.h"
 #include "common/render_settings.h"
+#include "reference/render/ray_recorder.h"  // RayRecording
 #include "reference/render/tracer.h"
 
 namespace lbmtrace::cli {
@@ -22,13 +23,8 @@ struct OpenClFrame {
     std::string device;            ///< the device's name
     double setup_seconds = 0.0;    ///< the renderer's construction: compile, upload, photon map
     double compile_seconds = 0.0;  ///< of it, the OpenCL compiler
-    /// The frame (seconds: the first run's kernel and read-back).
-    struct Stats {
-        render::RayCounts rays;
-        double seconds = 0.0;
-        bool caustics = false;
-        render::PhotonStats photons;
-    } stats;
+    /// The first run's (seconds: its kernel and read-back).
+    render::RenderStats stats;
     std::vector<double> run_seconds;  ///< every timed run's
 };
 
@@ -40,15 +36,10 @@ OpenClFrame render_opencl_frame(const RenderSettings& settings, std::span<const 
 /// `ray --backend both` and the crossval compare t to this many cells (issue 4).
 inline constexpr double ray_log_t_tolerance_cells = 1e-4;
 
-/// One sample's path recorded by the OpenCL tracer.
-struct OpenClRay {
-    std::vector<RayEvent> events;
-    glm::dvec3 radiance{0.0};
-};
-
 /// Records sample `sample` of pixel (px, py) on the OpenCL device (InputError without OpenCL,
 /// std::out_of_range for a pixel outside the image).
-OpenClRay record_opencl_ray(const RenderSettings& settings, std::span<const float> values,
-                            const std::string& device, int px, int py, int sample);
+render::RayRecording record_opencl_ray(const RenderSettings& settings,
+                                       std::span<const float> values, const std::string& device,
+                                       int px, int py, int sample);
 
 }  // namespace lbmtrace::cli

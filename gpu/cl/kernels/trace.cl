@@ -742,33 +742,41 @@ bool intersect_liquid(__global const float* v, __global const float2* ranges, re
     hit->box = -1;
     return true;
 }
+#endif
 
-// Whether the ray meets the liquid's box over [t_min, t_max] (the reference's user geometry
-// bounds, rounded outward).
-bool meets_liquid_box(real3 origin, real3 direction, float t_min, float t_max) {
-    const float3 o = convert_float3(origin), d = convert_float3(direction);
-    const float3 lo = (float3)(VOLUME_ORIGIN_X, VOLUME_ORIGIN_Y, VOLUME_ORIGIN_Z);
-    const float3 hi = lo + CELL_SIZE * (float3)(NX, NY, NZ);
+// Whether the ray o + t d meets the closed box [lo, hi] for some t in [t_min, t_max] (slabs; a
+// zero component keeps the ray in or out of its slab).
+bool ray_meets_box(float3 o, float3 d, float3 lo, float3 hi, float t_min, float t_max) {
     const float of[3] = {o.x, o.y, o.z}, df[3] = {d.x, d.y, d.z};
     const float lf[3] = {lo.x, lo.y, lo.z}, hf[3] = {hi.x, hi.y, hi.z};
-    float a0 = t_min, a1 = t_max;
+    float t0 = t_min, t1 = t_max;
     for (int a = 0; a < 3; ++a) {
-        const float pad = 1e-5f * CELL_SIZE;
         if (df[a] == 0.0f) {
-            if (of[a] < lf[a] - pad || of[a] > hf[a] + pad) return false;
+            if (of[a] < lf[a] || of[a] > hf[a]) return false;
             continue;
         }
-        float ta = (lf[a] - pad - of[a]) / df[a], tb = (hf[a] + pad - of[a]) / df[a];
+        float ta = (lf[a] - of[a]) / df[a], tb = (hf[a] - of[a]) / df[a];
         if (ta > tb) {
             const float s = ta;
             ta = tb;
             tb = s;
         }
-        a0 = fmax(a0, ta);
-        a1 = fmin(a1, tb);
-        if (a0 > a1) return false;
+        t0 = fmax(t0, ta);
+        t1 = fmin(t1, tb);
+        if (t0 > t1) return false;
     }
     return true;
+}
+
+#if WITH_LIQUID
+// Whether the ray meets the liquid's box over [t_min, t_max] (the reference's user geometry
+// bounds, rounded outward).
+bool meets_liquid_box(real3 origin, real3 direction, float t_min, float t_max) {
+    const float3 lo = (float3)(VOLUME_ORIGIN_X, VOLUME_ORIGIN_Y, VOLUME_ORIGIN_Z);
+    const float3 hi = lo + CELL_SIZE * (float3)(NX, NY, NZ);
+    const float pad = 1e-5f * CELL_SIZE;
+    return ray_meets_box(convert_float3(origin), convert_float3(direction), lo - pad, hi + pad,
+                         t_min, t_max);
 }
 #endif
 
@@ -859,7 +867,7 @@ void intersect_opaque(__global const float* boxes, real3 o, real3 d, float t_min
 // from inside with an opaque surface within 2 OFFSET past it is that surface.
 void intersect_scene(__global const float* v, __global const float2* ranges,
                      __global const float* boxes, real3 o, real3 d, Hit* hit, Log* log,
-                     int level, int* contacts) {
+                     int level, float3 throughput, int* contacts) {
     intersect_opaque(boxes, o, d, 0.0f, INF_F, hit);
 #if WITH_LIQUID
     const float t_far = hit->kind == HIT_NONE ? INF_F : hit->t;
@@ -871,11 +879,11 @@ void intersect_scene(__global const float* v, __global const float2* ranges,
             *hit = liquid;
             __global float* e = log_event(log, EV_LIQUID_HIT, level);
             put3r(e, LOG_POSITION, liquid.position);
+            put3(e, LOG_THROUGHPUT, throughput);
             if (e) {
                 e[LOG_T] = liquid.t;
                 e[LOG_INSIDE] = liquid.inside;
             }
-            // (the caller fills the throughput of the liquid_hit event)
             if (liquid.inside) {
                 ++*contacts;
                 if (opaque.kind != HIT_NONE && opaque.t <= liquid.t + 2.0f * OFFSET) {
@@ -1145,16 +1153,9 @@ float3 trace_ray(__global const float* v, __global const float2* ranges,
         const real3 o = entry.origin;
         const real3 dr = entry.b;
         const float3 d = convert_float3(dr);
-        const int log_start = log->count;
         Hit hit;
-        intersect_scene(v, ranges, boxes, o, dr, &hit, log, level, &counts->contact);
-        if (logging) {
-            // The liquid_hit event (if any) takes this ray's throughput.
-            for (int i = log_start; i < min(log->count, log->capacity); ++i) {
-                __global float* e = log->events + (size_t)i * LOG_FLOATS;
-                if ((int)e[LOG_KIND] == EV_LIQUID_HIT) put3(e, LOG_THROUGHPUT, entry.throughput);
-            }
-        }
+        intersect_scene(v, ranges, boxes, o, dr, &hit, log, level, entry.throughput,
+                        &counts->contact);
         // Beer-Lambert over this ray's segment (Tracer::radiance).
         float3 absorb = (float3)(1.0f);
         bool absorbed = false;
@@ -1442,29 +1443,6 @@ void splat(volatile __global uint* map, float x, float z, float3 power) {
         }
 }
 
-bool ray_meets_box(real3 origin, float3 d, float3 lo, float3 hi) {
-    const float3 o = convert_float3(origin);
-    const float of[3] = {o.x, o.y, o.z}, df[3] = {d.x, d.y, d.z};
-    const float lf[3] = {lo.x, lo.y, lo.z}, hf[3] = {hi.x, hi.y, hi.z};
-    float t0 = 0.0f, t1 = INF_F;
-    for (int a = 0; a < 3; ++a) {
-        if (df[a] == 0.0f) {
-            if (of[a] < lf[a] || of[a] > hf[a]) return false;
-            continue;
-        }
-        float ta = (lf[a] - of[a]) / df[a], tb = (hf[a] - of[a]) / df[a];
-        if (ta > tb) {
-            const float s = ta;
-            ta = tb;
-            tb = s;
-        }
-        t0 = fmax(t0, ta);
-        t1 = fmin(t1, tb);
-        if (t0 > t1) return false;
-    }
-    return true;
-}
-
 // Photons first .. first + count - 1. stats: [0] through the box, [1] on the floor, then the
 // floor power as three 64-bit fixed-point words (scale FIXED_POWER_SCALE).
 __kernel void trace_photons(__global const float* v, __global const float2* ranges,
@@ -1492,7 +1470,7 @@ __kernel void trace_photons(__global const float* v, __global const float2* rang
 #endif
     const float3 lo = (float3)(VOLUME_ORIGIN_X, VOLUME_ORIGIN_Y, VOLUME_ORIGIN_Z);
     const float3 hi = lo + CELL_SIZE * (float3)(NX, NY, NZ);
-    if (!ray_meets_box(origin, direction, lo, hi)) return;
+    if (!ray_meets_box(convert_float3(origin), direction, lo, hi, 0.0f, INF_F)) return;
     atomic_inc(&stats[0]);
     float3 power = (float3)(EMIT_POWER_R, EMIT_POWER_G, EMIT_POWER_B);
     bool specular = false;
@@ -1502,7 +1480,7 @@ __kernel void trace_photons(__global const float* v, __global const float2* rang
     for (int level = 1; level <= MAX_DEPTH; ++level) {
         Hit hit;
         intersect_scene(v, ranges, boxes, origin, convert_real3(direction), &hit, &none, level,
-                        &contacts);
+                        (float3)(1.0f), &contacts);
         if (hit.kind == HIT_NONE) return;
 #if WITH_ABSORPTION
         {
