@@ -59,7 +59,8 @@ SimulationPlan plan_simulation(const Scene& scene, const DomainFacts& facts) {
         else
             skip.push_back({"update_bubbles", gas == GasPressureModel::constant
                                                   ? "gas_pressure constant: rho_G = 1"
-                                                  : "no enclosed gas at the start: rho_G = 1"});
+                                                  : "every gas region is open to the "
+                                                    "atmosphere at the start: rho_G = 1"});
     }
     return plan;
 }

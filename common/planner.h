@@ -17,7 +17,7 @@ struct Stage {
 struct DomainFacts {
     bool has_gas = false;       ///< gas or interface cells exist: free-surface sweeps needed
     bool has_liquid = false;    ///< fluid or interface cells exist
-    bool enclosed_gas = false;  ///< more than one gas region: a bubble below the surface
+    bool enclosed_gas = false;  ///< a gas region not open to the atmosphere (atmosphere_face)
 };
 
 struct SimulationPlan {

@@ -473,7 +473,7 @@ Physics SceneReader::parse_physics(const json* value, bool with_units) const {
     require_object(*value, "/physics", "an object (physics settings)");
     check_keys(*value, "/physics",
                {"collision", "tau", "viscosity", "trt_magic", "smagorinsky_constant", "gravity",
-                "kappa", "excess_mass", "gas_pressure"});
+                "kappa", "excess_mass", "gas_pressure", "atmosphere"});
     if (with_units) {
         for (const char* key : {"tau", "viscosity", "gravity"}) {
             if (const json* given = find(*value, key)) {
@@ -532,6 +532,17 @@ Physics SceneReader::parse_physics(const json* value, bool with_units) const {
                                                         {{"auto", GasPressureModel::automatic},
                                                          {"constant", GasPressureModel::constant},
                                                          {"bubbles", GasPressureModel::bubbles}});
+    }
+    if (const json* atmosphere = find(*value, "atmosphere")) {
+        physics.atmosphere = choice<int>(*atmosphere, "/physics/atmosphere",
+                                         {{"auto", atmosphere_auto},
+                                          {"none", atmosphere_none},
+                                          {"x-", 0},
+                                          {"x+", 1},
+                                          {"y-", 2},
+                                          {"y+", 3},
+                                          {"z-", 4},
+                                          {"z+", 5}});
     }
     return physics;
 }
@@ -792,6 +803,20 @@ Scene rescale(const Scene& scene, int cells) {
     return out;
 }
 
+int atmosphere_face(const Scene& scene) {
+    int face = scene.physics.atmosphere;
+    if (face == atmosphere_auto) {
+        if (!scene.has_gravity()) return atmosphere_none;
+        const glm::dvec3 g = scene.physics.gravity;
+        int axis = 0;
+        for (int a = 1; a < 3; ++a)
+            if (std::abs(g[a]) > std::abs(g[axis])) axis = a;
+        face = 2 * axis + (g[axis] < 0 ? 1 : 0);  // the face gravity points away from
+    }
+    if (face >= 0 && scene.faces[face].type == BoundaryType::periodic) return atmosphere_none;
+    return face;
+}
+
 nlohmann::json scene_to_json(const Scene& scene) {
     json boundaries = json::object();
     for (int face = 0; face < 6; ++face) {
@@ -809,7 +834,10 @@ nlohmann::json scene_to_json(const Scene& scene) {
                     {"smagorinsky_constant", p.smagorinsky_constant},
                     {"kappa", p.kappa},
                     {"excess_mass", excess_mass_name(p.excess_mass)},
-                    {"gas_pressure", gas_pressure_name(p.gas_pressure)}};
+                    {"gas_pressure", gas_pressure_name(p.gas_pressure)},
+                    {"atmosphere", p.atmosphere == atmosphere_auto   ? "auto"
+                                   : p.atmosphere == atmosphere_none ? "none"
+                                                                     : face_names[p.atmosphere]}};
     json document = {{"name", scene.name},
                      {"domain", {{"cells", {scene.cells.x, scene.cells.y, scene.cells.z}}}},
                      {"boundaries", boundaries},

@@ -49,9 +49,22 @@ enum class CollisionModel { bgk, trt, smagorinsky };
 enum class ExcessMassModel { even, normal };
 /// Pressure of the gas that reconstructs interface distributions: `constant` (rho_G = 1
 /// everywhere), `bubbles` (each connected gas region is an ideal gas whose density follows its
-/// volume, so an enclosed bubble neither collapses nor expands without cause), or `automatic`:
-/// bubbles when the initial state encloses gas, constant otherwise.
+/// volume, so an enclosed bubble neither collapses nor expands without cause; regions open to
+/// the atmosphere stay at rho_G = 1), or `automatic`: bubbles when the initial state holds a gas
+/// region that is not open to the atmosphere, constant otherwise.
 enum class GasPressureModel { automatic, constant, bubbles };
+
+/// Which face of the domain is open to the outside air, for the gas: a gas region that touches
+/// the interior layer next to it is the atmosphere (rho_G = 1 always); every other gas region
+/// is enclosed. `atmosphere_auto` takes the face against gravity's dominant axis (the top) when
+/// gas touches it at the start; none without gravity, when that face is periodic, or when the
+/// liquid fills the top (a closed, full box).
+inline constexpr int atmosphere_auto = -2;
+/// Spray: an interface cell below this fill that touches no fluid cell and no interface cell
+/// of at least spray_attached_fill empties (both backends' cell conversion).
+inline constexpr double spray_fill = 0.1;
+inline constexpr double spray_attached_fill = 0.5;
+inline constexpr int atmosphere_none = -1;
 
 struct Physics {
     CollisionModel collision = CollisionModel::trt;
@@ -62,6 +75,7 @@ struct Physics {
     double kappa = 1e-3;                ///< conversion threshold, Thuerey 2007
     ExcessMassModel excess_mass = ExcessMassModel::even;
     GasPressureModel gas_pressure = GasPressureModel::automatic;
+    int atmosphere = atmosphere_auto;  ///< face index 0..5 (face_names), or the values above
 
     double viscosity() const { return (tau - 0.5) / 3.0; }
 };
@@ -79,6 +93,10 @@ struct UnitConversion {
     /// Human-readable account of the conversion (printed by --verbose).
     std::string describe() const;
 };
+
+/// The face open to the atmosphere (0..5), or atmosphere_none, with `auto` resolved.
+struct Scene;
+int atmosphere_face(const Scene& scene);
 
 struct Scene {
     std::string name;

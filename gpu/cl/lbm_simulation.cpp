@@ -149,6 +149,8 @@ std::string ClSimulation::Impl::defines() const {
     define("WALL_UZ", float_list(uz));
     define("FREE_SURFACE", std::to_string(int(plan.free_surface)));
     define("KAPPA", float_literal(float(p.kappa)));
+    define("SPRAY_FILL", float_literal(float(spray_fill)));
+    define("SPRAY_ATTACHED_FILL", float_literal(float(spray_attached_fill)));
     define("EXCESS_NORMAL", std::to_string(int(p.excess_mass == ExcessMassModel::normal)));
     define("BUBBLES", std::to_string(int(plan.bubbles)));
     define("CELL_FLUID", std::to_string(int(lbm::cell_fluid)));
@@ -250,7 +252,7 @@ glm::dvec3 ClSimulation::Impl::cell_velocity(std::int64_t cell, double rho) cons
         j += v * glm::dvec3(d3q19::e[i][0], d3q19::e[i][1], d3q19::e[i][2]);
     }
     glm::dvec3 u = j / rho;
-    if (plan.force && lbm::receives_force(host, cell))
+    if (plan.force)  // Guo: every liquid cell is forced
         u -= 0.5 * glm::dvec3(double(params.gx), double(params.gy), double(params.gz));
     return u;
 }
@@ -351,6 +353,7 @@ void ClSimulation::step() {
     sc.set_arg(7, m.bubble);
     sc.set_arg(8, m.bubble_rho);
     sc.set_arg(9, m.status);
+    sc.set_arg(10, m.near_filling);
     if (m.vector_width > 1)
         m.context.run(sc, m.vector_global, m.vector_local);
     else
@@ -377,6 +380,7 @@ void ClSimulation::step() {
         m.mark.set_arg(3, m.conversion);
         m.mark.set_arg(4, m.near_filling);
         m.mark.set_arg(5, m.near_emptying);
+        m.mark.set_arg(6, m.fill[m.current_fill]);
         m.context.run(m.mark, m.global, m.local);
 
         m.convert.set_arg(0, m.flags);
@@ -388,6 +392,10 @@ void ClSimulation::step() {
         m.convert.set_arg(6, m.next_flags);
         m.convert.set_arg(7, m.near_filling);
         m.convert.set_arg(8, m.near_emptying);
+        m.convert.set_arg(9, m.f[1 - m.current]);
+        m.convert.set_arg(10, m.fill[m.current_fill]);
+        m.convert.set_arg(11, m.bubble);
+        m.convert.set_arg(12, m.bubble_rho);
         m.context.run(m.convert, m.global, m.local);
 
         m.weigh.set_arg(0, m.next_flags);
@@ -414,8 +422,10 @@ void ClSimulation::step() {
     }
     m.run_ghosts();
     if (m.plan.bubbles) {
-        // Region labelling on the host (a flood fill; see the class comment).
+        // Region labelling on the host (a flood fill; see the class comment). The volumes count
+        // the empty share of interface cells, so the fill levels come along.
         m.fetch_flags();
+        m.context.read(m.fill[m.current_fill], m.host.fill.data(), m.cells() * sizeof(float));
         lbm::update_bubbles(m.host);
         m.upload_bubbles();
     }

@@ -46,16 +46,33 @@ int label_gas_regions(const LatticeState<T>& state, std::vector<std::int32_t>& l
     return regions;
 }
 
-int largest_region(const std::vector<std::int32_t>& labels, int regions) {
-    if (regions == 0) return -1;
-    std::vector<std::int64_t> size(regions, 0);
-    for (const std::int32_t label : labels)
-        if (label >= 0) ++size[label];
-    return int(std::max_element(size.begin(), size.end()) - size.begin());
+template <class T>
+std::vector<bool> atmosphere_regions(const LatticeState<T>& state,
+                                     const std::vector<std::int32_t>& labels, int regions) {
+    std::vector<bool> open(regions, false);
+    const int face = state.atmosphere_face;
+    if (face < 0 || regions == 0) return open;
+    const GridShape& s = state.shape;
+    const int axis = face / 2;
+    const int n[3] = {s.nx, s.ny, s.nz};
+    const int layer = face % 2 ? n[axis] - 1 : 0;
+    const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
+    for (int j = 0; j < n[a2]; ++j)
+        for (int i = 0; i < n[a1]; ++i) {
+            int c[3];
+            c[axis] = layer, c[a1] = i, c[a2] = j;
+            const std::int32_t label = labels[s.index(c[0], c[1], c[2])];
+            if (label >= 0) open[label] = true;
+        }
+    return open;
 }
 
 namespace {
 
+/// Gas volume of each region: its gas cells, plus the empty share (1 - fill) of the interface
+/// cells around it (each to the lowest-numbered region it touches). Counting gas cells alone,
+/// the volume jumps by whole cells whenever a surface cell converts, and the bubble's pressure
+/// with it, enough to make a small bubble unstable.
 template <class T>
 std::vector<double> region_volumes(const LatticeState<T>& state, int regions) {
     std::vector<double> volume(regions, 0.0);
@@ -63,8 +80,19 @@ std::vector<double> region_volumes(const LatticeState<T>& state, int regions) {
     for (int z = 0; z < s.nz; ++z)
         for (int y = 0; y < s.ny; ++y)
             for (int x = 0; x < s.nx; ++x) {
-                const std::int32_t label = state.bubble[s.index(x, y, z)];
-                if (label >= 0) volume[label] += 1.0;
+                const std::int64_t cell = s.index(x, y, z);
+                const std::int32_t label = state.bubble[cell];
+                if (label >= 0) {
+                    volume[label] += 1.0;
+                    continue;
+                }
+                if ((state.flags[cell] & cell_type_mask) != cell_interface) continue;
+                std::int32_t touched = -1;
+                for (int i = 1; i < d3q19::q; ++i) {
+                    const std::int32_t n = state.bubble[wrapped_neighbour(state, x, y, z, i)];
+                    if (n >= 0 && (touched < 0 || n < touched)) touched = n;
+                }
+                if (touched >= 0) volume[touched] += 1.0 - double(state.fill[cell]);
             }
     return volume;
 }
@@ -83,7 +111,7 @@ void initialise_bubbles(LatticeState<T>& state) {
     const GridShape& s = state.shape;
     int regions = 0;
     for (const std::int32_t label : state.bubble) regions = std::max(regions, label + 1);
-    const int atmosphere = largest_region(state.bubble, regions);
+    const std::vector<bool> atmosphere = atmosphere_regions(state, state.bubble, regions);
     // Mean density of the liquid (interface) cells touching each region.
     std::vector<double> rho_sum(regions, 0.0), touching(regions, 0.0);
     for (int z = 0; z < s.nz; ++z)
@@ -101,7 +129,7 @@ void initialise_bubbles(LatticeState<T>& state) {
     state.bubble_volume = region_volumes(state, regions);
     state.bubble_amount.assign(regions, 0.0);
     for (int r = 0; r < regions; ++r) {
-        const double rho = (r == atmosphere || touching[r] == 0) ? 1.0 : rho_sum[r] / touching[r];
+        const double rho = (atmosphere[r] || touching[r] == 0) ? 1.0 : rho_sum[r] / touching[r];
         state.bubble_amount[r] = rho * state.bubble_volume[r];
     }
     set_densities(state);
@@ -114,7 +142,6 @@ void update_bubbles(LatticeState<T>& state) {
     const int regions = label_gas_regions(state, labels);
     // Old cells each new region kept, per (old region, new region) pair.
     std::map<std::pair<int, int>, double> kept;
-    std::vector<double> kept_of_old(state.bubble_amount.size(), 0.0);
     const GridShape& s = state.shape;
     for (int z = 0; z < s.nz; ++z)
         for (int y = 0; y < s.ny; ++y) {
@@ -133,26 +160,41 @@ void update_bubbles(LatticeState<T>& state) {
                     last_old = before, last_new = after;
                 }
                 run += 1.0;
-                kept_of_old[before] += 1.0;
             }
             flush();
         }
+    state.bubble = std::move(labels);
+    state.bubble_volume = region_volumes(state, regions);
+    // Each old region's gas goes to the new regions that kept its cells, in proportion to the
+    // part of their volume it makes up: a bubble that splits keeps its density in every part,
+    // two that merge add their gas.
+    std::vector<double> kept_of_new(regions, 0.0);
+    for (const auto& [pair, cells] : kept) kept_of_new[pair.second] += cells;
+    std::vector<double> weight_of_old(state.bubble_amount.size(), 0.0);
+    const auto weight = [&](const std::pair<int, int>& pair, double cells) {
+        return state.bubble_volume[pair.second] * cells / kept_of_new[pair.second];
+    };
+    for (const auto& [pair, cells] : kept) weight_of_old[pair.first] += weight(pair, cells);
     std::vector<double> amount(regions, 0.0);
     std::vector<bool> inherited(regions, false);
     for (const auto& [pair, cells] : kept) {
-        amount[pair.second] += state.bubble_amount[pair.first] * cells / kept_of_old[pair.first];
+        amount[pair.second] +=
+            state.bubble_amount[pair.first] * weight(pair, cells) / weight_of_old[pair.first];
         inherited[pair.second] = true;
     }
-    state.bubble = std::move(labels);
-    state.bubble_volume = region_volumes(state, regions);
-    for (int r = 0; r < regions; ++r)
-        if (!inherited[r]) amount[r] = state.bubble_volume[r];  // a new region: rho_G = 1
+    const std::vector<bool> atmosphere = atmosphere_regions(state, state.bubble, regions);
+    for (int r = 0; r < regions; ++r)  // a new region, or the atmosphere: rho_G = 1
+        if (!inherited[r] || atmosphere[r]) amount[r] = state.bubble_volume[r];
     state.bubble_amount = std::move(amount);
     set_densities(state);
 }
 
 template int label_gas_regions(const LatticeState<float>&, std::vector<std::int32_t>&);
 template int label_gas_regions(const LatticeState<double>&, std::vector<std::int32_t>&);
+template std::vector<bool> atmosphere_regions(const LatticeState<float>&,
+                                              const std::vector<std::int32_t>&, int);
+template std::vector<bool> atmosphere_regions(const LatticeState<double>&,
+                                              const std::vector<std::int32_t>&, int);
 template void initialise_bubbles(LatticeState<float>&);
 template void initialise_bubbles(LatticeState<double>&);
 template void update_bubbles(LatticeState<float>&);

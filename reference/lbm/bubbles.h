@@ -16,17 +16,21 @@ namespace lbmtrace::lbm {
 template <class T>
 int label_gas_regions(const LatticeState<T>& state, std::vector<std::int32_t>& labels);
 
-/// The region holding the most gas cells (the atmosphere above the liquid), or -1.
-int largest_region(const std::vector<std::int32_t>& labels, int regions);
+/// Per region: whether it is the atmosphere, i.e. touches the interior layer next to
+/// state.atmosphere_face (none is, without such a face).
+template <class T>
+std::vector<bool> atmosphere_regions(const LatticeState<T>& state,
+                                     const std::vector<std::int32_t>& labels, int regions);
 
-/// Starting pressures: the largest region (the atmosphere) at rho_G = 1, every enclosed region
-/// at the mean density of the liquid cells that touch it. Needs state.bubble labelled.
+/// Starting pressures: regions of the atmosphere at rho_G = 1, every enclosed region at the
+/// mean density of the liquid cells that touch it. Needs state.bubble labelled.
 template <class T>
 void initialise_bubbles(LatticeState<T>& state);
 
 /// After the conversion sweeps: labels the regions again and hands each old region's amount of
 /// gas to the new regions in proportion to the old cells each kept (a bubble that splits shares
-/// its gas, two that merge add theirs); a region with no old cells starts at rho_G = 1.
+/// its gas, two that merge add theirs); a region with no old cells starts at rho_G = 1, and a
+/// region of the atmosphere stays at rho_G = 1.
 template <class T>
 void update_bubbles(LatticeState<T>& state);
 

@@ -24,6 +24,12 @@ struct CollisionParams {
     T smagorinsky_factor = 0;  ///< 18 sqrt(2) C_s^2 (Hou et al. 1996)
     T gx = 0, gy = 0, gz = 0;  ///< body acceleration; the force density is rho g
     T clamp_u2 = std::numeric_limits<T>::infinity();  ///< --clamp-velocity limit, squared
+    /// Least net flow along a link that carries liquid into a gas cell (kappa, as for conversion).
+    T gas_outflow_threshold = T(1e-3);
+    /// plausible_range: beyond these a cell update is flagged (never changed).
+    T plausible_u2 = std::numeric_limits<T>::infinity();
+    T plausible_rho_min = -std::numeric_limits<T>::infinity();
+    T plausible_rho_max = std::numeric_limits<T>::infinity();
 };
 
 template <class T>
@@ -43,6 +49,7 @@ CollisionParams<T> make_collision_params(const Physics& physics, double clamp_ve
     p.gx = T(physics.gravity.x);
     p.gy = T(physics.gravity.y);
     p.gz = T(physics.gravity.z);
+    p.gas_outflow_threshold = T(physics.kappa);
     if (clamp_velocity > 0) p.clamp_u2 = T(clamp_velocity * clamp_velocity);
     return p;
 }

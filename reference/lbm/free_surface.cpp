@@ -10,6 +10,7 @@
 
 #include "reference/lbm/boundaries.h"
 #include "reference/lbm/cell_flags.h"
+#include "reference/lbm/gas_exchange.h"
 #include "reference/lbm/initial_state.h"
 
 namespace lbmtrace::lbm {
@@ -65,20 +66,27 @@ T excess_share(ExcessMassModel model, const T (&normal)[3], T excess, int i) {
 /// interface cells left without a gas neighbour, which become fluid whatever their mass
 /// (Thuerey 2007): nothing else would ever convert them, and a row of such cells under the
 /// liquid would hold a front back. (The mirror rule, no fluid neighbour -> gas, is not applied:
-/// it would delete every detached droplet in the step it detaches.)
+/// it would delete every detached droplet in the step it detaches.) A thin cell of spray, under
+/// a tenth full and touching neither a fluid cell nor an interface cell at least half full,
+/// empties: it holds too little liquid to hand any to the gas it flows into (gas_outflow), so
+/// it could not move, only speed up under gravity until the run is unstable.
 template <class T>
 void mark_conversions(LatticeState<T>& state, T kappa) {
     for_active_cells(state, [&](int x, int y, int z, std::int64_t cell) {
         std::uint8_t mark = convert_none;
         if (type_of(state.flags[cell]) == cell_interface) {
             const T m = state.mass[cell], rho = state.rho[cell];
-            bool gas_neighbour = false;
-            for (int i = 1; i < d3q19::q && !gas_neighbour; ++i)
-                gas_neighbour =
-                    type_of(state.flags[wrapped_neighbour(state, x, y, z, i)]) == cell_gas;
+            bool gas_neighbour = false, attached = false;
+            for (int i = 1; i < d3q19::q; ++i) {
+                const std::int64_t n = wrapped_neighbour(state, x, y, z, i);
+                const std::uint8_t type = type_of(state.flags[n]);
+                gas_neighbour |= type == cell_gas;
+                attached |= type == cell_fluid ||
+                            (type == cell_interface && state.fill[n] >= T(spray_attached_fill));
+            }
             if (m > (T(1) + kappa) * rho || !gas_neighbour)
                 mark = convert_to_fluid;
-            else if (m < -kappa * rho)
+            else if (m < -kappa * rho || (!attached && m < T(spray_fill) * rho))
                 mark = convert_to_gas;
         }
         state.conversion[cell] = mark;
@@ -113,13 +121,35 @@ bool really_empties(const LatticeState<T>& state, int x, int y, int z) {
            !next_to_mark(state, x, y, z, convert_to_fluid);
 }
 
-/// Sweep 4b: every cell learns its type after the step. Filled cells become fluid and emptied
-/// ones gas, each holding its excess mass; gas next to a filled cell becomes interface at the
-/// equilibrium of its liquid neighbours' mean density and velocity, with no mass; fluid next to
-/// a cell that really empties becomes interface, keeping its mass.
+/// Liquid that the gas cell (x, y, z) receives in this step from its interface neighbours with
+/// no fluid neighbour (gas_outflow): each sender's share, computed as the sender computed it
+/// in the streaming sweep from its post-collision state of the step before (buffer `previous`).
 template <class T>
-void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p) {
-    const int buffer = state.current;
+T liquid_from_droplets(const LatticeState<T>& state, const CollisionParams<T>& p, int previous,
+                       bool forced, int x, int y, int z) {
+    T received = 0;
+    for (int i = 1; i < d3q19::q; ++i) {
+        // The sender at cell + e_i sees this cell as its neighbour cell - e_i: direction i.
+        const std::int64_t sender = wrapped_neighbour(state, x, y, z, i);
+        if (type_of(state.flags[sender]) != cell_interface || has_fluid_neighbour(state, sender))
+            continue;
+        PostCollision<T> post;
+        read_post_collision(state, previous, p, sender, forced, post);
+        const T rebuilt = rebuilt_from_gas(post, i, gas_density(state, sender - state.offset(i)));
+        received += gas_outflow(post, i, rebuilt, state.fill[sender], p.gas_outflow_threshold);
+    }
+    return received;
+}
+
+/// Sweep 4b: every cell learns its type after the step. Filled cells become fluid and emptied
+/// ones gas, each holding its excess mass; gas next to a filled cell, or receiving liquid from
+/// a droplet, becomes interface at the equilibrium of its liquid neighbours' mean density and
+/// velocity, with the liquid it received; fluid next to a cell that really empties becomes
+/// interface, keeping its mass.
+template <class T>
+void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p, bool forced) {
+    const int buffer = state.current, previous = 1 - state.current;
+    const T shift = forced ? T(0.5) : T(0);
     const auto cell_moments = [&](std::int64_t cell, T& rho, T& jx, T& jy, T& jz) {
         T f[19];
         for (int j = 0; j < d3q19::q; ++j) f[j] = state.f(buffer, j)[cell];
@@ -130,6 +160,8 @@ void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p) {
         const std::uint8_t type = type_of(next);
         const auto set_type = [&](std::uint8_t t) { next = (next & ~cell_type_mask) | t; };
         const std::uint8_t mark = state.conversion[cell];
+        const T received =
+            type == cell_gas ? liquid_from_droplets(state, p, previous, forced, x, y, z) : T(0);
         if (mark == convert_to_fluid) {
             set_type(cell_fluid);
             state.excess[cell] += state.mass[cell] - state.rho[cell];
@@ -138,7 +170,8 @@ void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p) {
             set_type(cell_gas);
             state.excess[cell] += state.mass[cell];
             state.mass[cell] = 0;
-        } else if (type == cell_gas && next_to_mark(state, x, y, z, convert_to_fluid)) {
+        } else if (type == cell_gas &&
+                   (received > 0 || next_to_mark(state, x, y, z, convert_to_fluid))) {
             T rho_sum = 0, ux = 0, uy = 0, uz = 0;
             int count = 0;
             for (int i = 1; i < d3q19::q; ++i) {
@@ -147,7 +180,6 @@ void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p) {
                 if (nt != cell_fluid && nt != cell_interface) continue;
                 T rho, jx, jy, jz;
                 cell_moments(n, rho, jx, jy, jz);
-                const T shift = receives_force(state, n) ? T(0.5) : T(0);
                 rho_sum += rho;
                 ux += jx / rho - shift * p.gx;
                 uy += jy / rho - shift * p.gy;
@@ -156,9 +188,9 @@ void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p) {
             }
             const T inv = T(1) / T(count);
             const T rho = rho_sum * inv;
-            set_equilibrium(state, buffer, cell, rho, ux * inv + T(0.5) * p.gx,
-                            uy * inv + T(0.5) * p.gy, uz * inv + T(0.5) * p.gz);
-            state.mass[cell] = 0;
+            set_equilibrium(state, buffer, cell, rho, ux * inv + shift * p.gx,
+                            uy * inv + shift * p.gy, uz * inv + shift * p.gz);
+            state.mass[cell] = received;
             state.rho[cell] = rho;
             set_type(cell_interface);
         } else if (type == cell_fluid) {
@@ -295,9 +327,9 @@ void update_active_rows(LatticeState<T>& state) {
 
 template <class T>
 ConversionCounts convert_and_redistribute(LatticeState<T>& state, const Physics& physics,
-                                          const CollisionParams<T>& params) {
+                                          const CollisionParams<T>& params, bool forced) {
     mark_conversions(state, T(physics.kappa));
-    convert_cells(state, params);
+    convert_cells(state, params, forced);
     weigh_excess_takers(state, physics.excess_mass);
     gather_excess_and_fill(state, physics.excess_mass);
 
@@ -324,9 +356,9 @@ ConversionCounts convert_and_redistribute(LatticeState<T>& state, const Physics&
 }
 
 template ConversionCounts convert_and_redistribute(LatticeState<float>&, const Physics&,
-                                                   const CollisionParams<float>&);
+                                                   const CollisionParams<float>&, bool);
 template ConversionCounts convert_and_redistribute(LatticeState<double>&, const Physics&,
-                                                   const CollisionParams<double>&);
+                                                   const CollisionParams<double>&, bool);
 template void update_active_rows(LatticeState<float>&);
 template void update_active_rows(LatticeState<double>&);
 template std::int64_t wrapped_neighbour(const LatticeState<float>&, int, int, int, int);

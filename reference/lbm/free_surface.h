@@ -18,10 +18,11 @@ struct ConversionCounts {
     std::int64_t new_interface = 0;
 };
 
-/// Runs the conversion, excess-mass and fill-level sweeps on the post-collision state.
+/// Runs the conversion, excess-mass and fill-level sweeps on the post-collision state; `forced`
+/// says whether the body force acts (the velocities then carry Guo's half-step shift).
 template <class T>
 ConversionCounts convert_and_redistribute(LatticeState<T>& state, const Physics& physics,
-                                          const CollisionParams<T>& params);
+                                          const CollisionParams<T>& params, bool forced);
 
 /// Marks the rows that hold interface cells or excess mass, and their neighbour rows.
 template <class T>

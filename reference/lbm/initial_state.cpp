@@ -63,6 +63,7 @@ DomainFacts initialise(LatticeState<T>& state, const Scene& scene) {
     GridShape& s = state.shape;
     s = GridShape{scene.cells.x, scene.cells.y, scene.cells.z};
     for (int a = 0; a < 3; ++a) state.periodic[a] = scene.periodic(a);
+    state.atmosphere_face = atmosphere_face(scene);
     for (int face = 0; face < 6; ++face) {
         const FaceBoundary& b = scene.faces[face];
         if (b.type == BoundaryType::moving_wall)
@@ -123,9 +124,14 @@ DomainFacts initialise(LatticeState<T>& state, const Scene& scene) {
     const bool free_surface = any_gas && any_liquid;
     // Gas regions: an enclosed one (a bubble) does not interrupt the liquid's pressure column.
     const int regions = free_surface ? label_gas_regions(state, state.bubble) : 0;
-    const int atmosphere = largest_region(state.bubble, regions);
+    std::vector<bool> atmosphere = atmosphere_regions(state, state.bubble, regions);
+    if (scene.physics.atmosphere == atmosphere_auto &&
+        std::none_of(atmosphere.begin(), atmosphere.end(), [](bool open) { return open; })) {
+        // No gas at the top at the start (a full box): there is no atmosphere at all.
+        state.atmosphere_face = atmosphere_none;
+    }
     DomainFacts facts{any_gas, any_liquid};
-    facts.enclosed_gas = regions > 1;
+    for (int r = 0; r < regions; ++r) facts.enclosed_gas = facts.enclosed_gas || !atmosphere[r];
 
     // Hydrostatic density along the dominant gravity axis: rho = exp(3 |g| depth). At rest the
     // gas pressure acts half a link above the topmost liquid cell of a column, whatever its
@@ -150,7 +156,7 @@ DomainFacts initialise(LatticeState<T>& state, const Scene& scene) {
                     c[a1] = i, c[a2] = j;
                     const std::int64_t cell = s.index(c[0], c[1], c[2]);
                     const std::uint8_t type = state.flags[cell] & cell_type_mask;
-                    if (type == cell_gas && regions > 1 && state.bubble[cell] != atmosphere) {
+                    if (type == cell_gas && !atmosphere[state.bubble[cell]]) {
                         ++above;  // inside a bubble: the column above still presses down
                         continue;
                     }

@@ -38,6 +38,8 @@ struct LatticeState {
     // Gas regions (connected gas cells), labelled at the start and, with the bubble pressure
     // model, after every step. Each region is an ideal gas: rho_G = amount / volume.
     bool bubble_pressure = false;
+    /// Face open to the outside air (0..5), or -1: gas regions touching it are the atmosphere.
+    int atmosphere_face = -1;
     std::vector<std::int32_t> bubble;   ///< gas cells: index of their region, else -1
     std::vector<double> bubble_amount;  ///< per region: rho_G times volume
     std::vector<double> bubble_volume;  ///< per region: gas cells
@@ -59,15 +61,11 @@ T gas_density(const LatticeState<T>& state, std::int64_t cell) {
     return state.bubble_pressure ? state.bubble_rho[state.bubble[cell]] : T(1);
 }
 
-/// Whether the body force acts on a liquid cell: always on fluid cells; on interface cells only
-/// next to a fluid cell. A droplet of interface cells cannot move on the lattice (its mass only
-/// leaves through interface neighbours or when a cell fills), so a force would only raise its
-/// velocity, step after step, until the run is unstable.
+/// Whether a cell has a fluid cell among its 18 neighbours. An interface cell without one
+/// belongs to a droplet, film or spray of interface cells only, which the mass exchange between
+/// liquid cells alone cannot move (see gas_outflow in stream_collide.cpp).
 template <class T>
-bool receives_force(const LatticeState<T>& state, std::int64_t cell) {
-    const std::uint8_t type = state.flags[cell] & cell_type_mask;
-    if (type == cell_fluid) return true;
-    if (type != cell_interface) return false;
+bool has_fluid_neighbour(const LatticeState<T>& state, std::int64_t cell) {
     for (int i = 1; i < d3q19::q; ++i)
         if ((state.flags[cell + state.offset(i)] & cell_type_mask) == cell_fluid) return true;
     return false;

@@ -9,6 +9,7 @@
 #include <tbb/parallel_for.h>
 
 #include "common/errors.h"
+#include "common/plausibility.h"
 #include "reference/lbm/bubbles.h"
 #include "reference/lbm/cell_flags.h"
 #include "reference/lbm/free_surface.h"
@@ -36,8 +37,7 @@ CellMoments<T> cell_moments(const LatticeState<T>& state, const CollisionParams<
     CellMoments<T> m;
     m.rho = double(rho);
     m.u = glm::dvec3(double(jx), double(jy), double(jz)) / double(rho);
-    if (receives_force(state, cell))
-        m.u -= 0.5 * glm::dvec3(double(p.gx), double(p.gy), double(p.gz));
+    m.u -= 0.5 * glm::dvec3(double(p.gx), double(p.gy), double(p.gz));  // Guo: u = j / rho - g / 2
     return m;
 }
 
@@ -59,6 +59,10 @@ Simulation<T>::Simulation(const Scene& scene, const SimulationOptions& options)
     if (free_surface_) update_active_rows(state_);
     if (plan_.bubbles) initialise_bubbles(state_);
     params_ = make_collision_params<T>(scene_.physics, options_.clamp_velocity);
+    const PlausibleRange range = plausible_range(scene_);
+    params_.plausible_u2 = T(range.max_speed * range.max_speed);
+    params_.plausible_rho_min = T(range.min_density);
+    params_.plausible_rho_max = T(range.max_density);
     initial_mass_ = stats().mass;
 }
 
@@ -73,7 +77,13 @@ void Simulation<T>::step() {
     ++step_;
     clamped_ += report.clamped;
     if (report.unstable) report_instability();
-    if (free_surface_) convert_and_redistribute(state_, scene_.physics, params_);
+    if (report.implausible) {
+        if (options_.strict) throw InstabilityError(describe_implausible() + " (--strict)");
+        if (implausible_steps_++ == 0 && options_.warn)
+            options_.warn(describe_implausible() +
+                          "; not a result: stop with --strict (later steps are counted only)");
+    }
+    if (free_surface_) convert_and_redistribute(state_, scene_.physics, params_, with_force_);
     if (plan_.bubbles) update_bubbles(state_);
 }
 
@@ -97,6 +107,29 @@ void Simulation<T>::report_instability() const {
             }
     throw InstabilityError(
         fmt::format("{}: unstable at step {} (no single cell identified)", scene_.name, step_));
+}
+
+template <class T>
+std::string Simulation<T>::describe_implausible() const {
+    const PlausibleRange range = plausible_range(scene_);
+    const GridShape& s = state_.shape;
+    for (int z = 0; z < s.nz; ++z)
+        for (int y = 0; y < s.ny; ++y)
+            for (int x = 0; x < s.nx; ++x) {
+                const std::int64_t cell = s.index(x, y, z);
+                if (!is_liquid(state_.flags[cell])) continue;
+                const CellMoments<T> m = cell_moments(state_, params_, cell);
+                const double speed = std::sqrt(glm::dot(m.u, m.u));
+                if (speed <= range.max_speed && m.rho >= range.min_density &&
+                    m.rho <= range.max_density)
+                    continue;
+                return fmt::format(
+                    "{}: implausible flow at step {}, cell ({}, {}, {}) [{}]: rho = {:.6g}, |u| = "
+                    "{:.4g} ({:.2f} x the drive speed); {}",
+                    scene_.name, step_, x, y, z, cell_type_name(state_.flags[cell]), m.rho, speed,
+                    range.drive_speed > 0 ? speed / range.drive_speed : 0.0, range.describe());
+            }
+    return fmt::format("{}: implausible flow at step {}; {}", scene_.name, step_, range.describe());
 }
 
 template <class T>

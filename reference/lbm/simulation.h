@@ -3,6 +3,7 @@
 // A time step is the list of its sweeps (stream_collide, then on the free-surface path
 // convert_and_redistribute); the result is bitwise the same for any thread count.
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,10 @@ struct SimulationOptions {
     /// > 0: velocities above this are scaled down to it before the equilibrium is built, and
     /// each such cell update is counted and reported (never silent). 0: off.
     double clamp_velocity = 0.0;
+    /// A cell outside the scene's plausible range (common/plausibility.h) stops the run with
+    /// InstabilityError; otherwise the first such step is passed to `warn`, and counted.
+    bool strict = false;
+    std::function<void(const std::string&)> warn;
 };
 
 /// Figures of one moment of a run (the columns of stats.csv).
@@ -44,6 +49,8 @@ class Simulation {
     }
 
     std::int64_t steps_done() const { return step_; }
+    /// Steps in which some cell left the plausible range (see SimulationOptions::strict).
+    std::int64_t implausible_steps() const { return implausible_steps_; }
     /// True when the scene holds gas and the free-surface sweeps run.
     bool free_surface() const { return free_surface_; }
     bool with_force() const { return with_force_; }
@@ -71,6 +78,8 @@ class Simulation {
 
   private:
     [[noreturn]] void report_instability() const;
+    /// The first liquid cell outside the plausible range, as a message naming step and values.
+    std::string describe_implausible() const;
 
     Scene scene_;
     SimulationOptions options_;
@@ -82,6 +91,7 @@ class Simulation {
     bool with_force_ = false;
     std::int64_t step_ = 0;
     std::int64_t clamped_ = 0;
+    std::int64_t implausible_steps_ = 0;
     double initial_mass_ = 0;
 };
 

@@ -7,6 +7,7 @@
 
 #include "reference/lbm/boundaries.h"
 #include "reference/lbm/cell_flags.h"
+#include "reference/lbm/gas_exchange.h"
 
 namespace lbmtrace::lbm {
 
@@ -18,6 +19,14 @@ constexpr int prefetch_rows = 1;
 /// Lattice sound speed squared: the instability bound on |u|^2.
 template <class T>
 constexpr T sound_speed_squared = T(1.0 / 3.0);
+
+/// Bit 1 of a sweep's mask: the update is outside the scene's plausible range.
+template <class T>
+[[gnu::always_inline]] inline unsigned implausible_bit(const CollisionResult<T>& r,
+                                                       const CollisionParams<T>& p) {
+    return 2u * (unsigned(r.u2 > p.plausible_u2) | unsigned(r.rho < p.plausible_rho_min) |
+                 unsigned(r.rho > p.plausible_rho_max));
+}
 
 /// Bulk fluid cells away from walls and interface: pure pull streaming and collision,
 /// branch-free so that it vectorises along x.
@@ -34,6 +43,7 @@ template <class T, CollisionModel model, bool with_force>
         collide<T, model, with_force>(f, p, r);
         static_for<19>([&](auto i) { dst[i][x] = f[i]; });
         row_bad |= unsigned(!(r.rho > T(0))) | unsigned(!(r.u2 <= sound_speed_squared<T>));
+        row_bad |= implausible_bit(r, p);
         row_clamped += unsigned(r.clamped);
     }
     bad |= row_bad;
@@ -42,12 +52,14 @@ template <class T, CollisionModel model, bool with_force>
 
 /// Sweep 1: pull the distributions that stream into `cell`; walls bounce back (halfway, with
 /// the moving-wall term 6 w_i rho_0 e_i.u_w). For interface cells, also the mass exchange
-/// dm_i = s_i (f_in - f_out), s = 1 against fluid, mean fill against interface, 0 against gas
-/// and walls. Returns a bit mask of the directions that arrive from gas.
+/// dm_i = s_i (f_in - f_out), s = 1 against fluid, the upwind fill against interface, 0
+/// against walls (gas: see reconstruct_from_gas). Returns a bit mask of the directions that
+/// arrive from gas.
 template <class T>
 [[gnu::always_inline]] inline std::uint32_t stream_and_exchange_mass(const LatticeState<T>& state,
                                                                      std::int64_t cell, T (&f)[19],
-                                                                     T& dm, bool interface) {
+                                                                     T& dm, bool interface,
+                                                                     bool& fluid_neighbour) {
     const int src = state.current;
     std::uint32_t from_gas = 0;
     f[0] = state.f(src, 0)[cell];
@@ -70,38 +82,35 @@ template <class T>
             from_gas |= 1u << i;
             continue;
         }
+        fluid_neighbour |= type == cell_fluid;
         f[i] = state.f(src, i)[n];
         if (interface) {
-            const T s = type == cell_fluid ? T(1) : T(0.5) * (state.fill[cell] + state.fill[n]);
-            dm += s * (f[i] - out);
+            // s = 1 against fluid; against interface the fill of the cell the net flow leaves
+            // (donor-cell upwinding, the same s on both sides of the link).
+            const T flow = f[i] - out;
+            const T s = type == cell_fluid ? T(1) : flow > 0 ? state.fill[n] : state.fill[cell];
+            dm += s * flow;
         }
     }
     return from_gas;
 }
 
-/// Sweep 2: distributions arriving from gas are rebuilt from the gas pressure,
-/// f_i = f_i^eq(rho_G, u) + f_-i^eq(rho_G, u) - f_-i(x) (Koerner et al. 2005), rho_G the
-/// density of the gas the distribution comes from (1, or its bubble's).
+/// Sweep 2: distributions arriving from gas are rebuilt from the gas pressure, rho_G the
+/// density of the gas the distribution comes from (1, or its bubble's). A cell with no fluid
+/// neighbour also hands liquid to the gas cells it flows into (gas_outflow).
 template <class T>
 inline void reconstruct_from_gas(const LatticeState<T>& state, const CollisionParams<T>& p,
                                  std::int64_t cell, std::uint32_t from_gas, bool forced,
-                                 T (&f)[19]) {
+                                 bool fluid_neighbour, T (&f)[19], T& dm) {
     if (!from_gas) return;
-    // Velocity of the cell's last post-collision state: u = j / rho - g / 2 (Guo) where the
-    // force acts.
-    T post[19];
-    for (int i = 0; i < d3q19::q; ++i) post[i] = state.f(state.current, i)[cell];
-    T rho, jx, jy, jz;
-    moments(post, rho, jx, jy, jz);
-    const T shift = forced ? T(0.5) : T(0);
-    const T ux = jx / rho - shift * p.gx, uy = jy / rho - shift * p.gy,
-            uz = jz / rho - shift * p.gz;
+    PostCollision<T> post;
+    read_post_collision(state, state.current, p, cell, forced, post);
+    const T fill = state.fill[cell];
     for (int i = 1; i < d3q19::q; ++i) {
         if (!(from_gas & (1u << i))) continue;
-        const int o = d3q19::opposite[i];
-        const T rho_gas = gas_density(state, cell - state.offset(i));
-        f[i] = equilibrium_deviation(i, rho_gas, ux, uy, uz) +
-               equilibrium_deviation(o, rho_gas, ux, uy, uz) - post[o];
+        const T rebuilt = rebuilt_from_gas(post, i, gas_density(state, cell - state.offset(i)));
+        f[i] = rebuilt;
+        if (!fluid_neighbour) dm -= gas_outflow(post, i, rebuilt, fill, p.gas_outflow_threshold);
     }
 }
 
@@ -114,15 +123,14 @@ inline void stream_collide_cell(LatticeState<T>& state, const CollisionParams<T>
     const bool interface = type == cell_interface;
     T f[19];
     T dm = 0;
-    const std::uint32_t from_gas = stream_and_exchange_mass(state, cell, f, dm, interface);
-    const bool forced = with_force && receives_force(state, cell);
-    if (interface) reconstruct_from_gas(state, p, cell, from_gas, forced, f);
-    // Sweep 3 (droplets of interface cells get no force: see receives_force).
+    bool fluid_neighbour = false;
+    const std::uint32_t from_gas =
+        stream_and_exchange_mass(state, cell, f, dm, interface, fluid_neighbour);
+    if (interface)
+        reconstruct_from_gas(state, p, cell, from_gas, with_force, fluid_neighbour, f, dm);
+    // Sweep 3: every liquid cell feels the body force, droplets and films included.
     CollisionResult<T> r;
-    if (forced)
-        collide<T, model, with_force>(f, p, r);
-    else
-        collide<T, model, false>(f, p, r);
+    collide<T, model, with_force>(f, p, r);
     const int dst = 1 - state.current;
     for (int i = 0; i < d3q19::q; ++i) state.f(dst, i)[cell] = f[i];
     if (interface) {
@@ -130,6 +138,7 @@ inline void stream_collide_cell(LatticeState<T>& state, const CollisionParams<T>
         state.rho[cell] = r.rho;
     }
     bad |= unsigned(!(r.rho > T(0))) | unsigned(!(r.u2 <= sound_speed_squared<T>));
+    bad |= implausible_bit(r, p);
     clamped += r.clamped;
 }
 
@@ -185,7 +194,8 @@ SweepReport sweep(LatticeState<T>& state, const CollisionParams<T>& p) {
     state.current = dst;
     SweepReport report;
     for (int row = 0; row < rows; ++row) {
-        report.unstable |= row_bad[row] != 0;
+        report.unstable |= (row_bad[row] & 1u) != 0;
+        report.implausible |= (row_bad[row] & 2u) != 0;
         report.clamped += row_clamped[row];
     }
     return report;

@@ -13,6 +13,7 @@ namespace lbmtrace::lbm {
 /// Where a sweep found its first unstable cell (NaN, rho <= 0 or |u| above the sound speed).
 struct SweepReport {
     bool unstable = false;
+    bool implausible = false;  ///< a cell outside CollisionParams' plausible range
     std::int64_t clamped = 0;  ///< cell updates whose velocity --clamp-velocity limited
 };
 

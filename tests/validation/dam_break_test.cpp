@@ -51,6 +51,25 @@ double crossing(const lbm::Simulation<double>& sim, int y, int z) {
     return front;
 }
 
+/// Height of the liquid in column x: the 0.5 crossing of fill upwards from the highest cell
+/// with fill >= 0.5; and in `top`, the highest cell holding any liquid at all (fill > 0.01).
+double column_height(const lbm::Simulation<double>& sim, int x, double& top) {
+    const int ny = sim.shape().ny;
+    int last = -1;
+    top = 0.0;
+    for (int y = 0; y < ny; ++y) {
+        if (sim.fill(x, y, 0) >= 0.5) last = y;
+        if (sim.fill(x, y, 0) > 0.01) top = y + 0.5;
+    }
+    if (last < 0) return 0.0;
+    double height = last + 0.5;
+    if (last + 1 < ny) {
+        const double f0 = sim.fill(x, last, 0), f1 = sim.fill(x, last + 1, 0);
+        height += (f0 - 0.5) / (f0 - f1);
+    }
+    return height;
+}
+
 /// Interface cells none of whose neighbours in the x-y plane is gas.
 std::int64_t interface_without_gas(const lbm::Simulation<double>& sim) {
     const int nx = sim.shape().nx, ny = sim.shape().ny;
@@ -139,6 +158,21 @@ TEST(DamBreak, SurgeFrontFollowsMartinMoyce) {
         EXPECT_LE(std::abs(err_edge), bound) << "leading edge, T = " << p.T;
     }
     EXPECT_LE(std::abs(st.mass_drift), 1e-10);
+
+    // The film on the wall comes down. Before every liquid cell felt gravity, half-filled
+    // interface cells stayed at the column's first height (2a). What stays now is the no-slip
+    // wall's boundary layer, one cell thick (sqrt(nu t) = 1.8 cells at this Reynolds number of
+    // 360), sinking at its viscous speed: bounds 2a - 4 on its 0.5 level and 2a - 2 on its
+    // highest liquid at T = 3. The height a/2 from the wall is printed beside it.
+    double wall_top = 0, inner_top = 0;
+    const double wall = column_height(sim, 0, wall_top);
+    const double inner = column_height(sim, int(a / 2), inner_top);
+    std::printf(
+        "  at T = %.2f: the wall's liquid 0.5 level %.2f (bound %.0f), highest liquid "
+        "%.2f (bound %.0f); at x = a/2 the height is %.2f; the column started at %.0f\n",
+        steps * T_per_step, wall, 2 * a - 4, wall_top, 2 * a - 2, inner, 2 * a);
+    EXPECT_LE(wall, 2 * a - 4);
+    EXPECT_LE(wall_top, 2 * a - 2);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // one to three cells and trapped gas, the features a renderer has to get right.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <vector>
 
@@ -75,12 +76,25 @@ TEST(DropSplash, FormsACrownDropletsAndTrappedGas) {
     int most_droplets = 0, most_cavities = 0;
     double highest_rim = 0;
     int droplet_step = -1, cavity_step = -1, rim_step = -1;
+    // Liquid thrown up: the fill above the pool by more than 6 cells, after the drop is in.
+    const int impact_step = 450;  // the drop's bottom reaches the pool at about step 416
+    double most_airborne = 0, airborne = 0;
+    int airborne_step = -1;
     for (int step = 50; step <= scene.steps; step += 50) {
         sim.advance(50);
-        const Features f = find_features(sim.snapshot(), drop.center.x, drop.center.z, drop.radius);
+        const Snapshot snapshot = sim.snapshot();
+        const Features f = find_features(snapshot, drop.center.x, drop.center.z, drop.radius);
+        airborne = 0;
+        for (std::int64_t c = 0; c < snapshot.cells(); ++c)
+            if (c / snapshot.nx % snapshot.ny >= pool_height + 6) airborne += snapshot.fill[c];
+        if (step >= impact_step && airborne > most_airborne)
+            most_airborne = airborne, airborne_step = step;
         if (f.droplets > most_droplets) most_droplets = f.droplets, droplet_step = step;
         if (f.cavities > most_cavities) most_cavities = f.cavities, cavity_step = step;
-        if (f.rim_height > highest_rim) highest_rim = f.rim_height, rim_step = step;
+        // The rim only after the impact: before it, the falling drop's own silhouette (up to
+        // 8.3 cells from the axis on the lattice) would count.
+        if (step >= impact_step && f.rim_height > highest_rim)
+            highest_rim = f.rim_height, rim_step = step;
     }
     const double crown = highest_rim - pool_height;
     std::printf(
@@ -88,6 +102,14 @@ TEST(DropSplash, FormsACrownDropletsAndTrappedGas) {
         "most trapped gas bodies %d at step %d (bound >= 1); crown rim %.0f cells above "
         "the pool outside the drop's radius at step %d (bound >= 3)\n",
         scene.steps, most_droplets, droplet_step, most_cavities, cavity_step, crown, rim_step);
+    // What the splash throws up comes down again: once every liquid cell feels gravity, the
+    // crown's droplets fall back instead of hanging in the air.
+    const double share = most_airborne > 0 ? airborne / most_airborne : 0.0;
+    std::printf(
+        "drop_splash: liquid more than 6 cells above the pool: most %.1f cells at step %d "
+        "(after the impact at about %d), %.1f at step %d: share %.3f (bound 0.5)\n",
+        most_airborne, airborne_step, impact_step, airborne, scene.steps, share);
+    EXPECT_LE(share, 0.5);
     EXPECT_GE(most_droplets, 1);
     EXPECT_GE(most_cavities, 1);
     EXPECT_GE(crown, 3.0);

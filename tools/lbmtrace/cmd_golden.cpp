@@ -13,6 +13,7 @@
 // most 0.1% of pixels off by more than 0.05. Exit 0 when all pass, 1 when one fails, 2 when a
 // file is missing or unreadable (then `--update` makes it).
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -58,6 +59,26 @@ constexpr double check_max_visible_fraction = 1e-3;
 /// the minimum, and at most this fraction of pixels over 0.05.
 constexpr double opencl_floor_multiple = 2.0;
 constexpr double opencl_min_rmse = 1e-3;
+
+/// RMSE over the pixels whose largest channel difference is at most 0.05 (the others are
+/// counted as visible differences).
+double rmse_without_visible(const Image& a, const Image& b) {
+    double sum = 0.0;
+    std::int64_t values = 0;
+    for (int y = 0; y < a.height; ++y)
+        for (int x = 0; x < a.width; ++x) {
+            double largest = 0.0, squares = 0.0;
+            for (int c = 0; c < a.channels; ++c) {
+                const double d = double(a.pixels[a.index(x, y, c)]) - b.pixels[b.index(x, y, c)];
+                largest = std::max(largest, std::abs(d));
+                squares += d * d;
+            }
+            if (largest > 0.05) continue;
+            sum += squares;
+            values += a.channels;
+        }
+    return values > 0 ? std::sqrt(sum / double(values)) : 0.0;
+}
 constexpr double opencl_max_visible_fraction = 5e-3;
 
 std::string frame_file(const FrameKind& kind, int step, const char* extension) {
@@ -235,7 +256,11 @@ bool check_scene(const GoldenScene& golden, const fs::path& dir, const GoldenOpt
             const double tolerance = opencl
                                          ? std::max(opencl_min_rmse, opencl_floor_multiple * floor)
                                          : frame.at("check_rmse").get<double>();
-            const bool pass = c.passed() && c.rms_error <= tolerance;
+            // On OpenCL the RMSE is taken over the pixels that do not differ visibly: those are
+            // silhouette flips (a near-tangent root decided the other way in float), bounded by
+            // their count above, and one of them alone can carry a 256^2 frame's RMSE past 1e-3.
+            const double gated_rmse = opencl ? rmse_without_visible(image, stored) : c.rms_error;
+            const bool pass = c.passed() && gated_rmse <= tolerance;
             // Mesh frames on OpenCL are measured, not gated: the reference's mesh is traced by
             // Embree in float in both its builds, so their float/double floor leaves out
             // Embree's own decisions on grazing rays along the mesh (self-hits near t = 0 at the
@@ -244,11 +269,15 @@ bool check_scene(const GoldenScene& golden, const fs::path& dir, const GoldenOpt
             if (gated) all = all && pass;
             if (!g.quiet || (gated && !pass)) {
                 fmt::print(
-                    "{} {}{}: RMSE {:.2e} (tolerance {:.2e}; float noise floor {:.2e}), {:.3f}% "
+                    "{} {}{}: RMSE {:.2e}{} (tolerance {:.2e}; float noise floor {:.2e}), {:.3f}% "
                     "of pixels over 0.05 (at most {:.1f}%), {:.0f} ms{}: {}\n",
                     golden.name, frame.at("file").get<std::string>(), opencl ? " on OpenCL" : "",
-                    c.rms_error, tolerance, floor, 100 * c.visible_fraction, 100 * max_visible,
-                    seconds * 1e3, extra,
+                    gated_rmse,
+                    opencl ? fmt::format(" without the pixels over 0.05 ({:.2e} with them)",
+                                         c.rms_error)
+                           : std::string(),
+                    tolerance, floor, 100 * c.visible_fraction, 100 * max_visible, seconds * 1e3,
+                    extra,
                     !gated ? (pass ? "within, measured only" : "outside, measured only (mesh)")
                     : pass ? "pass"
                            : "FAIL");

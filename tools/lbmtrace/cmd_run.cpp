@@ -40,6 +40,7 @@ struct RunOptions {
     std::string precision = "float";
     std::optional<int> spp;
     std::optional<int> depth;
+    bool strict = false;
 };
 
 /// Renders snapshots with the double-precision reference tracer and writes each output step.
@@ -104,7 +105,7 @@ int run(const Scene& scene, const RenderSettings& settings, const RunOptions& o,
     // The output steps: 0, every K, and the last.
     const int frames = 1 + steps / every + (steps % every != 0 ? 1 : 0);
 
-    lbm::Simulation<T> sim(scene);
+    lbm::Simulation<T> sim(scene, plausibility_options(o.strict));
     if (g.verbose) {
         fmt::print(stderr, "scene {} ({}x{}x{} cells, {} precision, tau {:.6g})\n", scene.name,
                    scene.cells.x, scene.cells.y, scene.cells.z, o.precision, scene.physics.tau);
@@ -183,6 +184,9 @@ void register_run(CLI::App& app, const GlobalOptions& global, CommandAction& act
         ->check(CLI::IsMember({"float", "double"}));
     sub->add_option("--spp", o->spp, "samples per pixel (default: the scene's)");
     sub->add_option("--depth", o->depth, "max tracer depth, 1 to 32 (camera ray = level 1)");
+    sub->add_flag("--strict", o->strict,
+                  "stop with exit 3 when the flow leaves the scene's plausible range (otherwise "
+                  "a warning)");
     sub->callback(
         [o, &global, &action] { action = [o, &global] { return run_command(*o, global); }; });
 }

@@ -30,6 +30,7 @@ struct SimulateOptions {
     std::string out;
     std::string precision = "float";
     double clamp_velocity = 0.0;
+    bool strict = false;
     std::string backend = "reference";
     std::string device;
 };
@@ -70,8 +71,10 @@ int simulate(Sim& sim, const SimulateOptions& o, const GlobalOptions& g) {
         throw InputError(fmt::format("--out {}: cannot create it: {}", out.string(), ec.message()));
 
     std::string csv = stats_csv_header();
+    bool warned = false;
     const auto write_outputs = [&](double mlups) {
         const lbm::SimulationStats stats = sim.stats();
+        if (o.backend != "reference") check_plausible_output(scene, stats, o.strict, warned);
         csv += stats_csv_row(stats, mlups);
         write_snapshot(out / fmt::format("fill_{:06d}.vdb", sim.steps_done()), sim.snapshot());
         write_file_atomically(out / "stats.csv", csv);
@@ -116,6 +119,9 @@ void register_simulate(CLI::App& app, const GlobalOptions& global, CommandAction
     sub->add_option("--clamp-velocity", o->clamp_velocity,
                     "limit |u| to U (0 < U < 0.577) instead of stopping; counted and reported")
         ->check(CLI::Range(0.0, 0.57));
+    sub->add_flag("--strict", o->strict,
+                  "stop with exit 3 when the flow leaves the scene's plausible range (otherwise "
+                  "a warning); the reference checks every step, OpenCL every output");
     sub->add_option("--backend", o->backend, "reference (CPU) or opencl")
         ->check(CLI::IsMember({"reference", "opencl"}));
     sub->add_option("--device", o->device,
@@ -125,7 +131,7 @@ void register_simulate(CLI::App& app, const GlobalOptions& global, CommandAction
         action = [o, &global] {
             Scene scene = load_scene(o->scene);
             if (o->cells) scene = rescale(scene, *o->cells);
-            lbm::SimulationOptions options;
+            lbm::SimulationOptions options = plausibility_options(o->strict);
             options.clamp_velocity = o->clamp_velocity;
             return with_lbm_backend(o->backend, o->precision, o->device, scene, options,
                                     [&](auto& sim) { return simulate(sim, *o, global); });

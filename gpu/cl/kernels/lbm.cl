@@ -59,6 +59,32 @@ inline bool inside(int x, int y, int z) {
     return x >= 0 && y >= 0 && z >= 0 && x < NX && y < NY && z < NZ;
 }
 
+// Storage index of the neighbour in direction i, wrapped across periodic faces.
+inline int neighbour(int x, int y, int z, int i) {
+    return storage_index(wrap(x + ex[i], NX, PERIODIC_X), wrap(y + ey[i], NY, PERIODIC_Y),
+                         wrap(z + ez[i], NZ, PERIODIC_Z));
+}
+
+#if FREE_SURFACE
+// The distribution streaming in along direction i from a gas neighbour of density rho_gas,
+// f_i = f^eq_i(rho_G, u) + f^eq_-i(rho_G, u) - f_-i (Koerner et al. 2005); in deviations the
+// odd parts cancel. post_opposite is the cell's own post-collision f_-i.
+inline float rebuilt_from_gas(int i, float rho_gas, float ux, float uy, float uz, float u2,
+                              float post_opposite) {
+    const float eu = ex[i] * ux + ey[i] * uy + ez[i] * uz;
+    return 2.0f * weight[i] * ((rho_gas - 1.0f) + rho_gas * (4.5f * eu * eu - 1.5f * u2)) -
+           post_opposite;
+}
+
+// Liquid that an interface cell with no fluid neighbour hands to the gas neighbour it flows
+// into: the net flow f_-i - f_i(rebuilt) times the cell's fill, when that exceeds kappa. The
+// streaming kernels (sender) and convert_cells (receiver) both call it on the same values.
+inline float gas_outflow(float post_opposite, float rebuilt, float fill) {
+    const float out = fill * (post_opposite - rebuilt);
+    return out > KAPPA ? out : 0.0f;
+}
+#endif
+
 // ---------------------------------------------------------------------------------------------
 // Sweeps 1-3: stream (pull, halfway bounce-back), exchange mass, rebuild from gas, collide.
 
@@ -69,7 +95,8 @@ __kernel void stream_collide(__global const float* restrict src, __global float*
                              __global const float* restrict fill,
                              __global const int* restrict bubble,
                              __global const float* restrict bubble_rho,
-                             __global int* restrict status) {
+                             __global int* restrict status,
+                             __global uchar* restrict near_filling) {
     const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
     const int cell = storage_index(x, y, z);
     const uchar type = CELL_TYPE(flags[cell]);
@@ -108,22 +135,23 @@ __kernel void stream_collide(__global const float* restrict src, __global float*
         if (neighbour_type == CELL_GAS) {
             from_gas |= 1u << i;
         } else if (interface && neighbour_type != CELL_WALL) {
-            // dm_i = s_i (f_in - f_out); s = 1 against fluid, the mean fill against interface.
-            const float s =
-                neighbour_type == CELL_FLUID ? 1.0f : 0.5f * (own_fill + fill[n]);
-            dm += s * (arriving - leaving);
+            // dm_i = s_i (f_in - f_out); s = 1 against fluid, against interface the fill of the
+            // cell the net flow leaves (donor-cell upwinding).
+            const float flow = arriving - leaving;
+            const float s = neighbour_type == CELL_FLUID ? 1.0f
+                            : flow > 0.0f                ? fill[n]
+                                                         : own_fill;
+            dm += s * flow;
         }
 #endif
         f[i] = arriving;
     }
 
+    // Every liquid cell feels the body force, droplets and films included.
+    const bool forced = WITH_FORCE;
 #if FREE_SURFACE
-    // Droplets of interface cells with no fluid neighbour are not forced (see
-    // reference/lbm/lattice_state.h, receives_force).
-    const bool forced = WITH_FORCE && (!interface || fluid_neighbour);
     if (interface && from_gas != 0) {
-        // Koerner et al. 2005: f_in = f^eq_i(rho_G, u) + f^eq_-i(rho_G, u) - f_out, with u of
-        // the cell's last post-collision state. In deviations the odd parts cancel.
+        // Rebuilt from the gas with u of the cell's last post-collision state.
         float prho = 0.0f, pjx = 0.0f, pjy = 0.0f, pjz = 0.0f;
 #pragma unroll
         for (int i = 0; i < LATTICE_Q; ++i) {
@@ -145,13 +173,16 @@ __kernel void stream_collide(__global const float* restrict src, __global float*
 #else
             const float rho_gas = 1.0f;
 #endif
-            const float eu = ex[i] * ux + ey[i] * uy + ez[i] * uz;
-            f[i] = 2.0f * weight[i] * ((rho_gas - 1.0f) + rho_gas * (4.5f * eu * eu - 1.5f * u2)) -
-                   post[opposite[i]];
+            f[i] = rebuilt_from_gas(i, rho_gas, ux, uy, uz, u2, post[opposite[i]]);
+            if (!fluid_neighbour) {
+                const float out = gas_outflow(post[opposite[i]], f[i], own_fill);
+                if (out > 0.0f) {
+                    dm -= out;
+                    near_filling[neighbour(x, y, z, opposite[i])] = 1;  // a receiver
+                }
+            }
         }
     }
-#else
-    const bool forced = WITH_FORCE;
 #endif
 
     // Collision: moments of the deviations, then TRT on each opposite pair.
@@ -271,7 +302,8 @@ __kernel void stream_collide_vector(__global const float* restrict src,
                                     __global const float* restrict fill,
                                     __global const int* restrict bubble,
                                     __global const float* restrict bubble_rho,
-                                    __global int* restrict status) {
+                                    __global int* restrict status,
+                                    __global uchar* restrict near_filling) {
     const int x = get_global_id(0) * VW, y = get_global_id(1), z = get_global_id(2);
     const int cell = storage_index(x, y, z);
     const intv type = load_types(flags, cell);
@@ -309,15 +341,15 @@ __kernel void stream_collide_vector(__global const float* restrict src,
         const intv fluid = neighbour_type == CELL_FLUID;
         fluid_neighbour |= fluid;
         from_gas |= select((intv)(0), (intv)(1 << i), gas);
-        const floatv s = select(0.5f * (own_fill + VLOAD(fill + n)), (floatv)(1.0f), fluid);
-        dm += select((floatv)(0.0f), s * (arriving - leaving), interface & ~wall & ~gas);
+        const floatv flow = arriving - leaving;
+        const floatv s =
+            select(select(own_fill, VLOAD(fill + n), flow > 0.0f), (floatv)(1.0f), fluid);
+        dm += select((floatv)(0.0f), s * flow, interface & ~wall & ~gas);
 #endif
         f[i] = arriving;
     }
 
 #if FREE_SURFACE
-    const intv forced = WITH_FORCE ? (type == CELL_FLUID) | (interface & fluid_neighbour)
-                                   : (intv)(0);
     const intv rebuild = interface & (from_gas != 0);
     if (any(rebuild)) {
         floatv prho = (floatv)(0.0f), pjx = prho, pjy = prho, pjz = prho;
@@ -330,7 +362,7 @@ __kernel void stream_collide_vector(__global const float* restrict src,
             pjz += ez[i] * own;
         }
         prho += 1.0f;
-        const floatv shift = select((floatv)(0.0f), (floatv)(0.5f), forced);
+        const float shift = WITH_FORCE ? 0.5f : 0.0f;
         const floatv ux = pjx / prho - shift * GX, uy = pjy / prho - shift * GY,
                      uz = pjz / prho - shift * GZ;
         const floatv u2 = ux * ux + uy * uy + uz * uz;
@@ -349,16 +381,25 @@ __kernel void stream_collide_vector(__global const float* restrict src,
             const floatv rho_gas = (floatv)(1.0f);
 #endif
             const floatv eu = ex[i] * ux + ey[i] * uy + ez[i] * uz;
+            const floatv post_opposite = OWN(opposite[i]);
             const floatv rebuilt =
                 2.0f * weight[i] * ((rho_gas - 1.0f) + rho_gas * (4.5f * eu * eu - 1.5f * u2)) -
-                OWN(opposite[i]);
+                post_opposite;
             f[i] = select(f[i], rebuilt, take);
+            // gas_outflow, lane by lane, for cells with no fluid neighbour.
+            const floatv out = own_fill * (post_opposite - rebuilt);
+            const intv sends = take & ~fluid_neighbour & (out > KAPPA);
+            if (any(sends)) {
+                dm -= select((floatv)(0.0f), out, sends);
+                for (int k = 0; k < VW; ++k)
+                    if (((int*)&sends)[k] != 0)
+                        near_filling[neighbour(x + k, y, z, opposite[i])] = 1;
+            }
         }
     }
-    const floatv force_on = select((floatv)(0.0f), (floatv)(1.0f), forced);
-#else
-    const floatv force_on = (floatv)(WITH_FORCE ? 1.0f : 0.0f);
 #endif
+    // Every liquid cell feels the body force, droplets and films included.
+    const floatv force_on = (floatv)(WITH_FORCE ? 1.0f : 0.0f);
 
     floatv drho = (floatv)(0.0f), jx = drho, jy = drho, jz = drho;
 #pragma unroll
@@ -490,11 +531,6 @@ __kernel void refresh_periodic_ghosts(const int axis, __global float* restrict f
 // writes only its own cell; neighbours are found with periodic wrapping, since only the flags,
 // fill and distributions have fresh ghost copies.
 
-inline int neighbour(int x, int y, int z, int i) {
-    return storage_index(wrap(x + ex[i], NX, PERIODIC_X), wrap(y + ey[i], NY, PERIODIC_Y),
-                         wrap(z + ez[i], NZ, PERIODIC_Z));
-}
-
 // 4a: interface cells that filled, emptied, or have no gas neighbour left (those become fluid).
 // Marked cells also tell their neighbours (near_filling, near_emptying), so that 4b looks at
 // the neighbourhood of only those cells; the flags are cleared again by 4b.
@@ -503,18 +539,25 @@ __kernel void mark_conversions(__global const uchar* restrict flags,
                                __global const float* restrict rho_field,
                                __global uchar* restrict conversion,
                                __global uchar* restrict near_filling,
-                               __global uchar* restrict near_emptying) {
+                               __global uchar* restrict near_emptying,
+                               __global const float* restrict fill) {
     const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
     const int cell = storage_index(x, y, z);
     uchar mark = MARK_NONE;
     if (CELL_TYPE(flags[cell]) == CELL_INTERFACE) {
-        bool gas_neighbour = false;
-        for (int i = 1; i < LATTICE_Q; ++i)
-            gas_neighbour |= CELL_TYPE(flags[neighbour(x, y, z, i)]) == CELL_GAS;
+        // Spray (thin, touching no fluid and no interface cell at least half full) empties too.
+        bool gas_neighbour = false, attached = false;
+        for (int i = 1; i < LATTICE_Q; ++i) {
+            const int n = neighbour(x, y, z, i);
+            const uchar type = CELL_TYPE(flags[n]);
+            gas_neighbour |= type == CELL_GAS;
+            attached |= type == CELL_FLUID ||
+                        (type == CELL_INTERFACE && fill[n] >= SPRAY_ATTACHED_FILL);
+        }
         const float m = mass[cell], rho = rho_field[cell];
         if (m > (1.0f + KAPPA) * rho || !gas_neighbour)
             mark = MARK_TO_FLUID;
-        else if (m < -KAPPA * rho)
+        else if (m < -KAPPA * rho || (!attached && m < SPRAY_FILL * rho))
             mark = MARK_TO_GAS;
         if (mark != MARK_NONE) {
             __global uchar* near = mark == MARK_TO_FLUID ? near_filling : near_emptying;
@@ -536,25 +579,63 @@ inline bool turns_to_gas(__global const uchar* conversion, int x, int y, int z) 
            !next_to_mark(conversion, x, y, z, MARK_TO_FLUID);
 }
 
-inline bool forced_cell(__global const uchar* flags, int cell) {
-    const uchar type = CELL_TYPE(flags[cell]);
-    if (type == CELL_FLUID) return true;
-    if (type != CELL_INTERFACE) return false;
+inline bool has_fluid_neighbour(__global const uchar* flags, int cell) {
     for (int i = 1; i < LATTICE_Q; ++i)
         if (CELL_TYPE(flags[cell + direction_offset(i)]) == CELL_FLUID) return true;
     return false;
 }
 
+// What the gas cell (x, y, z) receives from its interface neighbours with no fluid neighbour,
+// each share computed from the sender's post-collision state of the last step (`previous`)
+// exactly as the sender's streaming kernel computed it.
+inline float liquid_from_droplets(__global const uchar* flags, __global const float* previous,
+                                  __global const float* fill, __global const int* bubble,
+                                  __global const float* bubble_rho, int x, int y, int z) {
+    float received = 0.0f;
+    for (int i = 1; i < LATTICE_Q; ++i) {
+        const int sender = neighbour(x, y, z, i);
+        if (CELL_TYPE(flags[sender]) != CELL_INTERFACE || has_fluid_neighbour(flags, sender))
+            continue;
+        float prho = 0.0f, pjx = 0.0f, pjy = 0.0f, pjz = 0.0f;
+        for (int j = 0; j < LATTICE_Q; ++j) {
+            const float v = previous[j * CELLS + sender];
+            prho += v;
+            pjx += ex[j] * v;
+            pjy += ey[j] * v;
+            pjz += ez[j] * v;
+        }
+        prho += 1.0f;
+        const float shift = WITH_FORCE ? 0.5f : 0.0f;
+        const float ux = pjx / prho - shift * GX, uy = pjy / prho - shift * GY,
+                    uz = pjz / prho - shift * GZ;
+        const float u2 = ux * ux + uy * uy + uz * uz;
+#if BUBBLES
+        const float rho_gas = bubble_rho[bubble[sender - direction_offset(i)]];
+#else
+        const float rho_gas = 1.0f;
+#endif
+        const float post_opposite = previous[opposite[i] * CELLS + sender];
+        const float rebuilt = rebuilt_from_gas(i, rho_gas, ux, uy, uz, u2, post_opposite);
+        received += gas_outflow(post_opposite, rebuilt, fill[sender]);
+    }
+    return received;
+}
+
 // 4b: the type of every cell after the step. Filled cells turn fluid, emptied ones gas, each
-// holding its excess; gas next to a filled cell becomes interface at the equilibrium of its
-// liquid neighbours' mean rho and u; fluid next to a cell turning to gas becomes interface.
+// holding its excess; gas next to a filled cell, or receiving liquid from a droplet, becomes
+// interface at the equilibrium of its liquid neighbours' mean rho and u, with what it
+// received; fluid next to a cell turning to gas becomes interface.
 __kernel void convert_cells(__global const uchar* restrict flags,
                             __global const uchar* restrict conversion, __global float* restrict f,
                             __global float* restrict mass, __global float* restrict rho_field,
                             __global float* restrict excess,
                             __global uchar* restrict next_flags,
                             __global uchar* restrict near_filling,
-                            __global uchar* restrict near_emptying) {
+                            __global uchar* restrict near_emptying,
+                            __global const float* restrict previous,
+                            __global const float* restrict fill,
+                            __global const int* restrict bubble,
+                            __global const float* restrict bubble_rho) {
     const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
     const int cell = storage_index(x, y, z);
     uchar next = flags[cell];
@@ -563,6 +644,10 @@ __kernel void convert_cells(__global const uchar* restrict flags,
     const bool filling_near = near_filling[cell] != 0, emptying_near = near_emptying[cell] != 0;
     if (filling_near) near_filling[cell] = 0;
     if (emptying_near) near_emptying[cell] = 0;
+    const float received = type == CELL_GAS && filling_near
+                               ? liquid_from_droplets(flags, previous, fill, bubble, bubble_rho,
+                                                      x, y, z)
+                               : 0.0f;
     if (mark == MARK_TO_FLUID) {
         next = (next & ~CELL_TYPE_MASK) | CELL_FLUID;
         excess[cell] += mass[cell] - rho_field[cell];
@@ -572,7 +657,7 @@ __kernel void convert_cells(__global const uchar* restrict flags,
         excess[cell] += mass[cell];
         mass[cell] = 0.0f;
     } else if (type == CELL_GAS && filling_near &&
-               next_to_mark(conversion, x, y, z, MARK_TO_FLUID)) {
+               (received > 0.0f || next_to_mark(conversion, x, y, z, MARK_TO_FLUID))) {
         float rho_sum = 0.0f, ux = 0.0f, uy = 0.0f, uz = 0.0f;
         int count = 0;
         for (int i = 1; i < LATTICE_Q; ++i) {
@@ -588,7 +673,7 @@ __kernel void convert_cells(__global const uchar* restrict flags,
                 jz += ez[j] * v;
             }
             const float rho = drho + 1.0f;
-            const float shift = (WITH_FORCE && forced_cell(flags, n)) ? 0.5f : 0.0f;
+            const float shift = WITH_FORCE ? 0.5f : 0.0f;
             rho_sum += rho;
             ux += jx / rho - shift * GX;
             uy += jy / rho - shift * GY;
@@ -606,7 +691,7 @@ __kernel void convert_cells(__global const uchar* restrict flags,
             f[i * CELLS + cell] =
                 weight[i] * ((rho - 1.0f) + rho * (3.0f * eu + 4.5f * eu * eu - 1.5f * v2));
         }
-        mass[cell] = 0.0f;
+        mass[cell] = received;
         rho_field[cell] = rho;
         next = (next & ~CELL_TYPE_MASK) | CELL_INTERFACE;
     } else if (type == CELL_FLUID && emptying_near) {

@@ -1,0 +1,41 @@
+#include "common/plausibility.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+namespace lbmtrace {
+
+PlausibleRange plausible_range(const Scene& scene) {
+    double wall = 0.0;
+    for (const FaceBoundary& face : scene.faces)
+        if (face.type == BoundaryType::moving_wall)
+            wall = std::max(wall, std::sqrt(face.velocity.x * face.velocity.x +
+                                            face.velocity.y * face.velocity.y +
+                                            face.velocity.z * face.velocity.z));
+    const glm::dvec3 g = scene.physics.gravity;
+    const double g_norm = std::sqrt(g.x * g.x + g.y * g.y + g.z * g.z);
+    // The longest fall the box allows: its extent along gravity's direction.
+    const double extent = g_norm > 0
+                              ? (std::abs(g.x) * scene.cells.x + std::abs(g.y) * scene.cells.y +
+                                 std::abs(g.z) * scene.cells.z) /
+                                    g_norm
+                              : 0.0;
+    PlausibleRange range;
+    range.drive_speed = wall + std::sqrt(2.0 * g_norm * extent);
+    range.max_speed = std::max(2.0 * range.drive_speed, 0.05);
+    const double slack = 3.0 * range.max_speed * range.max_speed + 0.01;
+    range.min_density = 1.0 - slack;
+    range.max_density = std::exp(3.0 * g_norm * extent) + slack;
+    return range;
+}
+
+std::string PlausibleRange::describe() const {
+    return fmt::format(
+        "plausible |u| <= {:.4g} (2 x the drive speed {:.4g}: walls plus free fall over the "
+        "domain, at least 0.05), density in [{:.4g}, {:.4g}]",
+        max_speed, drive_speed, min_density, max_density);
+}
+
+}  // namespace lbmtrace
