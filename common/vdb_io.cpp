@@ -1,6 +1,7 @@
 #include "common/vdb_io.h"
 
 #include <cmath>
+#include <fstream>
 #include <mutex>
 #include <set>
 #include <stdexcept>
@@ -11,6 +12,7 @@
 #include <openvdb/tools/Prune.h>
 
 #include "common/atomic_file.h"
+#include "common/child_process.h"
 #include "common/errors.h"
 
 namespace lbmtrace {
@@ -90,12 +92,140 @@ openvdb::Coord coord_of(std::int64_t n, int nx, int ny, const openvdb::Coord& mi
     throw InputError(fmt::format("{}: {}", path.string(), what));
 }
 
+// ---------------------------------------------------------------------------------------------
+// File layout. OpenVDB trusts the lengths and offsets it reads: a cut or garbled file made it
+// allocate gigabytes for one grid name, walk billions of grids, or read past the end unnoticed
+// (a snapshot one byte short rendered). Before OpenVDB opens a file, its header, metadata and
+// grid descriptors are walked here, every length and offset checked against the file's size.
+
+/// Reads the file's fixed-layout parts; every read first checks that the file holds it.
+class LayoutReader {
+  public:
+    explicit LayoutReader(const fs::path& path) : path_(path), in_(path, std::ios::binary) {
+        std::error_code error;
+        size_ = fs::file_size(path, error);
+        if (error || !in_) input_error(path, fmt::format("cannot be read ({})", error.message()));
+    }
+
+    std::uint64_t size() const { return size_; }
+    std::uint64_t offset() const { return offset_; }
+
+    template <typename T>
+    T value(const char* what) {
+        need(sizeof(T), what);
+        T v{};
+        in_.read(reinterpret_cast<char*>(&v), sizeof v);
+        check_stream(what);
+        offset_ += sizeof v;
+        return v;
+    }
+    std::string text(const char* what) {
+        const auto length = value<std::uint32_t>(what);
+        need(length, what);
+        std::string t(length, '\0');
+        in_.read(t.data(), std::streamsize(length));
+        check_stream(what);
+        offset_ += length;
+        return t;
+    }
+    void skip(std::uint64_t bytes, const char* what) {
+        need(bytes, what);
+        seek(offset_ + bytes);
+    }
+    void seek(std::uint64_t to) {
+        in_.seekg(std::streamoff(to));
+        offset_ = to;
+    }
+
+  private:
+    void need(std::uint64_t bytes, const char* what) const {
+        if (bytes <= size_ - offset_) return;
+        input_error(path_, fmt::format("is truncated or corrupt: {} needs {} bytes at byte {}, but "
+                                       "the file ends at byte {}",
+                                       what, bytes, offset_, size_));
+    }
+    void check_stream(const char* what) {
+        if (!in_) input_error(path_, fmt::format("cannot read {} at byte {}", what, offset_));
+    }
+
+    fs::path path_;
+    std::ifstream in_;
+    std::uint64_t size_ = 0, offset_ = 0;
+};
+
+/// Walks the header, the file metadata and the grid descriptors of `path` (format 222 and
+/// later, with grid offsets, as every OpenVDB since 3.0 writes); other layouts are left to
+/// OpenVDB alone. InputError for anything that cannot fit the file.
+void check_layout(const fs::path& path) {
+    LayoutReader in(path);
+    if (in.size() == 0) input_error(path, "cannot be read as an OpenVDB file: it is empty");
+    if (in.size() < 8 || in.value<std::int64_t>("the magic number") != openvdb::OPENVDB_MAGIC) {
+        input_error(path,
+                    "cannot be read as an OpenVDB file: it does not start with OpenVDB's "
+                    "magic number");
+    }
+    const auto version = in.value<std::uint32_t>("the file format version");
+    if (version < openvdb::OPENVDB_FILE_VERSION_NODE_MASK_COMPRESSION ||
+        version > openvdb::OPENVDB_FILE_VERSION) {
+        return;
+    }
+    in.skip(8, "the library version");
+    const bool grid_offsets = in.value<char>("the grid offsets flag") != 0;
+    in.skip(36, "the file's UUID");
+    if (!grid_offsets) return;
+
+    // Each metadata entry holds at least two string lengths and a size: 12 bytes.
+    const auto entries = in.value<std::int32_t>("the file metadata count");
+    if (entries < 0 || std::uint64_t(entries) > (in.size() - in.offset()) / 12) {
+        input_error(path, fmt::format("is corrupt: it claims {} file metadata entries, more than "
+                                      "its {} bytes can hold",
+                                      entries, in.size()));
+    }
+    for (std::int32_t n = 0; n < entries; ++n) {
+        in.text("a file metadata name");
+        in.text("a file metadata type");
+        in.skip(in.value<std::uint32_t>("a file metadata size"), "a file metadata value");
+    }
+
+    // A descriptor holds three string lengths and three offsets: 36 bytes at least.
+    const auto grids = in.value<std::int32_t>("the grid count");
+    if (grids < 0 || std::uint64_t(grids) > (in.size() - in.offset()) / 36) {
+        input_error(path, fmt::format("is corrupt: it claims {} grids, more than its {} bytes can "
+                                      "hold",
+                                      grids, in.size()));
+    }
+    for (std::int32_t n = 0; n < grids; ++n) {
+        std::string name = in.text("a grid name");
+        name = name.substr(0, name.find('\x1e'));  // OpenVDB's suffix for repeated names
+        in.text("a grid type");
+        in.text("a grid's instance parent");
+        const auto grid_start = in.value<std::int64_t>("a grid offset");
+        const auto block_start = in.value<std::int64_t>("a grid offset");
+        const auto grid_end = in.value<std::int64_t>("a grid offset");
+        if (!(std::uint64_t(grid_start) >= in.offset() && block_start >= grid_start &&
+              grid_end >= block_start)) {
+            input_error(path, fmt::format("grid '{}' is corrupt: its offsets {}, {}, {} are out of "
+                                          "order (its descriptor ends at byte {})",
+                                          name, grid_start, block_start, grid_end, in.offset()));
+        }
+        if (std::uint64_t(grid_end) > in.size()) {
+            input_error(path,
+                        fmt::format("grid '{}' is cut short: it ends at byte {}, but the file "
+                                    "has {} bytes (truncated?)",
+                                    name, grid_end, in.size()));
+        }
+        in.seek(std::uint64_t(grid_end));
+    }
+}
+
 /// Opens a VDB file, turning OpenVDB's exceptions into InputError naming the file.
-std::unique_ptr<openvdb::io::File> open_vdb(const fs::path& path) {
+std::unique_ptr<openvdb::io::File> open_vdb(const fs::path& path, ChildStage& stage) {
     initialize_openvdb();
     std::error_code error;
     if (!fs::exists(path, error)) input_error(path, "no such file");
     if (fs::is_directory(path, error)) input_error(path, "is a directory, not an OpenVDB file");
+    stage.set("its header and metadata");
+    check_layout(path);
     auto file = std::make_unique<openvdb::io::File>(path.string());
     try {
         file->open(/*delayLoad=*/false);
@@ -117,11 +247,12 @@ std::string grid_list(openvdb::io::File& file) {
 /// Reads grid `name`, which must hold `GridT`.
 template <typename GridT>
 typename GridT::Ptr read_typed_grid(openvdb::io::File& file, const fs::path& path,
-                                    const std::string& name) {
+                                    const std::string& name, ChildStage& stage) {
     if (!file.hasGrid(name)) {
         input_error(path,
                     fmt::format("no grid '{}' (grids in the file: {})", name, grid_list(file)));
     }
+    stage.set(fmt::format("grid '{}'", name));
     openvdb::GridBase::Ptr base;
     try {
         base = file.readGrid(name);
@@ -137,10 +268,11 @@ typename GridT::Ptr read_typed_grid(openvdb::io::File& file, const fs::path& pat
     return grid;
 }
 
+/// Serial: the readers run in a forked child, where TBB's worker threads do not exist.
 template <typename GridT, typename ValueT>
 void copy_dense(const GridT& grid, const openvdb::CoordBBox& box, ValueT* values) {
     openvdb::tools::Dense<ValueT, openvdb::tools::LayoutXYZ> dense(box, values);
-    openvdb::tools::copyToDense(grid, dense);
+    openvdb::tools::copyToDense(grid, dense, /*serial=*/true);
 }
 
 /// A snapshot grid's active voxels must lie inside the cells the file records.
@@ -167,6 +299,38 @@ void check_finite(const float* values, std::int64_t count, const fs::path& path,
             input_error(path, fmt::format("grid '{}' holds {} at voxel {}", grid, values[n],
                                           format_coord(coord_of(n, nx, ny, min))));
         }
+    }
+}
+
+/// A fill level is a fraction of the cell: anything outside [0, 1] is not one.
+void check_fill_range(const float* values, std::int64_t count, const fs::path& path, int nx,
+                      int ny) {
+    for (std::int64_t n = 0; n < count; ++n) {
+        if (!(values[n] >= 0.0f && values[n] <= 1.0f)) {
+            input_error(
+                path, fmt::format("grid 'fill' holds {} at voxel {}, outside [0, 1] "
+                                  "(a fill level is a fraction of the cell)",
+                                  values[n], format_coord(coord_of(n, nx, ny, openvdb::Coord(0)))));
+        }
+    }
+}
+
+// OpenVDB 10.0.1, the version Debian 12 ships, reads a value chunk that its size field marks as
+// stored uncompressed into a buffer sized for the values it expects *before* it compares the
+// two sizes (io::bloscFromStream; upstream checks first since 11.0). A corrupted size field
+// thus overruns the heap, and the process dies later, often while the exception OpenVDB throws
+// next unwinds. No check on our side can run between the two, so every read of a file runs in
+// a child process: a reader that dies there is reported as a corrupt file naming the grid it
+// was reading.
+std::string read_in_child(const fs::path& path,
+                          const std::function<void(ChildOutput&, ChildStage&)>& read) {
+    initialize_openvdb();  // once, here: the child inherits the registered types
+    try {
+        return run_in_child_process(read);
+    } catch (const ChildProcessDied& e) {
+        input_error(path, fmt::format("{} cannot be read: the OpenVDB reader {}; the file is "
+                                      "corrupt",
+                                      e.stage.empty() ? "it" : e.stage, e.how));
     }
 }
 
@@ -315,8 +479,11 @@ void write_float_grid(const fs::path& path, const std::string& grid_name,
     });
 }
 
-Snapshot read_snapshot(const fs::path& path) {
-    auto file = open_vdb(path);
+namespace {
+
+/// read_snapshot's work, in the child process.
+Snapshot read_snapshot_here(const fs::path& path, ChildStage& stage) {
+    auto file = open_vdb(path, stage);
     const openvdb::MetaMap::Ptr meta = file->getMetadata();
     if (!(*meta)[meta_cells]) {
         input_error(path,
@@ -353,19 +520,20 @@ Snapshot read_snapshot(const fs::path& path) {
     const std::int64_t count = s.cells();
     const openvdb::Coord origin(0, 0, 0);
 
-    auto fill = read_typed_grid<openvdb::FloatGrid>(*file, path, "fill");
+    auto fill = read_typed_grid<openvdb::FloatGrid>(*file, path, "fill", stage);
     check_inside(*fill, path, box);
     s.fill.resize(std::size_t(count));
     copy_dense(*fill, box, s.fill.data());
     check_finite(s.fill.data(), count, path, "fill", s.nx, s.ny, origin);
+    check_fill_range(s.fill.data(), count, path, s.nx, s.ny);
 
-    auto density = read_typed_grid<openvdb::FloatGrid>(*file, path, "density");
+    auto density = read_typed_grid<openvdb::FloatGrid>(*file, path, "density", stage);
     check_inside(*density, path, box);
     s.density.resize(std::size_t(count));
     copy_dense(*density, box, s.density.data());
     check_finite(s.density.data(), count, path, "density", s.nx, s.ny, origin);
 
-    auto velocity = read_typed_grid<openvdb::Vec3SGrid>(*file, path, "velocity");
+    auto velocity = read_typed_grid<openvdb::Vec3SGrid>(*file, path, "velocity", stage);
     check_inside(*velocity, path, box);
     {
         std::vector<openvdb::Vec3s> dense(static_cast<std::size_t>(count));
@@ -385,12 +553,66 @@ Snapshot read_snapshot(const fs::path& path) {
         }
     }
 
-    auto flags = read_typed_grid<openvdb::Int32Grid>(*file, path, "flags");
+    auto flags = read_typed_grid<openvdb::Int32Grid>(*file, path, "flags", stage);
     check_inside(*flags, path, box);
     s.flags_background = flags->background();
     s.flags.resize(std::size_t(count));
     copy_dense(*flags, box, s.flags.data());
     return s;
+}
+
+void write_snapshot_bytes(ChildOutput& out, const Snapshot& s) {
+    out.value(s.nx);
+    out.value(s.ny);
+    out.value(s.nz);
+    out.values(s.fill);
+    out.values(s.density);
+    out.values(s.velocity);
+    out.values(s.flags);
+    out.value(s.flags_background);
+    out.value(s.step);
+    out.text(s.scene);
+    out.text(s.precision);
+    out.value(s.tau);
+    out.value(s.gravity);
+    out.value(std::uint64_t(s.extra.size()));
+    for (const auto& [key, value] : s.extra) {
+        out.text(key);
+        out.text(value);
+    }
+}
+
+Snapshot snapshot_from_bytes(ChildInput& in) {
+    Snapshot s;
+    s.nx = in.value<int>();
+    s.ny = in.value<int>();
+    s.nz = in.value<int>();
+    s.fill = in.values<float>();
+    s.density = in.values<float>();
+    s.velocity = in.values<std::array<float, 3>>();
+    s.flags = in.values<std::int32_t>();
+    s.flags_background = in.value<std::int32_t>();
+    s.step = in.value<std::int64_t>();
+    s.scene = in.text();
+    s.precision = in.text();
+    s.tau = in.value<double>();
+    s.gravity = in.value<std::array<double, 3>>();
+    const auto extra = in.value<std::uint64_t>();
+    for (std::uint64_t n = 0; n < extra; ++n) {
+        std::string key = in.text();
+        s.extra[key] = in.text();
+    }
+    return s;
+}
+
+}  // namespace
+
+Snapshot read_snapshot(const fs::path& path) {
+    const std::string bytes = read_in_child(path, [&](ChildOutput& out, ChildStage& stage) {
+        write_snapshot_bytes(out, read_snapshot_here(path, stage));
+    });
+    ChildInput in(bytes);
+    return snapshot_from_bytes(in);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -443,14 +665,15 @@ DenseFloatGrid dense_float_grid(const GridT& grid, const fs::path& path) {
     return out;
 }
 
-}  // namespace
-
-DenseFloatGrid read_float_grid(const fs::path& path, const std::string& grid_name) {
-    auto file = open_vdb(path);
+/// read_float_grid's work, in the child process.
+DenseFloatGrid read_float_grid_here(const fs::path& path, const std::string& grid_name,
+                                    ChildStage& stage) {
+    auto file = open_vdb(path, stage);
     if (!file->hasGrid(grid_name)) {
         input_error(
             path, fmt::format("no grid '{}' (grids in the file: {})", grid_name, grid_list(*file)));
     }
+    stage.set(fmt::format("grid '{}'", grid_name));
     openvdb::GridBase::Ptr base;
     try {
         base = file->readGrid(grid_name);
@@ -468,8 +691,43 @@ DenseFloatGrid read_float_grid(const fs::path& path, const std::string& grid_nam
                                   grid_name, base->valueType()));
 }
 
-std::vector<GridSummary> list_grids(const fs::path& path) {
-    auto file = open_vdb(path);
+}  // namespace
+
+DenseFloatGrid read_float_grid(const fs::path& path, const std::string& grid_name) {
+    const std::string bytes = read_in_child(path, [&](ChildOutput& out, ChildStage& stage) {
+        const DenseFloatGrid grid = read_float_grid_here(path, grid_name, stage);
+        out.value(grid.nx);
+        out.value(grid.ny);
+        out.value(grid.nz);
+        out.value(grid.index_min);
+        out.values(grid.values);
+        out.value(grid.background);
+        out.text(grid.grid_class);
+        out.value(grid.voxel_size);
+        out.value(grid.world_of_index_min);
+        out.value(grid.linear_transform);
+    });
+    ChildInput in(bytes);
+    DenseFloatGrid grid;
+    grid.nx = in.value<int>();
+    grid.ny = in.value<int>();
+    grid.nz = in.value<int>();
+    grid.index_min = in.value<std::array<int, 3>>();
+    grid.values = in.values<float>();
+    grid.background = in.value<float>();
+    grid.grid_class = in.text();
+    grid.voxel_size = in.value<std::array<double, 3>>();
+    grid.world_of_index_min = in.value<std::array<double, 3>>();
+    grid.linear_transform = in.value<bool>();
+    return grid;
+}
+
+namespace {
+
+/// list_grids's work, in the child process.
+std::vector<GridSummary> list_grids_here(const fs::path& path, ChildStage& stage) {
+    auto file = open_vdb(path, stage);
+    stage.set("its grid metadata");
     openvdb::GridPtrVecPtr grids;
     try {
         grids = file->readAllGridMetadata();
@@ -489,6 +747,30 @@ std::vector<GridSummary> list_grids(const fs::path& path) {
         out.push_back(std::move(summary));
     }
     return out;
+}
+
+}  // namespace
+
+std::vector<GridSummary> list_grids(const fs::path& path) {
+    const std::string bytes = read_in_child(path, [&](ChildOutput& out, ChildStage& stage) {
+        const std::vector<GridSummary> grids = list_grids_here(path, stage);
+        out.value(std::uint64_t(grids.size()));
+        for (const GridSummary& grid : grids) {
+            out.text(grid.name);
+            out.text(grid.value_type);
+            out.text(grid.grid_class);
+            out.value(grid.active_voxels);
+        }
+    });
+    ChildInput in(bytes);
+    std::vector<GridSummary> grids(in.value<std::uint64_t>());
+    for (GridSummary& grid : grids) {
+        grid.name = in.text();
+        grid.value_type = in.text();
+        grid.grid_class = in.text();
+        grid.active_voxels = in.value<std::int64_t>();
+    }
+    return grids;
 }
 
 std::string openvdb_version() {

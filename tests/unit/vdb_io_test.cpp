@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -12,6 +13,7 @@
 
 #include <gtest/gtest.h>
 #include <openvdb/openvdb.h>
+#include <tbb/parallel_for.h>
 
 #include "common/errors.h"
 
@@ -339,6 +341,51 @@ TEST_F(VdbIoTest, WrongFieldSizeIsRejectedBeforeWriting) {
     const fs::path path = directory_ / "short.vdb";
     EXPECT_THROW(lbmtrace::write_snapshot(path, s), std::invalid_argument);
     EXPECT_FALSE(fs::exists(path));
+}
+
+// OpenVDB 10.0.1 overruns its own buffer on these files (a corrupted chunk size; vdb_io.cpp
+// says more): read in a child process, they are an InputError here and this process's heap
+// stays whole. TBB's workers run first, as they would after a simulation: the child must not
+// wait for them.
+TEST_F(VdbIoTest, CorpusFilesThatCrashedTheReaderAreInputErrors) {
+    std::atomic<int> sum{0};
+    tbb::parallel_for(0, 1000, [&](int i) { sum += i; });
+    ASSERT_EQ(sum.load(), 999 * 1000 / 2);
+    const fs::path corpus =
+        fs::path(LBMTRACE_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / "snapshot";
+    for (const char* name : {"snapshot_crash_1.vdb", "snapshot_crash_2.vdb"}) {
+        const fs::path path = corpus / name;
+        ASSERT_TRUE(fs::exists(path)) << path;
+        const std::string message = message_of([&] { lbmtrace::read_snapshot(path); });
+        EXPECT_TRUE(contains(message, path.string())) << message;
+        EXPECT_TRUE(contains(message, "grid '")) << message;
+        EXPECT_TRUE(contains(message, "cannot be read")) << message;
+    }
+    // Still whole: a valid snapshot reads back after them.
+    const fs::path path = directory_ / "after.vdb";
+    lbmtrace::write_snapshot(path, make_snapshot());
+    EXPECT_EQ(lbmtrace::read_snapshot(path).fill, make_snapshot().fill);
+}
+
+TEST_F(VdbIoTest, FillOutsideZeroToOneIsAnInputError) {
+    Snapshot s = make_snapshot();
+    const fs::path path = directory_ / "s.vdb";
+    lbmtrace::write_snapshot(path, s);
+    openvdb::io::File in(path.string());
+    in.open();
+    auto grids = in.getGrids();
+    auto meta = in.getMetadata();
+    in.close();
+    for (auto& grid : *grids) {
+        if (grid->getName() != "fill") continue;
+        openvdb::gridPtrCast<openvdb::FloatGrid>(grid)->tree().setValue(openvdb::Coord(2, 3, 4),
+                                                                        1.25f);
+    }
+    openvdb::io::File(path.string()).write(*grids, *meta);
+    const std::string message = message_of([&] { lbmtrace::read_snapshot(path); });
+    EXPECT_TRUE(contains(message, path.string())) << message;
+    EXPECT_TRUE(contains(message, "'fill' holds 1.25 at voxel (2, 3, 4), outside [0, 1]"))
+        << message;
 }
 
 TEST_F(VdbIoTest, VersionIsReported) {
