@@ -140,8 +140,27 @@ constexpr int max_cells_per_axis = 4096;
 constexpr std::int64_t max_total_cells = std::int64_t{1} << 31;
 // A lid faster than the lattice sound speed cannot be represented.
 const double max_wall_speed = 1.0 / std::sqrt(3.0);
-// tau this close to 1/2 is a zero viscosity: the run would blow up at once.
+// tau this close to 1/2 is a zero viscosity: the run would blow up at once. 1e-6 is 17 times
+// float's spacing at 0.5 (6e-8): the float build still holds tau - 0.5 to within 6%.
 constexpr double min_tau_margin = 1e-6;
+// The float build stores tau (and TRT's tau-), so they must be finite as floats.
+constexpr double max_float = double(std::numeric_limits<float>::max());
+// Gravity that lifts a resting cell past the lattice sound speed within one step is no flow
+// the lattice can represent (the instability check stops at |u| = 1/sqrt(3) too).
+const double max_gravity = 1.0 / std::sqrt(3.0);
+// C_s is 0.1 to 0.2 in practice: 1 is five times the largest, and beyond it the subgrid
+// viscosity swamps the flow.
+constexpr double max_smagorinsky_constant = 1.0;
+// Shape positions and sizes beyond 2^24 cells: float no longer resolves whole cells there, and
+// the domain has at most 4096 per axis.
+constexpr double max_coordinate = 16777216.0;
+// Scene files are a few kB; generated shape lists stay far below this. Anything larger is the
+// wrong file (a volume given as the scene), and is refused before it is read into memory.
+constexpr std::int64_t max_scene_file_bytes = std::int64_t{16} << 20;
+// Containers open at once: the deepest scenes nest 5 (/liquid/0/box/min in the root object);
+// 64 leaves room and keeps the recursive parts of nlohmann::json (copies, dump) far from the
+// stack's end.
+constexpr int max_json_depth = 64;
 constexpr double default_lattice_velocity = 0.05;
 const char* const axis_names = "xyz";
 
@@ -199,8 +218,15 @@ class SceneReader : private JsonFields {
                                     const glm::ivec3& cells, bool with_ramp) const;
     Shape parse_shape(const json& entry, const std::string& pointer, const glm::ivec3& cells,
                       bool with_ramp) const;
-    double parse_ramp(const json& body, const std::string& body_pointer, bool with_ramp) const;
+    /// A point [x, y, z] in cells, each component finite and within +-2^24.
+    glm::dvec3 position(const json& value, const std::string& pointer,
+                        std::string_view expected) const;
+    double parse_ramp(const json& body, const std::string& body_pointer, const glm::ivec3& cells,
+                      bool with_ramp) const;
     Physics parse_physics(const json* value, bool with_units) const;
+    /// What tau, gravity and the collision model make of each other: checked once they are
+    /// all known, naming the field that gave the value.
+    void check_derived_physics(const Physics& physics, const json& document) const;
     UnitConversion parse_units(const json& value) const;
 };
 
@@ -239,7 +265,7 @@ Scene SceneReader::read(const json& document) const {
     if (units) {
         scene.units = parse_units(*units);
         const LatticeFromUnits lattice = convert_units(scene.units, scene.cells.x);
-        if (lattice.tau - 0.5 < min_tau_margin) {
+        if (!(lattice.tau - 0.5 >= min_tau_margin)) {
             bad((*units)["viscosity_m2_s"], "/units/viscosity_m2_s",
                 fmt::format("gives tau = {} (lattice viscosity {:.3g}, dx = {:.3g} m, dt = "
                             "{:.3g} s), too close to 0.5",
@@ -251,6 +277,7 @@ Scene SceneReader::read(const json& document) const {
         scene.physics.tau = lattice.tau;
         scene.physics.gravity = lattice.gravity;
     }
+    check_derived_physics(scene.physics, document);
 
     const int max_int = std::numeric_limits<int>::max();
     if (const json* steps = find(document, "steps")) {
@@ -377,7 +404,7 @@ std::vector<Shape> SceneReader::parse_shapes(const json& value, const std::strin
 }
 
 double SceneReader::parse_ramp(const json& body, const std::string& body_pointer,
-                               bool with_ramp) const {
+                               const glm::ivec3& cells, bool with_ramp) const {
     const json* ramp = find(body, "ramp");
     if (!ramp) return 1.0;
     const std::string pointer = child(body_pointer, "ramp");
@@ -385,8 +412,14 @@ double SceneReader::parse_ramp(const json& body, const std::string& body_pointer
         bad(*ramp, pointer, "is given for an obstacle",
             "a fill ramp only on liquid and gas shapes (an obstacle has no fill level)");
     }
-    return number(*ramp, pointer, "a fill ramp width >= 1 in cells (1 by default)",
-                  [](double r) { return r >= 1.0; });
+    // A ramp wider than the domain leaves no cell wholly liquid or gas: the whole domain
+    // would start as a half-full interface.
+    const int longest = std::max({cells.x, cells.y, cells.z});
+    return number(*ramp, pointer,
+                  fmt::format("a fill ramp width >= 1 and <= {} cells (the domain's longest axis; "
+                              "1 by default)",
+                              longest),
+                  [longest](double r) { return r >= 1.0 && r <= longest; });
 }
 
 Shape SceneReader::parse_shape(const json& entry, const std::string& pointer,
@@ -409,10 +442,10 @@ Shape SceneReader::parse_shape(const json& entry, const std::string& pointer,
         check_keys(body, body_pointer, {"min", "max", "ramp"});
         constexpr std::string_view corner = "a corner [x, y, z] in cells";
         shape.kind = Shape::Kind::box;
-        shape.min =
-            vec3(required(body, body_pointer, "min", corner), child(body_pointer, "min"), corner);
-        shape.max =
-            vec3(required(body, body_pointer, "max", corner), child(body_pointer, "max"), corner);
+        shape.min = position(required(body, body_pointer, "min", corner),
+                             child(body_pointer, "min"), corner);
+        shape.max = position(required(body, body_pointer, "max", corner),
+                             child(body_pointer, "max"), corner);
         if (!glm::all(glm::lessThan(shape.min, shape.max))) {
             bad(body["max"], child(body_pointer, "max"),
                 fmt::format("is not above min {} in every component", vec3_text(shape.min)),
@@ -430,13 +463,13 @@ Shape SceneReader::parse_shape(const json& entry, const std::string& pointer,
             check_keys(body, body_pointer, {"center", "radius", "ramp"});
         }
         constexpr std::string_view center_expected = "a centre [x, y, z] in cells";
-        constexpr std::string_view radius_expected = "a radius > 0 in cells";
+        constexpr std::string_view radius_expected = "a radius > 0 in cells, at most 2^24";
         shape.kind = half ? Shape::Kind::half_sphere : Shape::Kind::sphere;
-        shape.center = vec3(required(body, body_pointer, "center", center_expected),
-                            child(body_pointer, "center"), center_expected);
+        shape.center = position(required(body, body_pointer, "center", center_expected),
+                                child(body_pointer, "center"), center_expected);
         shape.radius = number(required(body, body_pointer, "radius", radius_expected),
                               child(body_pointer, "radius"), radius_expected,
-                              [](double r) { return r > 0.0; });
+                              [](double r) { return r > 0.0 && r <= max_coordinate; });
         if (half) {
             if (const json* axis = find(body, "axis")) {
                 constexpr std::string_view axis_expected =
@@ -452,7 +485,7 @@ Shape SceneReader::parse_shape(const json& entry, const std::string& pointer,
             }
         }
     }
-    shape.ramp = parse_ramp(body, body_pointer, with_ramp);
+    shape.ramp = parse_ramp(body, body_pointer, cells, with_ramp);
     // Partial overlap is clipped; a shape that misses the domain is a typo somewhere.
     const glm::dvec3 low = shape.bounds_min();
     const glm::dvec3 high = shape.bounds_max();
@@ -465,6 +498,69 @@ Shape SceneReader::parse_shape(const json& entry, const std::string& pointer,
             "a shape that overlaps the domain");
     }
     return shape;
+}
+
+glm::dvec3 SceneReader::position(const json& value, const std::string& pointer,
+                                 std::string_view expected) const {
+    return vec3(value, pointer, expected, "a number of cells within +-2^24 = 16777216",
+                [](double x) { return std::abs(x) <= max_coordinate; });
+}
+
+void SceneReader::check_derived_physics(const Physics& physics, const json& document) const {
+    const json* units = find(document, "units");
+    const json* given = find(document, "physics");
+    // The field that gave a value: the units when given, else the physics key, else the
+    // default (which is always valid).
+    auto source = [&](std::initializer_list<const char*> physics_keys,
+                      const char* units_key) -> std::pair<const json*, std::string> {
+        if (units) {
+            if (const json* value = find(*units, units_key)) {
+                return {value, child("/units", units_key)};
+            }
+        }
+        if (given) {
+            for (const char* key : physics_keys) {
+                if (const json* value = find(*given, key)) return {value, child("/physics", key)};
+            }
+        }
+        return {nullptr, ""};
+    };
+
+    const double tau = physics.tau;
+    if (!(tau - 0.5 >= min_tau_margin && tau <= max_float)) {
+        const auto [value, pointer] = source({"viscosity", "tau"}, "viscosity_m2_s");
+        if (value) {
+            bad(*value, pointer, fmt::format("gives tau = {}", tau),
+                "a viscosity that gives tau - 0.5 >= 1e-6 and tau <= 3.4e38 (finite as a "
+                "float); tau = 3 viscosity + 0.5 in lattice units");
+        }
+    }
+    const json* magic = given ? find(*given, "trt_magic") : nullptr;
+    if (physics.collision == CollisionModel::trt && magic) {
+        // The odd moments relax with tau- = 1/2 + Lambda / (tau - 1/2).
+        const double tau_minus = 0.5 + physics.trt_magic / (tau - 0.5);
+        if (!(tau_minus <= max_float)) {
+            bad(*magic, "/physics/trt_magic",
+                fmt::format("gives tau- = 1/2 + Lambda / (tau - 1/2) = {} (tau = {})", tau_minus,
+                            tau),
+                "a magic parameter that keeps tau- finite as a float (3/16 is usual)");
+        }
+    }
+    // hypot: |g| of components near 1e308 must not overflow on the way.
+    const glm::dvec3& g = physics.gravity;
+    const double gravity = std::hypot(g.x, g.y, g.z);
+    if (!(gravity < max_gravity)) {
+        const auto [value, pointer] = source({"gravity"}, "gravity_m_s2");
+        if (value) {
+            bad(*value, pointer,
+                units ? fmt::format("gives a lattice gravity of {}, |g| = {:.6g} per step",
+                                    vec3_text(g), gravity)
+                      : fmt::format("has |g| = {:.6g} per step", gravity),
+                fmt::format("|g| < 1/sqrt(3) = {:.4f} per step in lattice units (one step from "
+                            "rest would pass the lattice sound speed)",
+                            max_gravity));
+        }
+    }
 }
 
 Physics SceneReader::parse_physics(const json* value, bool with_units) const {
@@ -496,8 +592,9 @@ Physics SceneReader::parse_physics(const json* value, bool with_units) const {
             "one of tau or viscosity (tau = 3 viscosity + 0.5)");
     }
     if (tau) {
-        physics.tau =
-            number(*tau, "/physics/tau", "a number > 0.5", [](double t) { return t > 0.5; });
+        physics.tau = number(*tau, "/physics/tau",
+                             "a number > 0.5 (by at least 1e-6) and <= 3.4e38 (finite as a float)",
+                             [](double t) { return t - 0.5 >= min_tau_margin && t <= max_float; });
     }
     if (viscosity) {
         const double nu = number(*viscosity, "/physics/viscosity",
@@ -510,9 +607,9 @@ Physics SceneReader::parse_physics(const json* value, bool with_units) const {
                                    [](double m) { return m > 0.0; });
     }
     if (const json* constant = find(*value, "smagorinsky_constant")) {
-        physics.smagorinsky_constant =
-            number(*constant, "/physics/smagorinsky_constant", "a number >= 0 (0.1 is usual)",
-                   [](double c) { return c >= 0.0; });
+        physics.smagorinsky_constant = number(
+            *constant, "/physics/smagorinsky_constant", "a number in [0, 1] (0.1 to 0.2 is usual)",
+            [](double c) { return c >= 0.0 && c <= max_smagorinsky_constant; });
     }
     if (const json* gravity = find(*value, "gravity")) {
         physics.gravity =
@@ -577,19 +674,23 @@ UnitConversion SceneReader::parse_units(const json& value) const {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Duplicate keys are valid JSON, but nlohmann keeps the last one silently; in a scene file a
-// second "tau" is a mistake worth naming.
+// Checks made while parsing. Duplicate keys are valid JSON, but nlohmann keeps the last one
+// silently; in a scene file a second "tau" is a mistake worth naming. Nesting is bounded: the
+// parser itself is iterative, but copying and printing a json value recurse, and a document
+// nested a few hundred thousand levels deep overflows the stack there.
 
-class DuplicateKeyCheck {
+class StructureCheck {
   public:
-    explicit DuplicateKeyCheck(std::string source) : source_(std::move(source)) {}
+    explicit StructureCheck(std::string source) : source_(std::move(source)) {}
 
     bool operator()(int /*depth*/, json::parse_event_t event, json& parsed) {
         switch (event) {
             case json::parse_event_t::object_start:
+                check_depth();
                 frames_.emplace_back().is_array = false;
                 break;
             case json::parse_event_t::array_start:
+                check_depth();
                 frames_.emplace_back().is_array = true;
                 break;
             case json::parse_event_t::key: {
@@ -620,6 +721,15 @@ class DuplicateKeyCheck {
         std::string key;
         std::set<std::string> keys;
     };
+
+    /// Called as a container opens, before its frame is pushed.
+    void check_depth() const {
+        if (int(frames_.size()) < max_json_depth) return;
+        throw InputError(fmt::format(
+            "{}: {}: nested more than {} levels deep; expected at "
+            "most {} (a scene nests 5)",
+            source_, JsonFields::shown(current_pointer()), max_json_depth, max_json_depth));
+    }
 
     void element_done() {
         if (!frames_.empty() && frames_.back().is_array) ++frames_.back().index;
@@ -720,15 +830,32 @@ Scene load_scene(const std::filesystem::path& file) {
         throw InputError(fmt::format("{}: cannot read: {}; expected a JSON scene file", source,
                                      std::strerror(errno)));
     }
-    const std::string text{std::istreambuf_iterator<char>(stream),
-                           std::istreambuf_iterator<char>()};
+    const auto too_large = [&](const std::string& size) {
+        return InputError(
+            fmt::format("{}: cannot read: it is {}; expected a JSON scene file of "
+                        "at most {} bytes (16 MiB)",
+                        source, size, max_scene_file_bytes));
+    };
+    // A regular file's size is known before reading; a pipe or device is read up to the limit.
+    const auto size = std::filesystem::file_size(file, error);
+    if (!error && std::int64_t(size) > max_scene_file_bytes) {
+        throw too_large(fmt::format("{} bytes", size));
+    }
+    const std::size_t capacity =
+        error ? std::size_t(max_scene_file_bytes) : std::size_t(size);  // one more shows excess
+    std::string text(capacity + 1, '\0');
+    stream.read(text.data(), std::streamsize(text.size()));
+    text.resize(std::size_t(stream.gcount()));
+    if (std::int64_t(text.size()) > max_scene_file_bytes) {
+        throw too_large(fmt::format("more than {} bytes", max_scene_file_bytes));
+    }
     if (stream.bad()) {
         throw InputError(fmt::format("{}: cannot read: {}; expected a JSON scene file", source,
                                      std::strerror(errno)));
     }
     nlohmann::json document;
     try {
-        document = nlohmann::json::parse(text, DuplicateKeyCheck(source));
+        document = nlohmann::json::parse(text, StructureCheck(source));
     } catch (const nlohmann::json::exception& e) {
         // A syntax error (parse_error) or a number too large for a double (out_of_range).
         // e.what() starts with "[json.exception.parse_error.101] "; the rest says where.
@@ -780,11 +907,24 @@ Scene rescale(const Scene& scene, int cells) {
         out.physics.gravity = scene.physics.gravity / s;
         out.physics.tau = 3.0 * scene.physics.viscosity() * s + 0.5;
     }
-    if (out.physics.tau - 0.5 < min_tau_margin) {
+    if (!(out.physics.tau - 0.5 >= min_tau_margin)) {
         throw InputError(
             fmt::format("{}: rescale to {} cells: tau becomes {}; expected tau - 0.5 "
                         ">= 1e-6 (use more cells)",
                         source, cells, out.physics.tau));
+    }
+    if (!(out.physics.tau <= max_float)) {
+        throw InputError(
+            fmt::format("{}: rescale to {} cells: tau becomes {}; expected tau <= 3.4e38, "
+                        "finite as a float (use fewer cells)",
+                        source, cells, out.physics.tau));
+    }
+    const glm::dvec3& gravity = out.physics.gravity;
+    if (const double g = std::hypot(gravity.x, gravity.y, gravity.z); !(g < max_gravity)) {
+        throw InputError(fmt::format(
+            "{}: rescale to {} cells: gravity becomes {} (|g| = {:.4g} per step); expected "
+            "|g| < 1/sqrt(3) = {:.4f}, the lattice sound speed per step (use more cells)",
+            source, cells, vec3_text(out.physics.gravity), g, max_gravity));
     }
     const double max_int = std::numeric_limits<int>::max();
     out.steps = int(std::min(max_int, std::round(scene.steps * s)));

@@ -60,6 +60,38 @@ const BadScene bad_scenes[] = {
     {"number_overflow.json", "invalid JSON: number overflow"},
     {"invalid_json.json", "invalid JSON: parse error at line 4"},
     {"empty_file.json", "invalid JSON: parse error at line 1"},
+    // Numbers whose derived values break the run (issue 14, parts 4 and 5).
+    {"viscosity_huge.json", "/physics/viscosity: 1e+308 gives tau = inf"},
+    {"viscosity_denormal.json", "/physics/viscosity: 1e-320 gives tau = 0.5;"},
+    {"tau_near_half.json",
+     "/physics/tau: 0.5000000001 is out of range; expected a number > 0.5 "
+     "(by at least 1e-6)"},
+    {"gravity_huge.json", "/physics/gravity: [0,-1e+308,0] has |g| = 1e+308 per step"},
+    {"ramp_huge.json",
+     "/liquid/0/sphere/ramp: 1e+308 is out of range; expected a fill ramp "
+     "width >= 1 and <= 8 cells"},
+    {"box_corner_huge.json",
+     "/liquid/0/box/max/0: 1e+308 is out of range; expected a number of "
+     "cells within +-2^24"},
+    {"smagorinsky_huge.json",
+     "/physics/smagorinsky_constant: 1e+308 is out of range; expected a "
+     "number in [0, 1]"},
+    {"trt_magic_huge.json",
+     "/physics/trt_magic: 1e+308 gives tau- = 1/2 + Lambda / (tau - 1/2) = "
+     "inf (tau = 0.6)"},
+    {"radius_negative_zero.json", "/liquid/0/sphere/radius: -0.0 is out of range"},
+    // Integers past their type, literals JSON does not have, structure.
+    {"steps_past_int.json", "/steps: 3000000000 is out of range; expected an integer >= 0"},
+    {"cells_past_int64.json", "/domain/cells/0: 1e+20 is out of range"},
+    {"nan_literal.json",
+     "syntax error while parsing value - invalid literal; last read: '\"tau\": N'"},
+    {"infinity_literal.json",
+     "syntax error while parsing value - invalid literal; last read: '\"tau\": I'"},
+    {"duplicate_key_nested.json", "/liquid/1/sphere/radius: duplicate key"},
+    {"deep_nesting.json",
+     "/render/camera/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0"
+     "/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0/0: nested "
+     "more than 64 levels deep"},
 };
 
 // Names the row in gtest's output instead of dumping its bytes.

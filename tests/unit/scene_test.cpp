@@ -3,6 +3,7 @@
 #include "common/render_settings.h"
 
 #include <unistd.h>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -574,6 +575,93 @@ TEST(SceneErrors, PhysicsAndUnitsConflicts) {
     expect_error(lattice_velocity, {"/units/lattice_velocity: 0.5 is out of range"});
 }
 
+// Values valid as written that give a run nothing can represent (issue 14, part 5): the check
+// is on what they derive, and names the field they came from.
+TEST(SceneErrors, DerivedTauOutOfRange) {
+    json huge = minimal();
+    huge["physics"] = {{"viscosity", 1e308}};
+    expect_error(huge, {"/physics/viscosity: 1e+308 gives tau = inf", "tau - 0.5 >= 1e-6"});
+    json denormal = minimal();
+    denormal["physics"] = {{"viscosity", 1e-320}};
+    expect_error(denormal, {"/physics/viscosity: 1e-320 gives tau = 0.5;"});
+    json thin = minimal();
+    thin["physics"] = {{"viscosity", 1e-7}};  // tau - 0.5 = 3e-7
+    expect_error(thin, {"/physics/viscosity: 1e-07 gives tau = 0.5000003"});
+    json resolvable = minimal();
+    resolvable["physics"] = {{"viscosity", 1e-6}};  // tau - 0.5 = 3e-6, float resolves it
+    EXPECT_EQ(parse_error(resolvable), "");
+    json near_half = minimal();
+    near_half["physics"] = {{"tau", 0.5 + 1e-7}};
+    expect_error(near_half, {"/physics/tau: 0.5000001 is out of range", "by at least 1e-6"});
+    json float_overflow = minimal();
+    float_overflow["physics"] = {{"tau", 1e39}};  // finite as a double, inf as a float
+    expect_error(float_overflow, {"/physics/tau: 1e+39 is out of range", "finite as a float"});
+    json magic = minimal();
+    magic["physics"] = {{"collision", "trt"}, {"tau", 0.6}, {"trt_magic", 1e308}};
+    expect_error(magic, {"/physics/trt_magic: 1e+308 gives tau- = ", "= inf (tau = 0.6)"});
+    json units = minimal();
+    units["units"] = {{"domain_length_m", 1}, {"viscosity_m2_s", 1e300}, {"velocity_m_s", 1}};
+    expect_error(units, {"/units/viscosity_m2_s: 1e+300 gives tau = "});
+}
+
+TEST(SceneErrors, GravityBeyondTheSoundSpeedPerStep) {
+    json huge = minimal();
+    huge["physics"] = {{"gravity", {0, -1e308, 0}}};
+    expect_error(huge, {"/physics/gravity: [0,-1e+308,0] has |g| = 1e+308 per step",
+                        "|g| < 1/sqrt(3) = 0.5774"});
+    json diagonal = minimal();
+    diagonal["physics"] = {{"gravity", {0.4, -0.4, 0.0}}};  // each below, |g| = 0.566 ...
+    EXPECT_EQ(parse_error(diagonal), "");
+    diagonal["physics"]["gravity"] = {0.4, -0.4, 0.1};  // ... and now 0.574: still below
+    EXPECT_EQ(parse_error(diagonal), "");
+    diagonal["physics"]["gravity"] = {0.4, -0.4, 0.2};  // |g| = 0.6
+    expect_error(diagonal, {"/physics/gravity: [0.4,-0.4,0.2] has |g| = 0.6 per step"});
+    json units = minimal();
+    units["units"] = {{"domain_length_m", 1},
+                      {"viscosity_m2_s", 1e-3},
+                      {"gravity_m_s2", {0, -1e30, 0}},
+                      {"velocity_m_s", 1}};
+    expect_error(units, {"/units/gravity_m_s2: [0,-1e+30,0] gives a lattice gravity of [0, "});
+
+    json scene = minimal();
+    scene["domain"]["cells"] = {64, 64, 64};
+    scene["physics"] = {{"gravity", {0, -0.05, 0}}};
+    const Scene fine = parse_scene(scene, "test.json");
+    try {
+        rescale(fine, 4);  // gravity goes as 1/dx: 0.05 * 16 = 0.8
+        ADD_FAILURE() << "rescaled gravity 0.8 was accepted";
+    } catch (const InputError& e) {
+        std::printf("  error: %s\n", e.what());
+        EXPECT_NE(std::string(e.what()).find("rescale to 4 cells: gravity becomes [0, -0.8, 0]"),
+                  std::string::npos)
+            << e.what();
+    }
+}
+
+TEST(SceneErrors, RampAndPositionsBeyondTheDomain) {
+    json ramp = minimal();  // 8 x 4 x 2 cells: the longest axis is 8
+    ramp["liquid"] = {{{"sphere", {{"center", {4, 2, 1}}, {"radius", 1}, {"ramp", 8}}}}};
+    EXPECT_EQ(parse_error(ramp), "");
+    ramp["liquid"][0]["sphere"]["ramp"] = 8.5;
+    expect_error(ramp, {"/liquid/0/sphere/ramp: 8.5 is out of range",
+                        "a fill ramp width >= 1 and <= 8 cells"});
+    ramp["liquid"][0]["sphere"]["ramp"] = 1e308;
+    expect_error(ramp, {"/liquid/0/sphere/ramp: 1e+308 is out of range"});
+    json corner = minimal();
+    corner["liquid"] = {{{"box", {{"min", {-1e308, 0, 0}}, {"max", {4, 4, 2}}}}}};
+    expect_error(corner, {"/liquid/0/box/min/0: -1e+308 is out of range", "within +-2^24"});
+    json radius = minimal();
+    radius["gas"] = {{{"sphere", {{"center", {4, 2, 1}}, {"radius", 1e30}}}}};
+    expect_error(radius, {"/gas/0/sphere/radius: 1e+30 is out of range", "at most 2^24"});
+    json negative_zero = minimal();
+    negative_zero["gas"] = {{{"sphere", {{"center", {4, 2, 1}}, {"radius", -0.0}}}}};
+    expect_error(negative_zero, {"/gas/0/sphere/radius: -0.0 is out of range"});
+    json smagorinsky = minimal();
+    smagorinsky["physics"] = {{"collision", "smagorinsky"}, {"smagorinsky_constant", 1e308}};
+    expect_error(smagorinsky,
+                 {"/physics/smagorinsky_constant: 1e+308 is out of range", "in [0, 1]"});
+}
+
 // ---------------------------------------------------------------------------------------------
 // Files
 
@@ -623,6 +711,60 @@ TEST(SceneFiles, UnreadableInvalidAndDuplicate) {
     TempFile overflow(R"({"name": "x", "domain": {"cells": [4, 4, 4]}, "steps": 1e999})");
     const std::string too_big = error_of(overflow.path());
     EXPECT_NE(too_big.find(": invalid JSON: number overflow"), std::string::npos) << too_big;
+}
+
+// nlohmann's parser is iterative, but copying or printing a value recurses: a million nested
+// arrays overflowed the stack (SIGSEGV) before the depth check.
+TEST(SceneFiles, DeepNestingIsRefusedWhileParsing) {
+    const std::size_t levels = 1000000;
+    for (const char* where : {"render", "physics"}) {
+        std::string text = R"({"name": "x", "domain": {"cells": [4, 4, 4]}, ")";
+        text += where;
+        text += where == std::string("render") ? R"(": {"camera": )" : R"(": {"tau": )";
+        text += std::string(levels, '[') + std::string(levels, ']') + "}}";
+        TempFile deep(text);
+        try {
+            load_scene(deep.path());
+            ADD_FAILURE() << "a million nested arrays were accepted";
+        } catch (const InputError& e) {
+            const std::string message = e.what();
+            std::printf("  error: %.160s...\n", message.c_str());
+            EXPECT_EQ(message.rfind(deep.path().string() + ": /" + where, 0), 0u) << message;
+            EXPECT_NE(message.find("nested more than 64 levels deep"), std::string::npos)
+                << message;
+        }
+    }
+    std::string ok = R"({"name": "x", "domain": {"cells": [4, 4, 4]}, "render": {"a": )";
+    ok += std::string(62, '[') + std::string(62, ']') + "}}";  // 64 containers in all
+    TempFile deepest(ok);
+    try {
+        load_scene(deepest.path());
+    } catch (const InputError& e) {
+        // Past the parser: the renderer's own check refuses the unknown key, not the depth.
+        EXPECT_EQ(std::string(e.what()).find("nested"), std::string::npos) << e.what();
+    }
+}
+
+// A file of several GB given as the scene is refused from its size, before it is read.
+TEST(SceneFiles, HugeFileIsRefusedBeforeItIsRead) {
+    TempFile huge("{}");
+    std::filesystem::resize_file(huge.path(), std::uintmax_t(5) << 30);  // sparse: no disk used
+    const auto start = std::chrono::steady_clock::now();
+    try {
+        load_scene(huge.path());
+        ADD_FAILURE() << "a 5 GiB scene file was accepted";
+    } catch (const InputError& e) {
+        std::printf("  error: %s\n", e.what());
+        EXPECT_NE(std::string(e.what()).find(huge.path().string() +
+                                             ": cannot read: it is 5368709120 bytes; expected "
+                                             "a JSON scene file of at most 16777216 bytes"),
+                  std::string::npos)
+            << e.what();
+    }
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("  refused in %.3f s (bound 1 s)\n", seconds);
+    EXPECT_LT(seconds, 1.0);
 }
 
 TEST(SceneFiles, GoldenScenesLoad) {
