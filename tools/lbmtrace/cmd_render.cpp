@@ -12,6 +12,7 @@
 
 #include "common/errors.h"
 #include "common/image_io.h"
+#include "common/memory_estimate.h"
 #include "common/render_settings.h"
 #include "common/scene.h"
 #include "common/timing.h"
@@ -44,6 +45,7 @@ struct RenderOptions {
     std::string precision;  ///< empty: double on the reference, float on OpenCL
     std::string backend = "reference";
     std::string device;
+    std::string max_memory;
 };
 
 /// What the method's preparation took, for the summary line.
@@ -158,6 +160,12 @@ int run_render(const RenderOptions& o, const GlobalOptions& g) {
     if (o.depth) settings.tracer.max_depth = *o.depth;
     apply_method_options(settings.tracer, o.method, o.cast_step, o.cast_bisection, o.mesh_refine);
     if (o.no_caustics) settings.caustics.enabled = false;
+    // --step simulates in double first; a volume file is read into a dense snapshot.
+    MemoryEstimate memory;
+    if (o.step) add_lattice(memory, scene, 8);
+    add_snapshot(memory, scene);
+    add_render(memory, scene, settings, o.precision == "float" || o.backend == "opencl" ? 4 : 8);
+    check_memory(scene, memory, o.max_memory.empty() ? 0 : parse_memory_size(o.max_memory));
     Snapshot snapshot;
     if (!o.grid.empty()) {
         const double iso = o.iso.value_or(0.5);
@@ -213,6 +221,7 @@ void register_render(CLI::App& app, const GlobalOptions& global, CommandAction& 
         ->check(CLI::IsMember({"reference", "opencl"}));
     sub->add_option("--device", o->device,
                     "opencl: device index or name substring (default $LBMTRACE_CL_DEVICE)");
+    sub->add_option("--max-memory", o->max_memory, max_memory_help);
     sub->callback(
         [o, &global, &action] { action = [o, &global] { return run_render(*o, global); }; });
 }

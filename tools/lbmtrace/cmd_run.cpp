@@ -16,6 +16,7 @@
 #include "common/contact_sheet.h"
 #include "common/errors.h"
 #include "common/image_io.h"
+#include "common/memory_estimate.h"
 #include "common/progress.h"
 #include "common/render_settings.h"
 #include "common/scene.h"
@@ -40,6 +41,7 @@ struct RunOptions {
     std::string precision = "float";
     std::optional<int> spp;
     std::optional<int> depth;
+    std::string max_memory;
 };
 
 /// Renders snapshots with the double-precision reference tracer and writes each output step.
@@ -160,6 +162,11 @@ int run_command(const RunOptions& o, const GlobalOptions& g) {
     RenderSettings settings = parse_render_settings(scene);
     if (o.spp) settings.camera.samples_per_pixel = *o.spp;
     if (o.depth) settings.tracer.max_depth = *o.depth;
+    MemoryEstimate memory;
+    add_lattice(memory, scene, o.precision == "double" ? 8 : 4);
+    add_snapshot(memory, scene);
+    add_render(memory, scene, settings, 8);  // the frames use the double-precision tracer
+    check_memory(scene, memory, o.max_memory.empty() ? 0 : parse_memory_size(o.max_memory));
     if (o.precision == "double") return run<double>(scene, settings, o, g);
     return run<float>(scene, settings, o, g);
 }
@@ -183,6 +190,7 @@ void register_run(CLI::App& app, const GlobalOptions& global, CommandAction& act
         ->check(CLI::IsMember({"float", "double"}));
     sub->add_option("--spp", o->spp, "samples per pixel (default: the scene's)");
     sub->add_option("--depth", o->depth, "max tracer depth, 1 to 32 (camera ray = level 1)");
+    sub->add_option("--max-memory", o->max_memory, max_memory_help);
     sub->callback(
         [o, &global, &action] { action = [o, &global] { return run_command(*o, global); }; });
 }

@@ -9,6 +9,7 @@
 
 #include "common/atomic_file.h"
 #include "common/errors.h"
+#include "common/memory_estimate.h"
 #include "common/progress.h"
 #include "common/scene.h"
 #include "common/timing.h"
@@ -32,6 +33,7 @@ struct SimulateOptions {
     double clamp_velocity = 0.0;
     std::string backend = "reference";
     std::string device;
+    std::string max_memory;
 };
 
 /// What --verbose says about the backend beyond the scene.
@@ -121,10 +123,19 @@ void register_simulate(CLI::App& app, const GlobalOptions& global, CommandAction
     sub->add_option("--device", o->device,
                     "OpenCL device: index or part of its name (default: $LBMTRACE_CL_DEVICE, "
                     "else the first)");
+    sub->add_option("--max-memory", o->max_memory, max_memory_help);
     sub->callback([o, &global, &action] {
         action = [o, &global] {
             Scene scene = load_scene(o->scene);
             if (o->cells) scene = rescale(scene, *o->cells);
+            // The OpenCL lattice lives on the device: the host holds the snapshots.
+            MemoryEstimate memory;
+            if (o->backend == "reference") {
+                add_lattice(memory, scene, o->precision == "double" ? 8 : 4);
+            }
+            add_snapshot(memory, scene);
+            check_memory(scene, memory,
+                         o->max_memory.empty() ? 0 : parse_memory_size(o->max_memory));
             lbm::SimulationOptions options;
             options.clamp_velocity = o->clamp_velocity;
             return with_lbm_backend(o->backend, o->precision, o->device, scene, options,

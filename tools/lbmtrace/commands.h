@@ -14,6 +14,11 @@ struct GlobalOptions {
     bool verbose = false;
 };
 
+/// The help of --max-memory (simulate, run, render; common/memory_estimate.h checks it).
+inline constexpr const char* max_memory_help =
+    "refuse to start when the run is estimated to need more memory than this, e.g. 512M or 8G "
+    "(default: the available memory, MemAvailable)";
+
 /// What a subcommand hands back to main(): the function to run once parsing succeeded.
 using CommandAction = std::function<int()>;
 
