@@ -87,24 +87,44 @@ void Simulation<T>::step() {
     if (plan_.bubbles) update_bubbles(state_);
 }
 
-template <class T>
-void Simulation<T>::report_instability() const {
-    const GridShape& s = state_.shape;
+namespace {
+
+/// The first liquid cell (in index order) whose moments `wanted(m, speed)` picks, as a message
+/// from `describe(x, y, z, type name, m, speed)`; empty when there is none.
+template <class T, class Wanted, class Describe>
+std::string first_liquid_cell(const LatticeState<T>& state, const CollisionParams<T>& p,
+                              Wanted&& wanted, Describe&& describe) {
+    const GridShape& s = state.shape;
     for (int z = 0; z < s.nz; ++z)
         for (int y = 0; y < s.ny; ++y)
             for (int x = 0; x < s.nx; ++x) {
                 const std::int64_t cell = s.index(x, y, z);
-                if (!is_liquid(state_.flags[cell])) continue;
-                const CellMoments<T> m = cell_moments(state_, params_, cell);
+                if (!is_liquid(state.flags[cell])) continue;
+                const CellMoments<T> m = cell_moments(state, p, cell);
                 const double speed = std::sqrt(glm::dot(m.u, m.u));
-                if (m.rho > 0 && speed * speed <= 1.0 / 3.0) continue;
-                throw InstabilityError(fmt::format(
-                    "{}: unstable at step {}, cell ({}, {}, {}) [{}]: rho = {:.6g}, u = ({:.4g}, "
-                    "{:.4g}, {:.4g}), |u| = {:.4g} (stable needs rho > 0 and |u| <= 1/sqrt(3) = "
-                    "0.5774); raise tau, lower gravity or wall speeds, or try smagorinsky",
-                    scene_.name, step_, x, y, z, cell_type_name(state_.flags[cell]), m.rho, m.u.x,
-                    m.u.y, m.u.z, speed));
+                if (wanted(m, speed))
+                    return describe(x, y, z, cell_type_name(state.flags[cell]), m, speed);
             }
+    return {};
+}
+
+}  // namespace
+
+template <class T>
+void Simulation<T>::report_instability() const {
+    const std::string message = first_liquid_cell(
+        state_, params_,
+        [](const CellMoments<T>& m, double speed) {
+            return !(m.rho > 0 && speed * speed <= 1.0 / 3.0);
+        },
+        [&](int x, int y, int z, const char* type, const CellMoments<T>& m, double speed) {
+            return fmt::format(
+                "{}: unstable at step {}, cell ({}, {}, {}) [{}]: rho = {:.6g}, u = ({:.4g}, "
+                "{:.4g}, {:.4g}), |u| = {:.4g} (stable needs rho > 0 and |u| <= 1/sqrt(3) = "
+                "0.5774); raise tau, lower gravity or wall speeds, or try smagorinsky",
+                scene_.name, step_, x, y, z, type, m.rho, m.u.x, m.u.y, m.u.z, speed);
+        });
+    if (!message.empty()) throw InstabilityError(message);
     throw InstabilityError(
         fmt::format("{}: unstable at step {} (no single cell identified)", scene_.name, step_));
 }
@@ -112,23 +132,20 @@ void Simulation<T>::report_instability() const {
 template <class T>
 std::string Simulation<T>::describe_implausible() const {
     const PlausibleRange range = plausible_range(scene_);
-    const GridShape& s = state_.shape;
-    for (int z = 0; z < s.nz; ++z)
-        for (int y = 0; y < s.ny; ++y)
-            for (int x = 0; x < s.nx; ++x) {
-                const std::int64_t cell = s.index(x, y, z);
-                if (!is_liquid(state_.flags[cell])) continue;
-                const CellMoments<T> m = cell_moments(state_, params_, cell);
-                const double speed = std::sqrt(glm::dot(m.u, m.u));
-                if (speed <= range.max_speed && m.rho >= range.min_density &&
-                    m.rho <= range.max_density)
-                    continue;
-                return fmt::format(
-                    "{}: implausible flow at step {}, cell ({}, {}, {}) [{}]: rho = {:.6g}, |u| = "
-                    "{:.4g} ({:.2f} x the drive speed); {}",
-                    scene_.name, step_, x, y, z, cell_type_name(state_.flags[cell]), m.rho, speed,
-                    range.drive_speed > 0 ? speed / range.drive_speed : 0.0, range.describe());
-            }
+    const std::string message = first_liquid_cell(
+        state_, params_,
+        [&](const CellMoments<T>& m, double speed) {
+            return !(speed <= range.max_speed && m.rho >= range.min_density &&
+                     m.rho <= range.max_density);
+        },
+        [&](int x, int y, int z, const char* type, const CellMoments<T>& m, double speed) {
+            return fmt::format(
+                "{}: implausible flow at step {}, cell ({}, {}, {}) [{}]: rho = {:.6g}, |u| = "
+                "{:.4g} ({:.2f} x the drive speed); {}",
+                scene_.name, step_, x, y, z, type, m.rho, speed,
+                range.drive_speed > 0 ? speed / range.drive_speed : 0.0, range.describe());
+        });
+    if (!message.empty()) return message;
     return fmt::format("{}: implausible flow at step {}; {}", scene_.name, step_, range.describe());
 }
 

@@ -66,6 +66,25 @@ inline int neighbour(int x, int y, int z, int i) {
 }
 
 #if FREE_SURFACE
+// Velocity of a cell's post-collision state (deviations): u = j / rho - g / 2 (Guo; every
+// liquid cell is forced where the scene has gravity).
+inline void post_collision_velocity(const float post[LATTICE_Q], float* ux, float* uy,
+                                    float* uz) {
+    float prho = 0.0f, pjx = 0.0f, pjy = 0.0f, pjz = 0.0f;
+#pragma unroll
+    for (int i = 0; i < LATTICE_Q; ++i) {
+        prho += post[i];
+        pjx += ex[i] * post[i];
+        pjy += ey[i] * post[i];
+        pjz += ez[i] * post[i];
+    }
+    prho += 1.0f;
+    const float shift = WITH_FORCE ? 0.5f : 0.0f;
+    *ux = pjx / prho - shift * GX;
+    *uy = pjy / prho - shift * GY;
+    *uz = pjz / prho - shift * GZ;
+}
+
 // The distribution streaming in along direction i from a gas neighbour of density rho_gas,
 // f_i = f^eq_i(rho_G, u) + f^eq_-i(rho_G, u) - f_-i (Koerner et al. 2005); in deviations the
 // odd parts cancel. post_opposite is the cell's own post-collision f_-i.
@@ -152,18 +171,8 @@ __kernel void stream_collide(__global const float* restrict src, __global float*
 #if FREE_SURFACE
     if (interface && from_gas != 0) {
         // Rebuilt from the gas with u of the cell's last post-collision state.
-        float prho = 0.0f, pjx = 0.0f, pjy = 0.0f, pjz = 0.0f;
-#pragma unroll
-        for (int i = 0; i < LATTICE_Q; ++i) {
-            prho += post[i];
-            pjx += ex[i] * post[i];
-            pjy += ey[i] * post[i];
-            pjz += ez[i] * post[i];
-        }
-        prho += 1.0f;
-        const float shift = forced ? 0.5f : 0.0f;
-        const float ux = pjx / prho - shift * GX, uy = pjy / prho - shift * GY,
-                    uz = pjz / prho - shift * GZ;
+        float ux, uy, uz;
+        post_collision_velocity(post, &ux, &uy, &uz);
         const float u2 = ux * ux + uy * uy + uz * uz;
 #pragma unroll
         for (int i = 1; i < LATTICE_Q; ++i) {
@@ -596,18 +605,10 @@ inline float liquid_from_droplets(__global const uchar* flags, __global const fl
         const int sender = neighbour(x, y, z, i);
         if (CELL_TYPE(flags[sender]) != CELL_INTERFACE || has_fluid_neighbour(flags, sender))
             continue;
-        float prho = 0.0f, pjx = 0.0f, pjy = 0.0f, pjz = 0.0f;
-        for (int j = 0; j < LATTICE_Q; ++j) {
-            const float v = previous[j * CELLS + sender];
-            prho += v;
-            pjx += ex[j] * v;
-            pjy += ey[j] * v;
-            pjz += ez[j] * v;
-        }
-        prho += 1.0f;
-        const float shift = WITH_FORCE ? 0.5f : 0.0f;
-        const float ux = pjx / prho - shift * GX, uy = pjy / prho - shift * GY,
-                    uz = pjz / prho - shift * GZ;
+        float post[LATTICE_Q];
+        for (int j = 0; j < LATTICE_Q; ++j) post[j] = previous[j * CELLS + sender];
+        float ux, uy, uz;
+        post_collision_velocity(post, &ux, &uy, &uz);
         const float u2 = ux * ux + uy * uy + uz * uz;
 #if BUBBLES
         const float rho_gas = bubble_rho[bubble[sender - direction_offset(i)]];
