@@ -25,7 +25,8 @@ PlausibleRange plausible_range(const Scene& scene) {
     PlausibleRange range;
     range.drive_speed = wall + std::sqrt(2.0 * g_norm * extent);
     range.max_speed = std::max(2.0 * range.drive_speed, 0.05);
-    const double slack = 3.0 * range.max_speed * range.max_speed + 0.01;
+    // An impact (water hammer) raises the density by u / c_s = sqrt(3) u at most.
+    const double slack = std::sqrt(3.0) * range.max_speed + 0.01;
     range.min_density = 1.0 - slack;
     range.max_density = std::exp(3.0 * g_norm * extent) + slack;
     return range;

@@ -18,7 +18,8 @@ struct PlausibleRange {
 
 /// The range for a scene: |u| up to twice the drive speed (at least 0.05, for scenes with no
 /// drive whose tests start a flow by hand); densities from the hydrostatic range
-/// [1, exp(3 |g| L)] widened by 3 max_speed^2 (twice the dynamic pressure) plus 0.01.
+/// [1, exp(3 |g| L)] widened by sqrt(3) max_speed (an impact's pressure, rho c_s u, in lattice
+/// density) plus 0.01.
 PlausibleRange plausible_range(const Scene& scene);
 
 }  // namespace lbmtrace

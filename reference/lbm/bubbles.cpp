@@ -10,6 +10,13 @@
 
 namespace lbmtrace::lbm {
 
+namespace {
+
+/// Gas regions below this volume (cells) keep their density instead of following their volume.
+constexpr double small_bubble_volume = 16.0;
+
+}  // namespace
+
 template <class T>
 int label_gas_regions(const LatticeState<T>& state, std::vector<std::int32_t>& labels) {
     const GridShape& s = state.shape;
@@ -177,14 +184,25 @@ void update_bubbles(LatticeState<T>& state) {
     for (const auto& [pair, cells] : kept) weight_of_old[pair.first] += weight(pair, cells);
     std::vector<double> amount(regions, 0.0);
     std::vector<bool> inherited(regions, false);
+    // The density each new region had in its old regions, weighted by what it took from them.
+    std::vector<double> rho_taken(regions, 0.0), weight_taken(regions, 0.0);
     for (const auto& [pair, cells] : kept) {
-        amount[pair.second] +=
-            state.bubble_amount[pair.first] * weight(pair, cells) / weight_of_old[pair.first];
+        const double w = weight(pair, cells);
+        amount[pair.second] += state.bubble_amount[pair.first] * w / weight_of_old[pair.first];
+        rho_taken[pair.second] += double(state.bubble_rho[pair.first]) * w;
+        weight_taken[pair.second] += w;
         inherited[pair.second] = true;
     }
     const std::vector<bool> atmosphere = atmosphere_regions(state, state.bubble, regions);
-    for (int r = 0; r < regions; ++r)  // a new region, or the atmosphere: rho_G = 1
-        if (!inherited[r] || atmosphere[r]) amount[r] = state.bubble_volume[r];
+    for (int r = 0; r < regions; ++r) {
+        if (!inherited[r] || atmosphere[r]) {
+            amount[r] = state.bubble_volume[r];  // a new region, or the atmosphere: rho_G = 1
+        } else if (state.bubble_volume[r] < small_bubble_volume && weight_taken[r] > 0) {
+            // Too small to be an ideal gas on the lattice: one interface cell's fill moves its
+            // volume by several percent a step, and its pressure with it. It keeps its density.
+            amount[r] = rho_taken[r] / weight_taken[r] * state.bubble_volume[r];
+        }
+    }
     state.bubble_amount = std::move(amount);
     set_densities(state);
 }

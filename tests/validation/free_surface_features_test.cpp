@@ -36,7 +36,7 @@ void check_droplets() {
         const double airborne_bound = std::max(drop.spray_bound, drift_bound<T>());
         std::printf(
             "%-8s %-6s fell %.2f cells in 200 steps (free fall %.2f); acceleration %.3f g, "
-            "|a/g - 1| = %.3f, bound %.2f; airborne liquid lost %.1e, bound %.0e\n",
+            "|a/g - 1| = %.3f, bound %.2f; airborne liquid lost %.1e, bound %.2g\n",
             drop.name, precision<T>(), fall.fall, 0.5 * test::feature_gravity * 200 * 200,
             fall.acceleration / test::feature_gravity, error, drop.bound, fall.airborne_change,
             airborne_bound);
