@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/scene.h"
 #include "reference/lbm/simulation.h"
 #include "tests/support/free_surface_features.h"
 
@@ -112,6 +113,29 @@ TEST(FreeSurfaceFeatures, EnclosedBubbleKeepsItsGasFloat) {
 
 TEST(FreeSurfaceFeatures, ForcedBubbleModelRunsStably) {
     check_bubble<double>(R"(, "gas_pressure": "bubbles")");
+}
+
+}  // namespace
+}  // namespace lbmtrace
+
+namespace lbmtrace {
+namespace {
+
+/// The golden gas_bubble scene to its end (1500 steps, float): its bubble rises, breaks up at
+/// the surface into regions of a few cells, and must stay stable (before small regions kept
+/// their density it went unstable at step 1201). Steps that left the plausible range are
+/// printed: the one left is a surface cell's density spike as the bubble breaks up.
+TEST(FreeSurfaceFeatures, GasBubbleSceneRunsToItsEnd) {
+    const Scene scene = load_scene(LBMTRACE_SOURCE_DIR "/golden/gas_bubble/scene.json");
+    lbm::Simulation<float> sim(scene);
+    sim.advance(scene.steps);
+    const lbm::SimulationStats stats = sim.stats();
+    std::printf(
+        "gas_bubble %d steps: stable; max |u| %.4f, mass drift %.2e (bound 1e-05), %lld "
+        "steps outside the plausible range\n",
+        scene.steps, stats.max_velocity, stats.mass_drift,
+        static_cast<long long>(sim.implausible_steps()));
+    EXPECT_LE(std::abs(stats.mass_drift), 1e-5);
 }
 
 }  // namespace
