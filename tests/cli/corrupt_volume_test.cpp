@@ -16,6 +16,7 @@
 
 #include "common/vdb_io.h"
 #include "tests/support/cli.h"
+#include "tests/support/vdb_edit.h"
 
 namespace {
 
@@ -52,24 +53,6 @@ lbmtrace::Snapshot cube_snapshot(int cells) {
     s.precision = "double";
     s.tau = 0.6;
     return s;
-}
-
-/// Sets one voxel of grid `name` in the file to `value`, as another tool would: write_snapshot
-/// refuses to write such values.
-template <typename GridT>
-void set_voxel(const fs::path& path, const std::string& name, const openvdb::Coord& voxel,
-               const typename GridT::ValueType& value) {
-    openvdb::initialize();
-    openvdb::io::File in(path.string());
-    in.open(/*delayLoad=*/false);  // read it all: the same path is written next
-    const openvdb::GridPtrVecPtr grids = in.getGrids();
-    const openvdb::MetaMap::Ptr meta = in.getMetadata();
-    in.close();
-    for (const openvdb::GridBase::Ptr& grid : *grids) {
-        if (grid->getName() == name)
-            openvdb::gridPtrCast<GridT>(grid)->tree().setValue(voxel, value);
-    }
-    openvdb::io::File(path.string()).write(*grids, *meta);
 }
 
 class CorruptVolume : public ::testing::Test {
@@ -184,7 +167,8 @@ TEST_P(CorruptVolumeValue, IsRefusedNamingFileGridVoxelAndValue) {
     const BadValue& bad = GetParam();
     const fs::path volume = dir / (std::string(bad.name) + ".vdb");
     lbmtrace::write_snapshot(volume, cube_snapshot(16));
-    set_voxel<openvdb::FloatGrid>(volume, bad.grid, openvdb::Coord(3, 4, 5), bad.value);
+    lbmtrace::test::set_voxel<openvdb::FloatGrid>(volume, bad.grid, openvdb::Coord(3, 4, 5),
+                                                  bad.value);
     expect_refused(scene, volume, bad.parts);
 }
 
@@ -196,8 +180,8 @@ INSTANTIATE_TEST_SUITE_P(Values, CorruptVolumeValue, testing::ValuesIn(bad_value
 TEST_F(CorruptVolume, VelocityHoldingInfinity) {
     const fs::path volume = dir / "velocity_inf.vdb";
     lbmtrace::write_snapshot(volume, cube_snapshot(16));
-    set_voxel<openvdb::Vec3SGrid>(volume, "velocity", openvdb::Coord(6, 6, 6),
-                                  openvdb::Vec3s(0.0f, inf, 0.0f));
+    lbmtrace::test::set_voxel<openvdb::Vec3SGrid>(volume, "velocity", openvdb::Coord(6, 6, 6),
+                                                  openvdb::Vec3s(0.0f, inf, 0.0f));
     expect_refused(scene, volume, {"'velocity'", "inf", "(6, 6, 6)"});
 }
 

@@ -14,6 +14,7 @@
 
 #include "common/vdb_io.h"
 #include "tests/support/cli.h"
+#include "tests/support/vdb_edit.h"
 
 namespace {
 
@@ -35,23 +36,6 @@ lbmtrace::Snapshot cube_snapshot(int cells) {
     s.scene = "drop";
     s.precision = "double";
     return s;
-}
-
-/// Sets one voxel of the file's fill grid to NaN. write_snapshot refuses to write a NaN (an
-/// unstable run must stop first), so the file is altered as another tool would alter it.
-void poison_fill(const fs::path& path, const openvdb::Coord& voxel) {
-    openvdb::initialize();
-    openvdb::io::File in(path.string());
-    in.open(/*delayLoad=*/false);  // read it all: the same path is written next
-    const openvdb::GridPtrVecPtr grids = in.getGrids();
-    const openvdb::MetaMap::Ptr meta = in.getMetadata();
-    in.close();
-    for (const openvdb::GridBase::Ptr& grid : *grids) {
-        if (grid->getName() != "fill") continue;
-        openvdb::gridPtrCast<openvdb::FloatGrid>(grid)->tree().setValue(
-            voxel, std::numeric_limits<float>::quiet_NaN());
-    }
-    openvdb::io::File(path.string()).write(*grids, *meta);
 }
 
 class RenderBadInput : public ::testing::Test {
@@ -101,7 +85,9 @@ class RenderBadInput : public ::testing::Test {
 TEST_F(RenderBadInput, VolumeWithANan) {
     const fs::path volume = dir / "nan.vdb";
     lbmtrace::write_snapshot(volume, cube_snapshot(16));
-    poison_fill(volume, openvdb::Coord(5, 6, 7));
+    // write_snapshot refuses to write a NaN (an unstable run must stop first).
+    lbmtrace::test::set_voxel<openvdb::FloatGrid>(volume, "fill", openvdb::Coord(5, 6, 7),
+                                                  std::numeric_limits<float>::quiet_NaN());
     expect_refused(scene, "--volume " + quoted(volume),
                    {volume.string(), "'fill'", "nan", "(5, 6, 7)"});
 }
