@@ -26,35 +26,6 @@ using lbmtrace::test::quoted;
 const fs::path corpus_dir =
     fs::path(LBMTRACE_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / "snapshot";
 
-/// A snapshot of `cells`^3 cells: gas, but for a liquid cube in the middle with a half-full
-/// interface layer, and a little motion.
-lbmtrace::Snapshot cube_snapshot(int cells) {
-    lbmtrace::Snapshot s;
-    s.nx = s.ny = s.nz = cells;
-    const auto count = std::size_t(s.cells());
-    s.fill.assign(count, 0.0f);
-    s.density.assign(count, 0.0f);
-    s.velocity.assign(count, {0.0f, 0.0f, 0.0f});
-    s.flags.assign(count, 2);
-    s.flags_background = 2;
-    for (int z = cells / 4; z < 3 * cells / 4; ++z) {
-        for (int y = cells / 4; y < 3 * cells / 4; ++y) {
-            for (int x = cells / 4; x < 3 * cells / 4; ++x) {
-                const auto i = s.index(x, y, z);
-                const bool surface = x == cells / 4 || y == cells / 4 || z == cells / 4;
-                s.fill[i] = surface ? 0.5f : 1.0f;
-                s.density[i] = 1.0f + 1e-3f * float(x);
-                s.velocity[i] = {0.01f, -0.001f * float(y), 0.0f};
-                s.flags[i] = surface ? 1 : 0;
-            }
-        }
-    }
-    s.scene = "drop";
-    s.precision = "double";
-    s.tau = 0.6;
-    return s;
-}
-
 class CorruptVolume : public ::testing::Test {
   protected:
     void SetUp() override {
@@ -122,7 +93,7 @@ TEST_F(CorruptVolume, EmptyFile) {
 // a half-read volume rendered.
 TEST_F(CorruptVolume, TruncatedSnapshotAtSeveralLengths) {
     const fs::path whole = dir / "whole.vdb.keep";
-    lbmtrace::write_snapshot(whole, cube_snapshot(16));
+    lbmtrace::write_snapshot(whole, lbmtrace::test::cube_snapshot(16));
     std::ifstream in(whole, std::ios::binary);
     const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
     in.close();
@@ -166,7 +137,7 @@ class CorruptVolumeValue : public CorruptVolume, public testing::WithParamInterf
 TEST_P(CorruptVolumeValue, IsRefusedNamingFileGridVoxelAndValue) {
     const BadValue& bad = GetParam();
     const fs::path volume = dir / (std::string(bad.name) + ".vdb");
-    lbmtrace::write_snapshot(volume, cube_snapshot(16));
+    lbmtrace::write_snapshot(volume, lbmtrace::test::cube_snapshot(16));
     lbmtrace::test::set_voxel<openvdb::FloatGrid>(volume, bad.grid, openvdb::Coord(3, 4, 5),
                                                   bad.value);
     expect_refused(scene, volume, bad.parts);
@@ -179,7 +150,7 @@ INSTANTIATE_TEST_SUITE_P(Values, CorruptVolumeValue, testing::ValuesIn(bad_value
 
 TEST_F(CorruptVolume, VelocityHoldingInfinity) {
     const fs::path volume = dir / "velocity_inf.vdb";
-    lbmtrace::write_snapshot(volume, cube_snapshot(16));
+    lbmtrace::write_snapshot(volume, lbmtrace::test::cube_snapshot(16));
     lbmtrace::test::set_voxel<openvdb::Vec3SGrid>(volume, "velocity", openvdb::Coord(6, 6, 6),
                                                   openvdb::Vec3s(0.0f, inf, 0.0f));
     expect_refused(scene, volume, {"'velocity'", "inf", "(6, 6, 6)"});

@@ -21,23 +21,6 @@ namespace {
 namespace fs = std::filesystem;
 using lbmtrace::test::quoted;
 
-/// A snapshot of `cells`^3 cells: gas, but for a liquid cube in the middle.
-lbmtrace::Snapshot cube_snapshot(int cells) {
-    lbmtrace::Snapshot s;
-    s.nx = s.ny = s.nz = cells;
-    const auto count = std::size_t(s.cells());
-    s.fill.assign(count, 0.0f);
-    s.density.assign(count, 1.0f);
-    s.velocity.assign(count, {0.0f, 0.0f, 0.0f});
-    s.flags.assign(count, 0);
-    for (int z = cells / 4; z < 3 * cells / 4; ++z)
-        for (int y = cells / 4; y < 3 * cells / 4; ++y)
-            for (int x = cells / 4; x < 3 * cells / 4; ++x) s.fill[s.index(x, y, z)] = 1.0f;
-    s.scene = "drop";
-    s.precision = "double";
-    return s;
-}
-
 class RenderBadInput : public ::testing::Test {
   protected:
     void SetUp() override {
@@ -84,7 +67,7 @@ class RenderBadInput : public ::testing::Test {
 
 TEST_F(RenderBadInput, VolumeWithANan) {
     const fs::path volume = dir / "nan.vdb";
-    lbmtrace::write_snapshot(volume, cube_snapshot(16));
+    lbmtrace::write_snapshot(volume, lbmtrace::test::cube_snapshot(16));
     // write_snapshot refuses to write a NaN (an unstable run must stop first).
     lbmtrace::test::set_voxel<openvdb::FloatGrid>(volume, "fill", openvdb::Coord(5, 6, 7),
                                                   std::numeric_limits<float>::quiet_NaN());
@@ -94,7 +77,7 @@ TEST_F(RenderBadInput, VolumeWithANan) {
 
 TEST_F(RenderBadInput, VolumeOfTheWrongSize) {
     const fs::path volume = dir / "small.vdb";
-    lbmtrace::write_snapshot(volume, cube_snapshot(8));
+    lbmtrace::write_snapshot(volume, lbmtrace::test::cube_snapshot(8));
     expect_refused(scene, "--volume " + quoted(volume), {volume.string(), "8x8x8", "16x16x16"});
 }
 

@@ -16,6 +16,7 @@
 #include <tbb/parallel_for.h>
 
 #include "common/errors.h"
+#include "tests/support/vdb_edit.h"
 
 namespace fs = std::filesystem;
 using lbmtrace::Snapshot;
@@ -371,17 +372,7 @@ TEST_F(VdbIoTest, FillOutsideZeroToOneIsAnInputError) {
     Snapshot s = make_snapshot();
     const fs::path path = directory_ / "s.vdb";
     lbmtrace::write_snapshot(path, s);
-    openvdb::io::File in(path.string());
-    in.open();
-    auto grids = in.getGrids();
-    auto meta = in.getMetadata();
-    in.close();
-    for (auto& grid : *grids) {
-        if (grid->getName() != "fill") continue;
-        openvdb::gridPtrCast<openvdb::FloatGrid>(grid)->tree().setValue(openvdb::Coord(2, 3, 4),
-                                                                        1.25f);
-    }
-    openvdb::io::File(path.string()).write(*grids, *meta);
+    lbmtrace::test::set_voxel<openvdb::FloatGrid>(path, "fill", openvdb::Coord(2, 3, 4), 1.25f);
     const std::string message = message_of([&] { lbmtrace::read_snapshot(path); });
     EXPECT_TRUE(contains(message, path.string())) << message;
     EXPECT_TRUE(contains(message, "'fill' holds 1.25 at voxel (2, 3, 4), outside [0, 1]"))
