@@ -9,6 +9,8 @@
 #include <cerrno>
 #include <csignal>
 #include <cstring>
+#include <thread>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -161,7 +163,36 @@ void ChildStage::set(std::string_view what) {
 // ---------------------------------------------------------------------------------------------
 // Running
 
-std::string run_in_child_process(const std::function<void(ChildOutput&, ChildStage&)>& work) {
+namespace {
+
+/// Waits for `pid`, killing it once `time_limit` has passed; its wait status, and whether it
+/// was killed for the limit.
+std::pair<int, bool> wait_for_child(pid_t pid, std::chrono::milliseconds time_limit) {
+    using clock = std::chrono::steady_clock;
+    const clock::time_point deadline = clock::now() + time_limit;
+    // Polls: a short child (most reads) costs one or two sleeps of at most 10 ms.
+    auto pause = std::chrono::microseconds(200);
+    for (;;) {
+        int status = 0;
+        const pid_t done = ::waitpid(pid, &status, WNOHANG);
+        if (done == pid) return {status, false};
+        if (done < 0 && errno != EINTR) throw system_error("waitpid for a child process");
+        if (clock::now() >= deadline) {
+            ::kill(pid, SIGKILL);
+            while (::waitpid(pid, &status, 0) < 0) {
+                if (errno != EINTR) throw system_error("waitpid for a killed child process");
+            }
+            return {status, true};
+        }
+        std::this_thread::sleep_for(pause);
+        pause = std::min<std::chrono::microseconds>(pause * 2, std::chrono::milliseconds(10));
+    }
+}
+
+}  // namespace
+
+std::string run_in_child_process(const std::function<void(ChildOutput&, ChildStage&)>& work,
+                                 std::chrono::milliseconds time_limit) {
     const Descriptor result(::memfd_create("lbmtrace-child-result", MFD_CLOEXEC));
     if (result.get() < 0) throw system_error("memfd_create for a child's result");
     const SharedPage page;
@@ -171,11 +202,13 @@ std::string run_in_child_process(const std::function<void(ChildOutput&, ChildSta
     if (pid < 0) throw system_error("fork");
     if (pid == 0) child_main(result.get(), stage, work);
 
-    int status = 0;
-    while (::waitpid(pid, &status, 0) < 0) {
-        if (errno != EINTR) throw system_error("waitpid for a child process");
-    }
+    const auto [status, timed_out] = wait_for_child(pid, time_limit);
     const std::string stage_text(page.data());
+    if (timed_out) {
+        throw ChildProcessDied(
+            fmt::format("did not finish within {} s and was killed", time_limit.count() / 1e3),
+            stage_text);
+    }
     std::string bytes = read_result(result.get());
     if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0) || bytes.empty() || bytes[0] == 0) {
         throw ChildProcessDied(death_text(status), stage_text);

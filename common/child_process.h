@@ -3,6 +3,7 @@
 // third-party library (OpenVDB 10.0.1's reader overruns the heap on some corrupt files, see
 // vdb_io.cpp) ends the child, not this process. The child writes its result as bytes; the
 // parent decodes them.
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -82,7 +83,8 @@ class ChildStage {
 
   private:
     friend std::string run_in_child_process(
-        const std::function<void(ChildOutput&, ChildStage&)>& work);
+        const std::function<void(ChildOutput&, ChildStage&)>& work,
+        std::chrono::milliseconds time_limit);
     explicit ChildStage(char* page) : page_(page) {}
     char* page_;
 };
@@ -97,11 +99,17 @@ class ChildProcessDied : public std::runtime_error {
     std::string stage;
 };
 
+/// How long a child may take when the caller names no limit: a corrupt file can send a reader
+/// into a loop, and a run must never hang on one.
+inline constexpr std::chrono::milliseconds default_child_time_limit{60'000};
+
 /// Runs `work` in a forked child and returns the bytes it wrote. An InputError thrown in the
 /// child is rethrown here as an InputError with the same message, any other exception as
-/// std::runtime_error; a child that dies throws ChildProcessDied. The child must not use TBB
-/// (its worker threads do not exist after fork) and ends with _exit, never running this
-/// process's destructors.
-std::string run_in_child_process(const std::function<void(ChildOutput&, ChildStage&)>& work);
+/// std::runtime_error; a child that dies, or is still running after `time_limit` (then it is
+/// killed with SIGKILL and reaped), throws ChildProcessDied. The child must not use TBB (its
+/// worker threads do not exist after fork) and ends with _exit, never running this process's
+/// destructors.
+std::string run_in_child_process(const std::function<void(ChildOutput&, ChildStage&)>& work,
+                                 std::chrono::milliseconds time_limit = default_child_time_limit);
 
 }  // namespace lbmtrace

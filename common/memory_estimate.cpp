@@ -1,5 +1,6 @@
 #include "common/memory_estimate.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
@@ -10,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "common/errors.h"
+#include "common/ray_log.h"
 
 namespace lbmtrace {
 
@@ -27,6 +29,11 @@ constexpr std::int64_t snapshot_bytes_per_cell = 24 + 12 + 24;
 constexpr std::int64_t frame_bytes_per_pixel = 32;
 // Per caustic texel: double RGB irradiance, and as much again while photons are splatted.
 constexpr std::int64_t caustic_bytes_per_texel = 48;
+// Photons are traced in waves (the reference: 256 blocks of 4096; OpenCL: launches of 2^20),
+// so however many are emitted, at most 2^20 floor deposits (x, z and double RGB power) are held
+// at once: memory does not grow with caustics.photons, only time does.
+constexpr std::int64_t photons_in_flight = std::int64_t{1} << 20;
+constexpr std::int64_t photon_deposit_bytes = 40;
 
 /// a * b, saturating at the largest int64 (a, b >= 0).
 std::int64_t product(std::int64_t a, std::int64_t b) {
@@ -96,6 +103,7 @@ void add_render(MemoryEstimate& estimate, const Scene& scene, const RenderSettin
     if (settings.caustics.enabled) {
         const std::int64_t side = settings.caustics.resolution;
         bytes += product(side * side, caustic_bytes_per_texel);
+        bytes += std::min(settings.caustics.photons, photons_in_flight) * photon_deposit_bytes;
     }
     estimate.render = bytes;
 }
@@ -154,22 +162,37 @@ std::int64_t parse_memory_size(const std::string& text) {
     return std::int64_t(bytes);
 }
 
-void check_memory(const Scene& scene, const MemoryEstimate& estimate, std::int64_t max_memory) {
+MemoryLimit memory_limit(std::int64_t max_memory) {
     const std::int64_t available = available_memory();
-    std::int64_t limit = max_memory;
-    std::string limit_text = "--max-memory";
-    if (available >= 0 && (limit == 0 || available < limit)) {
-        limit = available;
-        limit_text = "available (MemAvailable in /proc/meminfo)";
+    MemoryLimit limit{max_memory, "--max-memory"};
+    if (available >= 0 && (limit.bytes == 0 || available < limit.bytes)) {
+        limit = {available, "available (MemAvailable in /proc/meminfo)"};
     }
-    if (limit == 0 || estimate.total() <= limit) return;
+    return limit;
+}
+
+void check_memory(const Scene& scene, const MemoryEstimate& estimate, std::int64_t max_memory) {
+    const MemoryLimit limit = memory_limit(max_memory);
+    if (limit.bytes == 0 || estimate.total() <= limit.bytes) return;
     const std::string source = scene.file.empty() ? scene.name : scene.file.string();
     throw InputError(fmt::format(
         "{}: /domain/cells: [{},{},{}] needs about {} ({}), more than "
         "the {} {}; expected a run that fits (fewer cells, float "
         "precision, a smaller frame)",
         source, scene.cells.x, scene.cells.y, scene.cells.z, memory_text(estimate.total()),
-        estimate.describe(), memory_text(limit), limit_text));
+        estimate.describe(), memory_text(limit.bytes), limit.source));
+}
+
+std::int64_t ray_log_bytes_per_event() {
+    // The event, up to twice more while the vector doubles, and a formatted line of at most
+    // about 512 bytes (a dual cell's eight corner values are the longest).
+    return 3 * std::int64_t(sizeof(RayEvent)) + 512;
+}
+
+std::size_t ray_log_capacity(const MemoryEstimate& estimate, const MemoryLimit& limit) {
+    if (limit.bytes == 0) return std::numeric_limits<std::size_t>::max();
+    const std::int64_t left = std::max<std::int64_t>(0, limit.bytes - estimate.total());
+    return std::size_t(std::max<std::int64_t>(1, left / ray_log_bytes_per_event()));
 }
 
 }  // namespace lbmtrace

@@ -2,6 +2,7 @@
 // What a run will hold in memory, estimated from the scene before anything is allocated, and
 // the check that refuses a run that cannot fit (exit 2 naming both figures) instead of dying
 // of std::bad_alloc after seconds of allocation.
+#include <cstddef>
 #include <cstdint>
 #include <string>
 
@@ -34,7 +35,8 @@ void add_lattice(MemoryEstimate& estimate, const Scene& scene, int scalar_bytes)
 /// write_snapshot makes, and the OpenVDB grids at worst as large as the dense fields.
 void add_snapshot(MemoryEstimate& estimate, const Scene& scene);
 /// The tracer in `scalar_bytes` precision: the volume (one value per cell), the frame (an
-/// accumulator and the image, 32 bytes per pixel) and the caustic map (48 bytes per texel).
+/// accumulator and the image, 32 bytes per pixel), the caustic map (48 bytes per texel) and the
+/// photons in flight while it is built (at most 2^20 of 40 bytes, whatever the photon count).
 void add_render(MemoryEstimate& estimate, const Scene& scene, const RenderSettings& settings,
                 int scalar_bytes);
 
@@ -45,10 +47,26 @@ std::int64_t available_memory();
 /// or "B" after it), e.g. "512M", "1.5GiB". InputError for anything else or a value below 1 MiB.
 std::int64_t parse_memory_size(const std::string& text);
 
+/// The memory a run may use: `max_memory` (bytes; 0: not given) or the available memory,
+/// whichever is less; bytes 0 where neither is known.
+struct MemoryLimit {
+    std::int64_t bytes = 0;
+    std::string source;  ///< "--max-memory" or "available (MemAvailable in /proc/meminfo)"
+};
+MemoryLimit memory_limit(std::int64_t max_memory);
+
 /// Refuses (InputError) a run whose estimate exceeds `max_memory` (bytes; 0: not given) or the
 /// available memory, naming the scene file, its cells, both figures and where the limit came
 /// from.
 void check_memory(const Scene& scene, const MemoryEstimate& estimate, std::int64_t max_memory);
+
+/// Bytes one event of a single-ray log holds at the peak of `lbmtrace ray`: the event, twice
+/// more while its vector grows, and its printed line.
+std::int64_t ray_log_bytes_per_event();
+
+/// How many events a single-ray log may hold after `estimate` (the scene's volume and tracer)
+/// within `limit`; at least 1. No limit known: the largest size_t.
+std::size_t ray_log_capacity(const MemoryEstimate& estimate, const MemoryLimit& limit);
 
 /// Bytes as people read them: "618.6 GiB", "512 MiB", "900 bytes".
 std::string memory_text(std::int64_t bytes);

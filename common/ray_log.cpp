@@ -313,6 +313,10 @@ std::string ray_event_json(const RayEvent& e) {
     return j.dump();
 }
 
+RayLogFull::RayLogFull(std::size_t capacity)
+    : std::runtime_error(fmt::format("the ray log holds at most {} events", capacity)),
+      capacity(capacity) {}
+
 RayEvent parse_ray_event_json(std::string_view line) {
     json j;
     try {

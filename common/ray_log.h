@@ -15,9 +15,12 @@
 // "kind", "level" and the kind's fields; numbers round-trip exactly, non-finite ones are
 // written as the strings "inf", "-inf" and "nan").
 #include <array>
+#include <cstddef>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -77,6 +80,30 @@ struct RayEvent {
     std::string detail;
 
     bool operator==(const RayEvent&) const = default;
+};
+
+/// Thrown when a single-ray log would pass its capacity: the path is longer than the memory the
+/// run may use can hold.
+class RayLogFull : public std::runtime_error {
+  public:
+    explicit RayLogFull(std::size_t capacity);
+    std::size_t capacity;
+};
+
+/// A sample's events as they are recorded, refused past `capacity` (RayLogFull), so that a
+/// path too long for the memory a run may use stops with a message instead of std::bad_alloc.
+class BoundedRayLog {
+  public:
+    explicit BoundedRayLog(std::size_t capacity) : capacity_(capacity) {}
+    void push_back(RayEvent event) {
+        if (events_.size() >= capacity_) throw RayLogFull(capacity_);
+        events_.push_back(std::move(event));
+    }
+    std::vector<RayEvent>& events() { return events_; }
+
+  private:
+    std::size_t capacity_;
+    std::vector<RayEvent> events_;
 };
 
 /// The field names each kind carries besides "kind" and "level" (the JSON keys).

@@ -1,10 +1,12 @@
 #include "common/vdb_io.h"
 
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <mutex>
 #include <set>
 #include <stdexcept>
+#include <system_error>
 
 #include <fmt/format.h>
 #include <openvdb/openvdb.h>
@@ -325,8 +327,14 @@ void check_fill_range(const float* values, std::int64_t count, const fs::path& p
 std::string read_in_child(const fs::path& path,
                           const std::function<void(ChildOutput&, ChildStage&)>& read) {
     initialize_openvdb();  // once, here: the child inherits the registered types
+    // A reader that loops on a corrupt file must not hang the run: 60 s, plus 1 s per 20 MiB
+    // (a disk or cache that delivers less than 20 MiB/s is not one we run on).
+    std::error_code size_error;
+    const std::uintmax_t bytes = fs::file_size(path, size_error);
+    const auto limit = default_child_time_limit +
+                       std::chrono::milliseconds(size_error ? 0 : bytes / (20 << 20) * 1000);
     try {
-        return run_in_child_process(read);
+        return run_in_child_process(read, limit);
     } catch (const ChildProcessDied& e) {
         input_error(path, fmt::format("{} cannot be read: the OpenVDB reader {}; the file is "
                                       "corrupt",

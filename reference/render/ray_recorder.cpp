@@ -43,7 +43,8 @@ RayEvent event(RayEventKind kind, int level) {
 }  // namespace
 
 template <class T>
-RayRecorder<T>::RayRecorder(const Tracer<T>& tracer) : tracer_(tracer) {
+RayRecorder<T>::RayRecorder(const Tracer<T>& tracer, std::size_t max_events)
+    : tracer_(tracer), max_events_(max_events) {
     // The tracer's own scene, built the way Tracer's constructor builds it.
     const RenderSettings& settings = tracer_.settings();
     SceneGeometry geometry = scene_geometry(settings);
@@ -73,8 +74,7 @@ glm::dvec3 RayRecorder<T>::leave(const glm::dvec3& point, const glm::dvec3& side
 }
 
 template <class T>
-Hit RayRecorder<T>::intersect_recording(const Ray& ray, int level,
-                                        std::vector<RayEvent>& events) const {
+Hit RayRecorder<T>::intersect_recording(const Ray& ray, int level, BoundedRayLog& events) const {
     using Vec3 = glm::vec<3, T>;
     const LiquidVolumeIntersector<T>* liquid = tracer_.liquid();
     LiquidIntersector recording;
@@ -130,7 +130,7 @@ Hit RayRecorder<T>::intersect_recording(const Ray& ray, int level,
 }
 
 template <class T>
-void RayRecorder<T>::record_shadow(const Hit& hit, int level, std::vector<RayEvent>& events) const {
+void RayRecorder<T>::record_shadow(const Hit& hit, int level, BoundedRayLog& events) const {
     // Tracer::surface()'s shadow test.
     const RenderSettings& settings = tracer_.settings();
     if (settings.chessboard.shading == SurfaceShading::unlit) return;
@@ -161,8 +161,7 @@ void RayRecorder<T>::record_shadow(const Hit& hit, int level, std::vector<RayEve
 
 template <class T>
 glm::dvec3 RayRecorder<T>::trace(const Ray& ray, int level, const glm::dvec3& throughput,
-                                 std::optional<bool> in_liquid,
-                                 std::vector<RayEvent>& events) const {
+                                 std::optional<bool> in_liquid, BoundedRayLog& events) const {
     using Vec3 = glm::vec<3, T>;
     const RenderSettings& settings = tracer_.settings();
     const auto finish = [&](const glm::dvec3& out) {
@@ -317,12 +316,14 @@ glm::dvec3 RayRecorder<T>::trace(const Ray& ray, int level, const glm::dvec3& th
 
 template <class T>
 RayRecording RayRecorder<T>::record_ray(const Ray& ray, int level) const {
-    RayRecording recording;
+    BoundedRayLog log(max_events_);
     RayEvent e = event(RayEventKind::camera_ray, level);
     e.origin = ray.origin;
     e.direction = ray.direction;
-    recording.events.push_back(e);
-    recording.radiance = trace(ray, level, glm::dvec3(1.0), std::nullopt, recording.events);
+    log.push_back(e);
+    RayRecording recording;
+    recording.radiance = trace(ray, level, glm::dvec3(1.0), std::nullopt, log);
+    recording.events = std::move(log.events());
     return recording;
 }
 

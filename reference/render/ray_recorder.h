@@ -21,6 +21,8 @@
 // are recorded although no liquid hit follows (they are what the tracer walked too); anything
 // inside Tracer::surface() beyond the shadow test (caustics, when they arrive) shows only in the
 // radiance, not as events.
+#include <cstddef>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -43,9 +45,10 @@ struct RayRecording {
 template <class T>
 class RayRecorder {
   public:
-    /// Records paths through `tracer`'s scene; the tracer must outlive the recorder. Throws
-    /// EmbreeError on Embree failure.
-    explicit RayRecorder(const Tracer<T>& tracer);
+    /// Records paths through `tracer`'s scene; the tracer must outlive the recorder. A path of
+    /// more than `max_events` events throws RayLogFull. Throws EmbreeError on Embree failure.
+    explicit RayRecorder(const Tracer<T>& tracer,
+                         std::size_t max_events = std::numeric_limits<std::size_t>::max());
     ~RayRecorder();
     RayRecorder(const RayRecorder&) = delete;
     RayRecorder& operator=(const RayRecorder&) = delete;
@@ -58,13 +61,14 @@ class RayRecorder {
 
   private:
     glm::dvec3 trace(const Ray& ray, int level, const glm::dvec3& throughput,
-                     std::optional<bool> in_liquid, std::vector<RayEvent>& events) const;
-    Hit intersect_recording(const Ray& ray, int level, std::vector<RayEvent>& events) const;
-    void record_shadow(const Hit& hit, int level, std::vector<RayEvent>& events) const;
+                     std::optional<bool> in_liquid, BoundedRayLog& events) const;
+    Hit intersect_recording(const Ray& ray, int level, BoundedRayLog& events) const;
+    void record_shadow(const Hit& hit, int level, BoundedRayLog& events) const;
     glm::dvec3 leave(const glm::dvec3& point, const glm::dvec3& side_normal,
                      const glm::dvec3& direction) const;
 
     const Tracer<T>& tracer_;
+    std::size_t max_events_;
     std::unique_ptr<EmbreeDevice> device_;
     std::unique_ptr<EmbreeScene> scene_;
 };

@@ -1,8 +1,11 @@
 // Runs that cannot fit are refused before anything is allocated (issue 14, part 4): a 1200^3
 // domain (about 576 GiB of lattice) exits 2 well under a second, naming the scene file, the
 // estimate and the available memory, for simulate, run and render alike; --max-memory sets a
-// lower limit, and a bad --max-memory is itself an exit 2.
+// lower limit, and a bad --max-memory is itself an exit 2. `ray` holds its log within what is
+// left of the limit: a path one event longer than fits is refused, naming the depth and pixel.
+#include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +14,9 @@
 
 #include <gtest/gtest.h>
 
+#include "common/memory_estimate.h"
+#include "common/render_settings.h"
+#include "common/scene.h"
 #include "tests/support/cli.h"
 
 namespace {
@@ -66,6 +72,37 @@ TEST_F(MemoryLimit, A1200CubeIsRefusedAtOnceByEveryCommand) {
     expect_refused("run " + quoted(huge) + " --steps 1 --out " + quoted(out), parts);
     expect_refused("render " + quoted(huge) + " --step 0 --out " + quoted(dir / "frame.png"),
                    parts);
+    expect_refused("ray " + quoted(huge) + " --step 0 --pixel 0,0", parts);
+}
+
+TEST_F(MemoryLimit, RayLogPastWhatIsLeftIsRefused) {
+    const std::string ray = std::string(LBMTRACE_BINARY) + " ray " + quoted(small) +
+                            " --step 0 --pixel 12,8 --json --max-memory ";
+    const lbmtrace::test::CommandResult whole = lbmtrace::test::run_command(ray + "1G");
+    ASSERT_EQ(whole.status, 0) << whole.output;
+    const auto events = std::count(whole.output.begin(), whole.output.end(), '\n');
+    ASSERT_GT(events, 2);
+    // What `ray --step 0` holds besides its log, as memory_estimate.h counts it.
+    const lbmtrace::Scene scene = lbmtrace::load_scene(small);
+    lbmtrace::MemoryEstimate memory;
+    lbmtrace::add_lattice(memory, scene, 8);
+    lbmtrace::add_snapshot(memory, scene);
+    lbmtrace::add_render(memory, scene, lbmtrace::parse_render_settings(scene), 8);
+    const auto limit_for = [&](std::int64_t log_events) {
+        return std::to_string(memory.total() + log_events * lbmtrace::ray_log_bytes_per_event());
+    };
+    const lbmtrace::test::CommandResult fits = lbmtrace::test::run_command(ray + limit_for(events));
+    EXPECT_EQ(fits.status, 0) << fits.output;
+    EXPECT_EQ(fits.output, whole.output);
+    std::printf("  pixel (12, 8): %ld events; room for %ld records them, room for %ld:\n",
+                long(events), long(events), long(events - 1));
+    expect_refused("ray " + quoted(small) + " --step 0 --pixel 12,8 --json --max-memory " +
+                       limit_for(events - 1),
+                   {small.string() +
+                        ": /render/tracer/max_depth: 8: the path of pixel (12, 8) "
+                        "sample 0 passed " +
+                        std::to_string(events - 1) + " events",
+                    "--max-memory beside the run's"});
 }
 
 TEST_F(MemoryLimit, MaxMemoryIsALowerLimit) {

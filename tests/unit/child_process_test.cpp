@@ -2,6 +2,11 @@
 // message, and a child that dies is reported with the stage it last named, not passed on.
 #include "common/child_process.h"
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
 #include <csignal>
 #include <cstdlib>
 #include <string>
@@ -68,6 +73,36 @@ TEST(ChildProcess, ADyingChildIsReportedWithItsStage) {
         EXPECT_TRUE(e.stage.empty()) << e.stage;
         EXPECT_NE(e.how.find("exited with status 3"), std::string::npos) << e.how;
     }
+}
+
+// A reader that loops forever on a corrupt file: the child is killed at the limit and reaped
+// (no zombie left), and the parent hears of it with the stage the child last named.
+TEST(ChildProcess, AChildPastItsTimeLimitIsKilled) {
+    using namespace std::chrono;
+    const auto limit = milliseconds(300);
+    const auto start = steady_clock::now();
+    try {
+        lbmtrace::run_in_child_process(
+            [](ChildOutput&, ChildStage& stage) {
+                stage.set("grid 'fill'");
+                for (;;) ::pause();
+            },
+            limit);
+        FAIL() << "nothing thrown";
+    } catch (const lbmtrace::ChildProcessDied& e) {
+        const double seconds = duration<double>(steady_clock::now() - start).count();
+        // Bound: the limit plus the poll interval (10 ms) and a fork, with a 0.5 s margin for
+        // a loaded 2-core machine.
+        std::printf("  how: %s; stage: %s; returned after %.3f s (limit 0.3 s, bound 0.8 s)\n",
+                    e.how.c_str(), e.stage.c_str(), seconds);
+        EXPECT_EQ(e.stage, "grid 'fill'");
+        EXPECT_NE(e.how.find("did not finish within 0.3 s"), std::string::npos) << e.how;
+        EXPECT_GE(seconds, 0.3);
+        EXPECT_LE(seconds, 0.8);
+    }
+    errno = 0;
+    EXPECT_EQ(::waitpid(-1, nullptr, WNOHANG), -1) << "a child process was left unreaped";
+    EXPECT_EQ(errno, ECHILD);
 }
 
 }  // namespace

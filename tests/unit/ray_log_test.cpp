@@ -151,6 +151,23 @@ TEST(RayRecorder, LiquidPixelShowsWalkRootHitAndFresnel) {
     for (const RayEvent& e : rec.events) EXPECT_EQ(parse_ray_event_json(ray_event_json(e)), e);
 }
 
+// The log's capacity is exact: a path of N events records with room for N and is refused with
+// room for N - 1, so `lbmtrace ray` stops with a message before a long path exhausts memory.
+TEST(RayRecorder, APathPastTheLogCapacityIsRefused) {
+    const Tracer<double> tracer(sphere_settings(), sphere_volume());
+    const std::size_t events = RayRecorder<double>(tracer).record(16, 16).events.size();
+    ASSERT_GT(events, 2u);
+    std::printf("pixel (16, 16): %zu events; capacity %zu records, %zu is refused\n", events,
+                events, events - 1);
+    EXPECT_EQ(RayRecorder<double>(tracer, events).record(16, 16).events.size(), events);
+    try {
+        RayRecorder<double>(tracer, events - 1).record(16, 16);
+        FAIL() << "a log of " << events << " events fitted in " << events - 1;
+    } catch (const RayLogFull& full) {
+        EXPECT_EQ(full.capacity, events - 1);
+    }
+}
+
 TEST(RayRecorder, FloorPixelShowsFloorHit) {
     const Tracer<double> tracer(sphere_settings(), sphere_volume());
     const RayRecorder<double> recorder(tracer);

@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "common/errors.h"
+#include "common/memory_estimate.h"
 #include "common/ray_log.h"
 #include "common/render_settings.h"
 #include "common/scene.h"
@@ -36,6 +37,8 @@ struct RayOptions {
     std::string precision;  ///< the reference's; empty: double
     std::string backend = "reference";
     std::string device;
+    std::string max_memory;
+    std::size_t max_events = 0;  ///< the reference's log capacity (from the memory limit)
 };
 
 /// "X,Y" as two integers; InputError otherwise.
@@ -69,7 +72,7 @@ render::RayRecording record_reference(const Scene& scene, const RenderSettings& 
     std::optional<render::Volume<T>> volume;
     if (snapshot) volume.emplace(liquid_volume<T>(scene, settings, *snapshot, o.volume));
     const render::Tracer<T> tracer(settings, std::move(volume));
-    return render::RayRecorder<T>(tracer).record(px, py, o.sample);
+    return render::RayRecorder<T>(tracer, o.max_events).record(px, py, o.sample);
 }
 
 render::RayRecording record_opencl(const Scene& scene, const RenderSettings& settings,
@@ -205,7 +208,30 @@ int run_ray(const RayOptions& o) {
     }
     check_render_backend(o.backend == "both" ? "opencl" : o.backend,
                          o.backend == "both" ? "" : o.precision, o.device);
-    return trace_ray(scene, settings, o, px, py);
+    // --step simulates in double; the snapshot and the tracer's volume; what is left of the
+    // limit holds the reference's log (OpenCL's has a fixed capacity, cl_renderer.cpp).
+    MemoryEstimate memory;
+    if (o.step) add_lattice(memory, scene, 8);
+    if (settings.needs_liquid_tracing()) add_snapshot(memory, scene);
+    add_render(memory, scene, settings, o.precision == "float" ? 4 : 8);
+    const std::int64_t max_memory = o.max_memory.empty() ? 0 : parse_memory_size(o.max_memory);
+    check_memory(scene, memory, max_memory);
+    const MemoryLimit limit = memory_limit(max_memory);
+    RayOptions bounded = o;
+    bounded.max_events = ray_log_capacity(memory, limit);
+    try {
+        return trace_ray(scene, settings, bounded, px, py);
+    } catch (const RayLogFull& full) {
+        throw InputError(fmt::format(
+            "{}: /render/tracer/max_depth: {}: the path of pixel ({}, {}) sample {} passed {} "
+            "events ({} at {} bytes each), all that fits in the {} {} beside the run's {}; "
+            "expected a smaller max_depth (or --depth) or a larger --max-memory",
+            scene.file.empty() ? scene.name : scene.file.string(), settings.tracer.max_depth, px,
+            py, o.sample, full.capacity,
+            memory_text(std::int64_t(full.capacity) * ray_log_bytes_per_event()),
+            ray_log_bytes_per_event(), memory_text(limit.bytes), limit.source,
+            memory_text(memory.total())));
+    }
 }
 
 }  // namespace
@@ -227,6 +253,7 @@ void register_ray(CLI::App& app, const GlobalOptions& /*global*/, CommandAction&
                     "reference, opencl, or both side by side with the first event where they part")
         ->check(CLI::IsMember({"reference", "opencl", "both"}));
     sub->add_option("--device", o->device, "opencl: device index or name substring");
+    sub->add_option("--max-memory", o->max_memory, max_memory_help);
     sub->callback([o, &action] { action = [o] { return run_ray(*o); }; });
 }
 

@@ -14,7 +14,7 @@ struct GlobalOptions {
     bool verbose = false;
 };
 
-/// The help of --max-memory (simulate, run, render; common/memory_estimate.h checks it).
+/// The help of --max-memory (simulate, run, render, ray; common/memory_estimate.h checks it).
 inline constexpr const char* max_memory_help =
     "refuse to start when the run is estimated to need more memory than this, e.g. 512M or 8G "
     "(default: the available memory, MemAvailable)";
