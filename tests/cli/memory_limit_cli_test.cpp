@@ -1,8 +1,9 @@
 // Runs that cannot fit are refused before anything is allocated (issue 14, part 4): a 1200^3
-// domain (about 576 GiB of lattice) exits 2 well under a second, naming the scene file, the
-// estimate and the available memory, for simulate, run and render alike; --max-memory sets a
-// lower limit, and a bad --max-memory is itself an exit 2. `ray` holds its log within what is
-// left of the limit: a path one event longer than fits is refused, naming the depth and pixel.
+// domain (about 576 GiB of lattice) exits 2 within a second of the program's start-up, naming
+// the scene file, the estimate and the available memory, for simulate, run, render and ray
+// alike; --max-memory sets a lower limit, and a bad --max-memory is itself an exit 2. `ray`
+// holds its log within what is left of the limit: a path one event longer than fits is
+// refused, naming the depth and pixel.
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
@@ -10,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -36,17 +38,25 @@ class MemoryLimit : public ::testing::Test {
         out = dir / "out";
     }
 
-    /// Runs `lbmtrace ARGUMENTS` and expects exit 2 within `seconds`, every one of `parts` in
-    /// the message and nothing written.
-    void expect_refused(const std::string& arguments, const std::vector<std::string>& parts,
-                        double seconds = 1.0) const {
+    /// Seconds `lbmtrace ARGUMENTS` takes, and its result.
+    static std::pair<double, lbmtrace::test::CommandResult> timed(const std::string& arguments) {
         const auto start = std::chrono::steady_clock::now();
-        const lbmtrace::test::CommandResult r =
+        lbmtrace::test::CommandResult r =
             lbmtrace::test::run_command(std::string(LBMTRACE_BINARY) + " " + arguments);
-        const double elapsed =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        std::printf("  %s -> exit %d in %.3f s (bound %.1f s): %s", arguments.c_str(), r.status,
-                    elapsed, seconds, r.output.c_str());
+        return {std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                std::move(r)};
+    }
+
+    /// Runs `lbmtrace ARGUMENTS` and expects exit 2, every one of `parts` in the message,
+    /// nothing written, and no more time than the program takes to refuse a missing scene file
+    /// plus 1 s (allocating a 1200^3 lattice before failing takes many seconds; the program's
+    /// own start-up, a second or more on a loaded 2-core machine, is not what is measured).
+    void expect_refused(const std::string& arguments, const std::vector<std::string>& parts) const {
+        const double startup = timed("simulate " + quoted(dir / "missing.json")).first;
+        const double seconds = startup + 1.0;
+        const auto [elapsed, r] = timed(arguments);
+        std::printf("  %s -> exit %d in %.3f s (bound %.3f s: start-up %.3f s + 1 s): %s",
+                    arguments.c_str(), r.status, elapsed, seconds, startup, r.output.c_str());
         EXPECT_EQ(r.status, 2) << arguments;
         EXPECT_NE(r.output.find("lbmtrace: error: "), std::string::npos) << r.output;
         for (const std::string& part : parts)
