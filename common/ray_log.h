@@ -1,8 +1,8 @@
 #pragma once
 // The single-ray debugger's event log (DESIGN.md, "Single-ray debugging"): one pixel sample's
 // path through a tracer as a flat list of events, in the order the tracer takes its steps. The
-// format is shared by every tracer (the CPU reference's ray_recorder.h, the OpenCL port later),
-// so two logs of the same pixel can be compared event by event.
+// format is shared by every tracer (the CPU reference's Tracer<T>::record, the OpenCL port's
+// ClRenderer::record), so two logs of the same pixel can be compared event by event.
 //
 // One struct serves every kind; each kind carries the fields listed in ray_event_fields() and
 // leaves the others at their defaults. Positions and directions are world space; t is the ray's
@@ -94,6 +94,7 @@ class RayLogFull : public std::runtime_error {
 /// path too long for the memory a run may use stops with a message instead of std::bad_alloc.
 class BoundedRayLog {
   public:
+    static constexpr bool enabled = true;  ///< a tracer's event sink that records
     explicit BoundedRayLog(std::size_t capacity) : capacity_(capacity) {}
     void push_back(RayEvent event) {
         if (events_.size() >= capacity_) throw RayLogFull(capacity_);
@@ -104,6 +105,12 @@ class BoundedRayLog {
   private:
     std::size_t capacity_;
     std::vector<RayEvent> events_;
+};
+
+/// One pixel sample's recorded path and the radiance the tracer returned for it.
+struct RayRecording {
+    std::vector<RayEvent> events;
+    glm::dvec3 radiance{0.0};
 };
 
 /// The field names each kind carries besides "kind" and "level" (the JSON keys).

@@ -515,7 +515,7 @@ Image ClRenderer::render(render::RenderStats* stats) {
     return image;
 }
 
-render::RayRecording ClRenderer::record(int px, int py, int sample) {
+RayRecording ClRenderer::record(int px, int py, int sample) {
     Impl& m = *impl_;
     if (px < 0 || py < 0 || px >= m.camera.width() || py >= m.camera.height())
         throw std::out_of_range(fmt::format("pixel ({}, {}) is outside the {}x{} image", px, py,
@@ -546,7 +546,7 @@ render::RayRecording ClRenderer::record(int px, int py, int sample) {
     m.context.read(count, &n, sizeof(n));
     float radiance[3];
     m.context.read(result, radiance, sizeof(radiance));
-    render::RayRecording out;
+    RayRecording out;
     const bool truncated = n > log_capacity;
     const int kept = std::min(n, log_capacity);
     std::vector<float> raw(std::size_t(kept) * log_floats);

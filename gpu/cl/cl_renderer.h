@@ -15,11 +15,12 @@
 // reference's scene is double), float where it has not; LBMTRACE_CL_FLOAT_ONLY=1 in the
 // environment takes the float path anyway.
 //
-// Ray log: the events are the reference recorder's kinds in its order (ray_recorder.h). Two
-// differences in what they carry: the device walks the liquid only up to the nearest opaque
+// Ray log: the events are the reference tracer's kinds in its order (Tracer<T>::record, tracer.h).
+// Two differences in what they carry: the device walks the liquid only up to the nearest opaque
 // surface (Embree may call the reference's liquid callback before or after it finds that
-// surface, so the reference may list a few more dual cells past it), and it never writes `note`
-// events (it has no second intersector to disagree with).
+// surface, so the reference may list a few more dual cells past it). Neither writes `note`
+// events about its walk (the reference records the walk it renders with, not a second one);
+// the device writes one when its log buffer overflows.
 #include <memory>
 #include <span>
 #include <string>
@@ -32,8 +33,7 @@
 #include "common/render_settings.h"
 #include "gpu/cl/opencl_adapter.h"
 #include "reference/render/photon_map.h"
-#include "reference/render/ray_recorder.h"  // RayRecording
-#include "reference/render/tracer.h"        // RenderStats
+#include "reference/render/tracer.h"  // RenderStats
 
 namespace lbmtrace::gpu {
 
@@ -54,7 +54,7 @@ class ClRenderer {
     Image render(render::RenderStats* stats = nullptr);
     /// Sample `sample` of pixel (px, py) as events; std::out_of_range outside the image. A path
     /// with more events than the log buffer holds ends in a `note` saying so.
-    render::RayRecording record(int px, int py, int sample = 0);
+    RayRecording record(int px, int py, int sample = 0);
 
     /// The caustic map the device built, or null without one.
     const render::CausticMap* caustic_map() const;

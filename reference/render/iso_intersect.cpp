@@ -209,4 +209,18 @@ template IsoIntersection<double> iso_intersect(const std::array<double, 8>&, dou
                                                const glm::vec<3, double>&,
                                                const glm::vec<3, double>&, double, double, double);
 
+const char* root_kind_name(RootKind kind) {
+    switch (kind) {
+        case RootKind::none:
+            return "none";
+        case RootKind::at_start:
+            return "at_start";
+        case RootKind::crossing:
+            return "crossing";
+        case RootKind::tangent:
+            return "tangent";
+    }
+    return "?";
+}
+
 }  // namespace lbmtrace::render

@@ -40,6 +40,9 @@ enum class RootKind {
     tangent,   ///< an extremum within rounding of the iso value: the ray touches the surface
 };
 
+/// "none", "at_start", "crossing" or "tangent" (the ray log's root detail).
+const char* root_kind_name(RootKind kind);
+
 /// The first root of a cubic on [0, s_end], with the extrema that split the segment.
 template <typename Real>
 struct FirstRoot {

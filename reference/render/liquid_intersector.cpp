@@ -34,10 +34,30 @@ LiquidVolumeIntersector<T>::LiquidVolumeIntersector(Volume<T> volume,
 template <class T>
 std::optional<VolumeHit<T>> LiquidVolumeIntersector<T>::intersect_cells(const DdaRay<T>& ray,
                                                                         WalkCounts* counts) const {
+    NoRayEvents none;
+    return intersect_cells(ray, counts, none);
+}
+
+template <class T>
+template <class Events>
+std::optional<VolumeHit<T>> LiquidVolumeIntersector<T>::intersect_cells(const DdaRay<T>& ray,
+                                                                        WalkCounts* counts,
+                                                                        Events& events) const {
     std::optional<VolumeHit<T>> found;
     const auto visit = [&](const DualCellCrossing<T>& crossing) {
         const std::array<T, 8> corners = volume_.corners(crossing.dual_cell);
-        if (!value_range(corners).contains(iso_)) return WalkControl::proceed;
+        const bool candidate = value_range(corners).contains(iso_);
+        if constexpr (Events::enabled) {
+            RayEvent cell;
+            cell.kind = RayEventKind::dual_cell;
+            cell.cell = crossing.dual_cell;
+            cell.t_in = double(crossing.t_in);
+            cell.t_out = double(crossing.t_out);
+            for (std::size_t i = 0; i < 8; ++i) cell.corners[i] = double(corners[i]);
+            cell.candidate = candidate;
+            events.push_back(std::move(cell));
+        }
+        if (!candidate) return WalkControl::proceed;
         // Rebased at the cell's entry point, so the cubic is well conditioned however far the
         // ray's origin is.
         const Vec3 entry = ray.at(crossing.t_in);
@@ -51,6 +71,14 @@ std::optional<VolumeHit<T>> LiquidVolumeIntersector<T>::intersect_cells(const Dd
         hit.dual_cell = crossing.dual_cell;
         hit.kind = root.kind;
         found = hit;
+        if constexpr (Events::enabled) {
+            RayEvent event;
+            event.kind = RayEventKind::root;
+            event.cell = crossing.dual_cell;
+            event.t = double(hit.t);
+            event.detail = root_kind_name(root.kind);
+            events.push_back(std::move(event));
+        }
         return WalkControl::stop;
     };
     const WalkCounts walked = skip_blocks_ ? walk_dual_cells(min_max_, iso_, ray, visit)
@@ -75,12 +103,22 @@ template <class T>
 std::optional<LiquidHit> LiquidVolumeIntersector<T>::intersect(const glm::dvec3& origin,
                                                                const glm::dvec3& direction,
                                                                double t_near, double t_far) const {
+    NoRayEvents none;
+    return intersect(origin, direction, t_near, t_far, none);
+}
+
+template <class T>
+template <class Events>
+std::optional<LiquidHit> LiquidVolumeIntersector<T>::intersect(const glm::dvec3& origin,
+                                                               const glm::dvec3& direction,
+                                                               double t_near, double t_far,
+                                                               Events& events) const {
     DdaRay<T> ray;
     ray.origin = to_cells(origin);
     ray.direction = Vec3(direction / placement_.cell_size);
     ray.t_min = T(t_near);
     ray.t_max = T(t_far);  // inf stays inf
-    const std::optional<VolumeHit<T>> hit = intersect_cells(ray);
+    const std::optional<VolumeHit<T>> hit = intersect_cells(ray, nullptr, events);
     if (!hit) return std::nullopt;
     return LiquidHit{double(hit->t), glm::dvec3(hit->normal), hit->starts_inside};
 }
@@ -92,5 +130,16 @@ bool LiquidVolumeIntersector<T>::contains(const glm::dvec3& world) const {
 
 template class LiquidVolumeIntersector<float>;
 template class LiquidVolumeIntersector<double>;
+
+// The recording sink's walk (Tracer<T>::record); the no-op sink's is used above.
+#define LBMTRACE_RECORDING_INTERSECT(T)                                                       \
+    template std::optional<VolumeHit<T>> LiquidVolumeIntersector<T>::intersect_cells(         \
+        const DdaRay<T>&, WalkCounts*, LevelledEvents<BoundedRayLog>&) const;                 \
+    template std::optional<LiquidHit> LiquidVolumeIntersector<T>::intersect(                  \
+        const glm::dvec3&, const glm::dvec3&, double, double, LevelledEvents<BoundedRayLog>&) \
+        const;
+LBMTRACE_RECORDING_INTERSECT(float)
+LBMTRACE_RECORDING_INTERSECT(double)
+#undef LBMTRACE_RECORDING_INTERSECT
 
 }  // namespace lbmtrace::render

@@ -16,6 +16,7 @@
 #include "reference/render/iso_intersect.h"
 #include "reference/render/liquid_surface.h"
 #include "reference/render/min_max_grid.h"
+#include "reference/render/trace_events.h"
 #include "reference/render/volume.h"
 
 namespace lbmtrace::render {
@@ -55,11 +56,21 @@ class LiquidVolumeIntersector final : public LiquidSurface {
     /// adds the walk's dual cells and blocks.
     std::optional<VolumeHit<T>> intersect_cells(const DdaRay<T>& ray,
                                                 WalkCounts* counts = nullptr) const;
+    /// The same, telling `events` each dual cell walked (its t range, corners and whether it
+    /// holds the iso value) and the root found (trace_events.h). Instantiated for NoRayEvents
+    /// and LevelledEvents<BoundedRayLog>.
+    template <class Events>
+    std::optional<VolumeHit<T>> intersect_cells(const DdaRay<T>& ray, WalkCounts* counts,
+                                                Events& events) const;
     /// The same for a world-space ray; the normal is the world normal (uniform scaling keeps
     /// it). Where the gradient vanishes the normal faces against the ray on entry, along it
     /// on exit.
     std::optional<LiquidHit> intersect(const glm::dvec3& origin, const glm::dvec3& direction,
                                        double t_near, double t_far) const override;
+    /// The same, telling `events` the walk (as intersect_cells).
+    template <class Events>
+    std::optional<LiquidHit> intersect(const glm::dvec3& origin, const glm::dvec3& direction,
+                                       double t_near, double t_far, Events& events) const;
     /// Whether a world point is in the liquid (the interpolant there is >= iso).
     bool contains(const glm::dvec3& world) const override;
     /// The world point in cell coordinates, in T.

@@ -3,8 +3,12 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <stdexcept>
+#include <utility>
 
+#include <fmt/format.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <glm/exponential.hpp>
@@ -44,6 +48,13 @@ glm::dvec3 lat_long(const Image& map, const glm::dvec3& direction) {
         out[c] = (1 - ay) * top + ay * bottom;
     }
     return out;
+}
+
+RayEvent event(RayEventKind kind, int level) {
+    RayEvent e;
+    e.kind = kind;
+    e.level = level;
+    return e;
 }
 
 }  // namespace
@@ -116,48 +127,70 @@ glm::dvec3 Tracer<T>::leave(const glm::dvec3& point, const glm::dvec3& side_norm
 }
 
 template <class T>
-glm::dvec3 Tracer<T>::direct_irradiance(const Hit& hit, LiquidShadow liquid,
-                                        RayCounts& counts) const {
+template <class Events>
+glm::dvec3 Tracer<T>::direct_irradiance(const Hit& hit, LiquidShadow liquid, int level,
+                                        RayCounts& counts, Events& events) const {
     const Light& light = settings_.light;
     const glm::dvec3 n = hit.normal;  // faces against the ray
     const glm::dvec3 origin = hit.position + offset_ * n;
+    const auto shadow = [&](const glm::dvec3& direction, bool visible) {
+        RayEvent e = event(RayEventKind::shadow, level);
+        e.direction = direction;
+        e.visible = visible;
+        events.push_back(std::move(e));
+    };
     if (light.type == LightType::point) {
         const glm::dvec3 to_light = light.position - origin;
         const double distance2 = glm::dot(to_light, to_light);
         const double cosine = glm::dot(n, to_light) / std::sqrt(distance2);
-        if (!(cosine > 0)) return glm::dvec3(0.0);
-        ++counts.shadow;
-        if (scene_->occluded(SceneRay{origin, to_light, 0.0, 1.0}, 1.0, liquid))
+        if (!(cosine > 0)) {
+            if constexpr (Events::enabled) shadow(glm::normalize(to_light), false);
             return glm::dvec3(0.0);
+        }
+        ++counts.shadow;
+        const bool blocked = scene_->occluded(SceneRay{origin, to_light, 0.0, 1.0}, 1.0, liquid);
+        if constexpr (Events::enabled) shadow(glm::normalize(to_light), !blocked);
+        if (blocked) return glm::dvec3(0.0);
         return light.color * (light.intensity * cosine / distance2);
     }
     const glm::dvec3 to_light = -light.direction;
     const double cosine = glm::dot(n, to_light);
-    if (!(cosine > 0)) return glm::dvec3(0.0);
-    ++counts.shadow;
-    if (scene_->occluded(SceneRay{origin, to_light}, std::numeric_limits<double>::infinity(),
-                         liquid))
+    if (!(cosine > 0)) {
+        if constexpr (Events::enabled) shadow(to_light, false);
         return glm::dvec3(0.0);
+    }
+    ++counts.shadow;
+    const bool blocked = scene_->occluded(SceneRay{origin, to_light},
+                                          std::numeric_limits<double>::infinity(), liquid);
+    if constexpr (Events::enabled) shadow(to_light, !blocked);
+    if (blocked) return glm::dvec3(0.0);
     return light.color * (light.intensity * cosine);
 }
 
 template <class T>
-glm::dvec3 Tracer<T>::surface(const Hit& hit, const glm::dvec3& color, RayCounts& counts) const {
+template <class Events>
+glm::dvec3 Tracer<T>::surface(const Hit& hit, const glm::dvec3& color, int level, RayCounts& counts,
+                              Events& events) const {
     if (settings_.chessboard.shading == SurfaceShading::unlit) return color;
     if (settings_.light.type == LightType::none) return glm::dvec3(0.0);
-    if (!caustics_) return color / pi * direct_irradiance(hit, LiquidShadow::transparent, counts);
+    if (!caustics_) {
+        return color / pi *
+               direct_irradiance(hit, LiquidShadow::transparent, level, counts, events);
+    }
     // With caustics the shadow ray stops at the liquid and the floor adds the caustic map's
     // irradiance instead (tracer.h, "Caustics"). Photons land on the floor's upper side; a floor
     // seen from below gets none.
-    glm::dvec3 irradiance = direct_irradiance(hit, LiquidShadow::opaque, counts);
+    glm::dvec3 irradiance = direct_irradiance(hit, LiquidShadow::opaque, level, counts, events);
     if (hit.kind == HitKind::floor && hit.normal.y > 0)
         irradiance += caustics_->irradiance(hit.position.x, hit.position.z);
     return color / pi * irradiance;
 }
 
 template <class T>
+template <class Events>
 glm::dvec3 Tracer<T>::liquid_surface(const Ray& ray, const Hit& hit, int level,
-                                     RayCounts& counts) const {
+                                     const glm::dvec3& throughput, RayCounts& counts,
+                                     Events& events) const {
     using Vec3 = glm::vec<3, T>;
     const T ior = T(settings_.liquid.ior);
     const bool inside = hit.starts_inside;
@@ -165,20 +198,53 @@ glm::dvec3 Tracer<T>::liquid_surface(const Ray& ray, const Hit& hit, int level,
     const Vec3 d(ray.direction);
     const Vec3 normal(hit.normal);
     const Vec3 facing = glm::dot(d, normal) < 0 ? normal : -normal;  // against the ray
-    const Fresnel<T> fresnel = fresnel_dielectric(-glm::dot(d, facing), n1, n2);
+    const T cosine = -glm::dot(d, facing);
+    const Fresnel<T> fresnel = fresnel_dielectric(cosine, n1, n2);
     const glm::dvec3 facing_d(facing);
+    if constexpr (Events::enabled) {
+        RayEvent e = event(RayEventKind::normal, level);
+        e.normal = hit.normal;
+        events.push_back(std::move(e));
+        RayEvent f = event(RayEventKind::fresnel, level);
+        f.cosine = double(cosine);
+        f.n1 = double(n1);
+        f.n2 = double(n2);
+        f.reflectance = double(fresnel.reflectance);
+        f.transmittance = double(fresnel.transmittance);
+        events.push_back(std::move(f));
+    }
+    // A spawned ray's event, before its subtree.
+    const auto spawned = [&](RayEventKind kind, const Ray& child, const glm::dvec3& carried) {
+        RayEvent e = event(kind, level + 1);
+        e.origin = child.origin;
+        e.direction = child.direction;
+        e.throughput = carried;
+        events.push_back(std::move(e));
+    };
     glm::dvec3 out(0.0);
     if (fresnel.reflectance > 0) {
         const glm::dvec3 r(reflected_direction(d, facing));
         const Ray reflected{leave(hit.position, facing_d, r), r};
-        out += double(fresnel.reflectance) * radiance(reflected, level + 1, counts, inside);
+        const glm::dvec3 carried = throughput * double(fresnel.reflectance);
+        if constexpr (Events::enabled) spawned(RayEventKind::reflected, reflected, carried);
+        out += double(fresnel.reflectance) *
+               trace(reflected, level + 1, carried, inside, counts, events);
     }
-    if (fresnel.transmittance > 0) {
-        if (const std::optional<Vec3> t = refracted_direction(d, facing, n1, n2)) {
-            const glm::dvec3 td(*t);
-            const Ray refracted{leave(hit.position, -facing_d, td), td};
-            out += double(fresnel.transmittance) * radiance(refracted, level + 1, counts, !inside);
-        }
+    std::optional<Vec3> t;
+    if (fresnel.transmittance > 0) t = refracted_direction(d, facing, n1, n2);
+    if (t) {
+        const glm::dvec3 td(*t);
+        const Ray refracted{leave(hit.position, -facing_d, td), td};
+        const glm::dvec3 carried = throughput * double(fresnel.transmittance);
+        if constexpr (Events::enabled) spawned(RayEventKind::refracted, refracted, carried);
+        out += double(fresnel.transmittance) *
+               trace(refracted, level + 1, carried, !inside, counts, events);
+    } else if constexpr (Events::enabled) {
+        RayEvent e = event(RayEventKind::total_internal_reflection, level);
+        e.cosine = double(cosine);
+        e.n1 = double(n1);
+        e.n2 = double(n2);
+        events.push_back(std::move(e));
     }
     return out;
 }
@@ -189,48 +255,184 @@ Hit Tracer<T>::first_hit(const Ray& ray) const {
 }
 
 template <class T>
+template <class Events>
+Hit Tracer<T>::intersect(const Ray& ray, int level, Events& events) const {
+    if constexpr (Events::enabled) {
+        // The exact tracer's own intersector, for this query with the sink (the scene's
+        // callback is the same intersector without one). Cast and mesh walk no dual cells.
+        if (liquid_ && surface_ == liquid_.get()) {
+            LevelledEvents<Events> walk{events, level};
+            const LiquidIntersector recording = [&](const glm::dvec3& origin,
+                                                    const glm::dvec3& direction, double t_near,
+                                                    double t_far) {
+                return liquid_->intersect(origin, direction, t_near, t_far, walk);
+            };
+            return scene_->intersect(SceneRay{ray.origin, ray.direction}, recording);
+        }
+    }
+    return first_hit(ray);
+}
+
+template <class T>
 glm::dvec3 Tracer<T>::radiance(const Ray& ray, int level, RayCounts& counts,
                                std::optional<bool> in_liquid) const {
-    if (level > settings_.tracer.max_depth) return glm::dvec3(0.0);
+    NoRayEvents none;
+    return trace(ray, level, glm::dvec3(1.0), in_liquid, counts, none);
+}
+
+template <class T>
+template <class Events>
+glm::dvec3 Tracer<T>::trace(const Ray& ray, int level, const glm::dvec3& throughput,
+                            std::optional<bool> in_liquid, RayCounts& counts,
+                            Events& events) const {
+    // The ray's radiance, told to the sink when its subtree is done.
+    const auto finish = [&](const glm::dvec3& out) {
+        if constexpr (Events::enabled) {
+            RayEvent e = event(RayEventKind::radiance, level);
+            e.color = out;
+            e.throughput = throughput;
+            events.push_back(std::move(e));
+        }
+        return out;
+    };
+    if (level > settings_.tracer.max_depth) {
+        if constexpr (Events::enabled) events.push_back(event(RayEventKind::depth_limit, level));
+        return finish(glm::dvec3(0.0));
+    }
     ++(level == 1 ? counts.camera : counts.secondary);
-    Hit hit = first_hit(ray);
+    Hit hit = intersect(ray, level, events);
+    if constexpr (Events::enabled) {
+        if (hit.kind == HitKind::liquid) {
+            RayEvent e = event(RayEventKind::liquid_hit, level);
+            e.t = hit.t;
+            e.position = hit.position;
+            e.inside = hit.starts_inside;
+            e.throughput = throughput;
+            events.push_back(std::move(e));
+        }
+    }
     if (hit.kind == HitKind::liquid && hit.starts_inside) {
         // Contact (tracer.h): an opaque surface just past the exit is what the ray meets.
         ++counts.contact;
         const Hit opaque = scene_->intersect(
             SceneRay{ray.origin, ray.direction, 0.0, hit.t + 2 * offset_}, LiquidIntersector{});
-        if (opaque.hit()) hit = opaque;
+        if (opaque.hit()) {
+            if constexpr (Events::enabled) {
+                RayEvent e = event(RayEventKind::contact, level);
+                e.t = opaque.t;
+                e.detail = hit_kind_name(opaque.kind);
+                events.push_back(std::move(e));
+            }
+            hit = opaque;
+        }
     }
+
+    // Beer-Lambert over this ray's segment when it travels in the liquid ("Absorption").
+    const glm::dvec3& absorption = settings_.liquid.absorption;
+    bool absorbing = false;
+    if (liquid_ && absorption != glm::dvec3(0.0)) {
+        absorbing = hit.kind == HitKind::liquid
+                        ? hit.starts_inside
+                        : (in_liquid ? *in_liquid : surface_->contains(ray.origin));
+    }
+    // What reaches the camera of the light the segment carries (events only).
+    glm::dvec3 absorbed(1.0), carried = throughput;
+    if constexpr (Events::enabled) {
+        if (absorbing) {
+            for (int c = 0; c < 3; ++c) {
+                if (!hit.hit()) {
+                    absorbed[c] = 0.0;
+                } else if (absorption[c] > 0) {
+                    absorbed[c] = std::exp(-absorption[c] * hit.t);
+                }
+            }
+            carried = throughput * absorbed;
+        }
+    }
+    const auto leaf = [&](RayEventKind kind, const glm::dvec3& color) {
+        RayEvent e = event(kind, level);
+        e.throughput = throughput;
+        e.color = color;
+        if (kind == RayEventKind::sky) {
+            e.direction = ray.direction;
+        } else {
+            e.t = hit.t;
+            e.position = hit.position;
+            e.normal = hit.normal;
+            if (hit.kind == HitKind::box) e.box = hit.box_id;
+        }
+        events.push_back(std::move(e));
+    };
+
     glm::dvec3 out(0.0);
     switch (hit.kind) {
         case HitKind::none:
             out = sky(ray.direction);
+            if constexpr (Events::enabled) leaf(RayEventKind::sky, out);
             break;
-        case HitKind::floor:
-            out =
-                surface(hit, settings_.chessboard.color_at(hit.position.x, hit.position.z), counts);
+        case HitKind::floor: {
+            const glm::dvec3 color = settings_.chessboard.color_at(hit.position.x, hit.position.z);
+            if constexpr (Events::enabled) leaf(RayEventKind::floor_hit, color);
+            out = surface(hit, color, level, counts, events);
             break;
-        case HitKind::box:
-            out = surface(hit, settings_.boxes.at(std::size_t(hit.color_index)).color, counts);
+        }
+        case HitKind::box: {
+            const glm::dvec3& color = settings_.boxes.at(std::size_t(hit.color_index)).color;
+            if constexpr (Events::enabled) leaf(RayEventKind::box_hit, color);
+            out = surface(hit, color, level, counts, events);
             break;
+        }
         case HitKind::liquid:
-            out = liquid_surface(ray, hit, level, counts);
+            out = liquid_surface(ray, hit, level, carried, counts, events);
             break;
     }
-    const glm::dvec3& absorption = settings_.liquid.absorption;
-    if (liquid_ && absorption != glm::dvec3(0.0)) {
-        const bool inside = hit.kind == HitKind::liquid
-                                ? hit.starts_inside
-                                : (in_liquid ? *in_liquid : surface_->contains(ray.origin));
-        if (inside) {
-            // A ray inside never escapes (the liquid is closed), but guard inf * 0 anyway.
-            if (!hit.hit()) return glm::dvec3(0.0);
-            for (int c = 0; c < 3; ++c) {
-                if (absorption[c] > 0) out[c] *= std::exp(-absorption[c] * hit.t);
-            }
+    if (absorbing) {
+        if constexpr (Events::enabled) {
+            RayEvent e = event(RayEventKind::absorbed, level);
+            e.t = hit.hit() ? hit.t : std::numeric_limits<double>::infinity();
+            e.color = absorbed;
+            e.throughput = throughput;
+            events.push_back(std::move(e));
+        }
+        // A ray inside never escapes (the liquid is closed), but guard inf * 0 anyway.
+        if (!hit.hit()) return finish(glm::dvec3(0.0));
+        for (int c = 0; c < 3; ++c) {
+            if (absorption[c] > 0) out[c] *= std::exp(-absorption[c] * hit.t);
         }
     }
-    return out;
+    return finish(out);
+}
+
+template <class T>
+RayRecording Tracer<T>::record_ray(const Ray& ray, int level, std::size_t max_events) const {
+    BoundedRayLog log(max_events);
+    RayEvent first = event(RayEventKind::camera_ray, level);
+    first.origin = ray.origin;
+    first.direction = ray.direction;
+    log.push_back(std::move(first));
+    RayCounts counts;
+    RayRecording recording;
+    recording.radiance = trace(ray, level, glm::dvec3(1.0), std::nullopt, counts, log);
+    recording.events = std::move(log.events());
+    return recording;
+}
+
+template <class T>
+RayRecording Tracer<T>::record(int px, int py, int sample, std::size_t max_events) const {
+    if (px < 0 || py < 0 || px >= camera_.width() || py >= camera_.height()) {
+        throw std::out_of_range(fmt::format("pixel ({}, {}) is outside the {}x{} image", px, py,
+                                            camera_.width(), camera_.height()));
+    }
+    if (sample < 0 || sample >= camera_.samples_per_pixel()) {
+        throw std::out_of_range(
+            fmt::format("sample {} is outside 0 to {}", sample, camera_.samples_per_pixel() - 1));
+    }
+    RayRecording recording = record_ray(camera_.primary_ray(px, py, sample), 1, max_events);
+    RayEvent& first = recording.events.front();
+    first.pixel_x = px;
+    first.pixel_y = py;
+    first.sample = sample;
+    return recording;
 }
 
 template <class T>

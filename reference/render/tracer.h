@@ -52,12 +52,24 @@
 // frames differ only where the surface or its normal does. The photon map goes through the
 // method's surface too. liquid() is the exact tracer's volume whatever the method.
 //
+// Single-ray log: radiance() and record() run the same recursion, trace(), parameterised on an
+// event sink (trace_events.h). Rendering's sink is NoRayEvents, which the compiler removes;
+// record() passes a BoundedRayLog, and the liquid query then hands Embree a per-query
+// intersector that walks the same LiquidVolumeIntersector with that sink. So `lbmtrace ray`
+// shows the path the frame was rendered with: the camera ray, each dual cell with its t range
+// and corners, the root, the hit, contact, normal, Fresnel terms, the reflected and refracted
+// rays with their throughput, total internal reflection, floor, box and sky leaves, shadow
+// rays, absorption, the depth limit, and each ray's radiance when its subtree is done. Only
+// the exact tracer (trace) walks dual cells; cast and mesh record everything else.
+//
 // The liquid (volume, DDA, roots, normals) and the optics run in T (float or double); scene
 // queries and the radiance sums run in double. Each pixel's samples are traced and summed in a
 // fixed order, and tiles of 16 x 16 pixels run on TBB, so the image is bitwise the same for any
 // thread count.
 #include <array>
+#include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 
@@ -65,12 +77,14 @@
 
 #include "common/camera.h"
 #include "common/image_io.h"
+#include "common/ray_log.h"
 #include "common/render_settings.h"
 #include "reference/render/embree_device.h"
 #include "reference/render/embree_scene.h"
 #include "reference/render/liquid_intersector.h"
 #include "reference/render/photon_map.h"
 #include "reference/render/surface_methods.h"
+#include "reference/render/trace_events.h"
 #include "reference/render/volume.h"
 
 namespace lbmtrace::render {
@@ -149,6 +163,15 @@ class Tracer {
     /// knows (see "Absorption"); empty: the liquid's contains() at the origin decides.
     glm::dvec3 radiance(const Ray& ray, int level, RayCounts& counts,
                         std::optional<bool> in_liquid = std::nullopt) const;
+    /// Sample `sample` of pixel (px, py) traced by the same recursion as render(), with a
+    /// recording sink (see "Single-ray log"): every step as a ray_log.h event, and the
+    /// radiance. A path of more than `max_events` events throws RayLogFull; a pixel outside
+    /// the image or a sample outside [0, spp) throws std::out_of_range.
+    RayRecording record(int px, int py, int sample = 0,
+                        std::size_t max_events = std::numeric_limits<std::size_t>::max()) const;
+    /// The same for any ray at recursion level `level` (camera ray: 1).
+    RayRecording record_ray(const Ray& ray, int level = 1,
+                            std::size_t max_events = std::numeric_limits<std::size_t>::max()) const;
     /// The nearest surface the ray meets (no shading): what a camera ray hits first.
     Hit first_hit(const Ray& ray) const;
 
@@ -167,11 +190,27 @@ class Tracer {
     const PhotonStats& photon_stats() const { return photon_stats_; }
 
   private:
+    /// The one recursion behind radiance() and record(): `throughput` is what the camera sees
+    /// of this ray's radiance (events only), and `events` hears each step (trace_events.h).
+    template <class Events>
+    glm::dvec3 trace(const Ray& ray, int level, const glm::dvec3& throughput,
+                     std::optional<bool> in_liquid, RayCounts& counts, Events& events) const;
+    /// first_hit(), telling `events` the exact tracer's walk of dual cells.
+    template <class Events>
+    Hit intersect(const Ray& ray, int level, Events& events) const;
     glm::dvec3 sky(const glm::dvec3& direction) const;
-    glm::dvec3 surface(const Hit& hit, const glm::dvec3& color, RayCounts& counts) const;
-    /// Irradiance from the light at a surface hit, behind one shadow ray.
-    glm::dvec3 direct_irradiance(const Hit& hit, LiquidShadow liquid, RayCounts& counts) const;
-    glm::dvec3 liquid_surface(const Ray& ray, const Hit& hit, int level, RayCounts& counts) const;
+    template <class Events>
+    glm::dvec3 surface(const Hit& hit, const glm::dvec3& color, int level, RayCounts& counts,
+                       Events& events) const;
+    /// The light's direct irradiance at a floor or box hit, with its shadow ray.
+    template <class Events>
+    glm::dvec3 direct_irradiance(const Hit& hit, LiquidShadow liquid, int level, RayCounts& counts,
+                                 Events& events) const;
+    /// Fresnel's split at a liquid hit into the reflected and refracted rays, each traced.
+    template <class Events>
+    glm::dvec3 liquid_surface(const Ray& ray, const Hit& hit, int level,
+                              const glm::dvec3& throughput, RayCounts& counts,
+                              Events& events) const;
     glm::dvec3 leave(const glm::dvec3& point, const glm::dvec3& side_normal,
                      const glm::dvec3& direction) const;
 

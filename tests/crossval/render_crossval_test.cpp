@@ -24,7 +24,6 @@
 #include "gpu/cl/cl_renderer.h"
 #include "reference/render/liquid_intersector.h"
 #include "reference/render/photon_map.h"
-#include "reference/render/ray_recorder.h"
 #include "reference/render/tracer.h"
 #include "tests/support/cli.h"
 #include "tools/lbmtrace/golden_frames.h"
@@ -53,10 +52,10 @@ TEST_P(GoldenOnOpenCl, FramesMatchTheGoldenWithinTwiceTheNoiseFloor) {
 
 TEST(GoldenOnOpenClFloatOnly, DropSplashFramesMatchTheGoldenWithoutDoubles) {
     // The path a device without cl_khr_fp64 takes (positions in float too), forced on PoCL.
-    const test::CommandResult r = test::run_command(
-        "LBMTRACE_CL_FLOAT_ONLY=1 " + std::string(LBMTRACE_BINARY) +
-        " golden --check --backend opencl drop_splash --dir " +
-        test::quoted(fs::path(LBMTRACE_SOURCE_DIR) / "golden"));
+    const test::CommandResult r =
+        test::run_command("LBMTRACE_CL_FLOAT_ONLY=1 " + std::string(LBMTRACE_BINARY) +
+                          " golden --check --backend opencl drop_splash --dir " +
+                          test::quoted(fs::path(LBMTRACE_SOURCE_DIR) / "golden"));
     std::printf("exit %d, output:\n%s", r.status, r.output.c_str());
     EXPECT_EQ(r.status, 0);
     EXPECT_NE(r.output.find("all frames pass"), std::string::npos);
@@ -169,7 +168,6 @@ TEST_P(RayLogsOnOpenCl, HundredPixelsFollowTheSamePath) {
     const double tolerance = 1e-4 * g.settings.volume.cell_size;
     gpu::ClRenderer device(g.settings, g.volume.values());
     const render::Tracer<float> tracer(g.settings, render::Volume<float>(g.volume));
-    const render::RayRecorder<float> recorder(tracer);
     const int w = g.settings.camera.width, h = g.settings.camera.height;
     int agree = 0, pixels = 0;
     std::size_t events = 0, skipped = 0;
@@ -180,8 +178,8 @@ TEST_P(RayLogsOnOpenCl, HundredPixelsFollowTheSamePath) {
     for (int row = 0; row < 10; ++row)
         for (int column = 0; column < 10; ++column) {
             const int px = (2 * column + 1) * w / 20, py = (2 * row + 1) * h / 20;
-            const render::RayRecording ref = recorder.record(px, py, 0);
-            const render::RayRecording cl = device.record(px, py, 0);
+            const RayRecording ref = tracer.record(px, py, 0);
+            const RayRecording cl = device.record(px, py, 0);
             const RayLogComparison c = compare_ray_logs(ref.events, cl.events, tolerance);
             ++pixels;
             events += c.matched;

@@ -16,7 +16,6 @@
 #include "tests/support/fill_fields.h"
 
 #include "common/scene.h"
-#include "reference/render/ray_recorder.h"
 #include "reference/render/tracer.h"
 
 namespace lbmtrace::render {
@@ -101,14 +100,13 @@ std::optional<glm::ivec2> find_pixel(const Tracer<double>& tracer, HitKind kind)
     return std::nullopt;
 }
 
-TEST(RayRecorder, LiquidPixelShowsWalkRootHitAndFresnel) {
+TEST(TracerRecord, LiquidPixelShowsWalkRootHitAndFresnel) {
     const Tracer<double> tracer(sphere_settings(), sphere_volume());
-    const RayRecorder<double> recorder(tracer);
     const int px = 16, py = 16;
     const Ray ray = tracer.camera().primary_ray(px, py, 0);
     const Hit first = tracer.first_hit(ray);
     ASSERT_EQ(first.kind, HitKind::liquid);
-    const RayRecording rec = recorder.record(px, py);
+    const RayRecording rec = tracer.record(px, py);
     ASSERT_FALSE(rec.events.empty());
     EXPECT_EQ(rec.events.front().kind, RayEventKind::camera_ray);
     EXPECT_EQ(rec.events.front().pixel_x, px);
@@ -130,50 +128,48 @@ TEST(RayRecorder, LiquidPixelShowsWalkRootHitAndFresnel) {
         EXPECT_NE(e.kind, RayEventKind::note) << e.detail;
     }
     ASSERT_TRUE(root && hit && fresnel);
-    const double dt = std::abs(hit->t - first.t);
+    // The log is the renderer's own path: the recorded hit, root and radiance are the
+    // non-recording tracer's, bit for bit. R + T is 1 to double rounding (bound: 4 ulps).
     const double rt = fresnel->reflectance + fresnel->transmittance;
-    double radiance_difference = 0.0;
+    const double rt_bound = 4 * std::numeric_limits<double>::epsilon();
     RayCounts counts;
     const glm::dvec3 expected = tracer.radiance(ray, 1, counts);
-    for (int c = 0; c < 3; ++c)
-        radiance_difference =
-            std::max(radiance_difference, std::abs(rec.radiance[c] - expected[c]));
     std::printf(
-        "pixel (%d, %d): %zu events, %d level-1 dual cells, hit t %.12g vs first_hit %.12g "
-        "(|dt| %.3g, bound 1e-9), R + T - 1 = %.3g (bound 1e-12), radiance difference %.3g "
-        "(bound 1e-12)\n",
-        px, py, rec.events.size(), cells, hit->t, first.t, dt, rt - 1, radiance_difference);
+        "pixel (%d, %d): %zu events, %d level-1 dual cells; hit t %.17g, root t %.17g, "
+        "first_hit t %.17g (must be equal); R + T - 1 = %.3g (bound %.3g); radiance "
+        "(%.17g, %.17g, %.17g), rendering's (%.17g, %.17g, %.17g) (must be equal)\n",
+        px, py, rec.events.size(), cells, hit->t, root->t, first.t, rt - 1, rt_bound,
+        rec.radiance.x, rec.radiance.y, rec.radiance.z, expected.x, expected.y, expected.z);
     EXPECT_GT(cells, 0);
-    EXPECT_LE(dt, 1e-9);
-    EXPECT_NEAR(root->t, hit->t, 1e-9);
-    EXPECT_NEAR(rt, 1.0, 1e-12);
-    EXPECT_LE(radiance_difference, 1e-12);
+    EXPECT_EQ(hit->t, first.t);
+    EXPECT_EQ(root->t, hit->t);
+    EXPECT_LE(std::abs(rt - 1.0), rt_bound);
+    EXPECT_EQ(rec.radiance, expected);
     for (const RayEvent& e : rec.events) EXPECT_EQ(parse_ray_event_json(ray_event_json(e)), e);
 }
 
 // The log's capacity is exact: a path of N events records with room for N and is refused with
 // room for N - 1, so `lbmtrace ray` stops with a message before a long path exhausts memory.
-TEST(RayRecorder, APathPastTheLogCapacityIsRefused) {
+TEST(TracerRecord, APathPastTheLogCapacityIsRefused) {
     const Tracer<double> tracer(sphere_settings(), sphere_volume());
-    const std::size_t events = RayRecorder<double>(tracer).record(16, 16).events.size();
+    const std::size_t events = tracer.record(16, 16).events.size();
     ASSERT_GT(events, 2u);
     std::printf("pixel (16, 16): %zu events; capacity %zu records, %zu is refused\n", events,
                 events, events - 1);
-    EXPECT_EQ(RayRecorder<double>(tracer, events).record(16, 16).events.size(), events);
+    EXPECT_EQ(tracer.record(16, 16, 0, events).events.size(), events);
     try {
-        RayRecorder<double>(tracer, events - 1).record(16, 16);
+        tracer.record(16, 16, 0, events - 1);
         FAIL() << "a log of " << events << " events fitted in " << events - 1;
     } catch (const RayLogFull& full) {
         EXPECT_EQ(full.capacity, events - 1);
     }
 }
 
-TEST(RayRecorder, FloorPixelShowsFloorHit) {
+TEST(TracerRecord, FloorPixelShowsFloorHit) {
     const Tracer<double> tracer(sphere_settings(), sphere_volume());
-    const RayRecorder<double> recorder(tracer);
     const std::optional<glm::ivec2> pixel = find_pixel(tracer, HitKind::floor);
     ASSERT_TRUE(pixel);
-    const RayRecording rec = recorder.record(pixel->x, pixel->y);
+    const RayRecording rec = tracer.record(pixel->x, pixel->y);
     const auto floor = std::find_if(rec.events.begin(), rec.events.end(), [](const RayEvent& e) {
         return e.kind == RayEventKind::floor_hit && e.level == 1;
     });
@@ -186,8 +182,8 @@ TEST(RayRecorder, FloorPixelShowsFloorHit) {
                 floor->t, first.t);
     EXPECT_EQ(floor->t, first.t);
     EXPECT_EQ(rec.radiance, expected);
-    EXPECT_THROW(recorder.record(32, 0), std::out_of_range);
-    EXPECT_THROW(recorder.record(0, 0, 1), std::out_of_range);
+    EXPECT_THROW(tracer.record(32, 0), std::out_of_range);
+    EXPECT_THROW(tracer.record(0, 0, 1), std::out_of_range);
 }
 
 }  // namespace

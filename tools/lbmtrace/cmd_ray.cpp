@@ -1,7 +1,8 @@
 // lbmtrace ray: one pixel sample's path through the CPU reference tracer, step by step
-// (ray_recorder.h): each dual cell with its t range and corner values, roots, hits, normals,
-// Fresnel terms, reflected and refracted rays, floor hits, the throughput and the radiance.
-// Readable by a person; --json prints one ray_log.h event per line.
+// (Tracer<T>::record, the renderer's own recursion with a recording sink): each dual cell with its
+// t range and corner values, roots, hits, normals, Fresnel terms, reflected and refracted rays,
+// floor hits, the throughput and the radiance. Readable by a person; --json prints one ray_log.h
+// event per line.
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -16,7 +17,6 @@
 #include "common/render_settings.h"
 #include "common/scene.h"
 #include "common/vdb_io.h"
-#include "reference/render/ray_recorder.h"
 #include "reference/render/tracer.h"
 #include "tools/lbmtrace/commands.h"
 #include "tools/lbmtrace/render_backend.h"
@@ -66,30 +66,29 @@ std::pair<int, int> parse_pixel(const std::string& text) {
 /// The sample's path through the reference tracer, from `snapshot`'s fill levels (null: the
 /// liquid is not traced).
 template <class T>
-render::RayRecording record_reference(const Scene& scene, const RenderSettings& settings,
-                                      const Snapshot* snapshot, const RayOptions& o, int px,
-                                      int py) {
+RayRecording record_reference(const Scene& scene, const RenderSettings& settings,
+                              const Snapshot* snapshot, const RayOptions& o, int px, int py) {
     std::optional<render::Volume<T>> volume;
     if (snapshot) volume.emplace(liquid_volume<T>(scene, settings, *snapshot, o.volume));
     const render::Tracer<T> tracer(settings, std::move(volume));
-    return render::RayRecorder<T>(tracer, o.max_events).record(px, py, o.sample);
+    return tracer.record(px, py, o.sample, o.max_events);
 }
 
-render::RayRecording record_opencl(const Scene& scene, const RenderSettings& settings,
-                                   const Snapshot* snapshot, const RayOptions& o, int px, int py) {
+RayRecording record_opencl(const Scene& scene, const RenderSettings& settings,
+                           const Snapshot* snapshot, const RayOptions& o, int px, int py) {
     std::vector<float> values;
     if (snapshot) values = liquid_volume<float>(scene, settings, *snapshot, o.volume).values();
     return record_opencl_ray(settings, values, o.device, px, py, o.sample);
 }
 
-void print_radiance(const char* who, const render::RayRecording& r) {
+void print_radiance(const char* who, const RayRecording& r) {
     fmt::print("{}sample radiance ({:.9g}, {:.9g}, {:.9g}) from {} events\n", who, r.radiance.x,
                r.radiance.y, r.radiance.z, r.events.size());
 }
 
 /// Both logs side by side, up to and including the first event where they part.
-int print_both(const render::RayRecording& reference, const render::RayRecording& opencl,
-               const RayLogComparison& c, double tolerance) {
+int print_both(const RayRecording& reference, const RayRecording& opencl, const RayLogComparison& c,
+               double tolerance) {
     const auto line = [](const std::vector<RayEvent>& events, std::size_t k) {
         return k < events.size() ? format_ray_event(events[k]) : std::string("(end of log)");
     };
@@ -138,8 +137,8 @@ int trace_ray(const Scene& scene, const RenderSettings& settings, const RayOptio
                                       : record_reference<double>(scene, settings, fill, o, px, py);
     };
     if (o.backend == "both") {
-        const render::RayRecording ref = reference();
-        const render::RayRecording cl = record_opencl(scene, settings, fill, o, px, py);
+        const RayRecording ref = reference();
+        const RayRecording cl = record_opencl(scene, settings, fill, o, px, py);
         const double tolerance = ray_log_t_tolerance_cells * settings.volume.cell_size;
         const RayLogComparison c = compare_ray_logs(ref.events, cl.events, tolerance);
         if (o.json) {
@@ -155,7 +154,7 @@ int trace_ray(const Scene& scene, const RenderSettings& settings, const RayOptio
             o.precision.empty() ? "double" : o.precision);
         return print_both(ref, cl, c, tolerance);
     }
-    const render::RayRecording r =
+    const RayRecording r =
         o.backend == "opencl" ? record_opencl(scene, settings, fill, o, px, py) : reference();
     if (o.json) {
         for (const RayEvent& e : r.events) fmt::print("{}\n", ray_event_json(e));

@@ -55,9 +55,8 @@ OpenClFrame render_opencl_frame(const RenderSettings& settings, std::span<const 
 #endif
 }
 
-render::RayRecording record_opencl_ray(const RenderSettings& settings,
-                                       std::span<const float> values, const std::string& device,
-                                       int px, int py, int sample) {
+RayRecording record_opencl_ray(const RenderSettings& settings, std::span<const float> values,
+                               const std::string& device, int px, int py, int sample) {
 #if LBMTRACE_WITH_OPENCL
     gpu::ClRenderer renderer(settings, values, device);
     return renderer.record(px, py, sample);

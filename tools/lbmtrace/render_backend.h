@@ -7,7 +7,6 @@
 #include "common/image_io.h"
 #include "common/ray_log.h"
 #include "common/render_settings.h"
-#include "reference/render/ray_recorder.h"  // RayRecording
 #include "reference/render/tracer.h"
 
 namespace lbmtrace::cli {
@@ -38,8 +37,7 @@ inline constexpr double ray_log_t_tolerance_cells = 1e-4;
 
 /// Records sample `sample` of pixel (px, py) on the OpenCL device (InputError without OpenCL,
 /// std::out_of_range for a pixel outside the image).
-render::RayRecording record_opencl_ray(const RenderSettings& settings,
-                                       std::span<const float> values, const std::string& device,
-                                       int px, int py, int sample);
+RayRecording record_opencl_ray(const RenderSettings& settings, std::span<const float> values,
+                               const std::string& device, int px, int py, int sample);
 
 }  // namespace lbmtrace::cli
