@@ -15,6 +15,10 @@
 #include "reference/lbm/collision.h"
 #include "reference/lbm/lattice_state.h"
 
+namespace lbmtrace {
+class CheckpointSections;
+}
+
 namespace lbmtrace::lbm {
 
 struct SimulationOptions {
@@ -75,6 +79,13 @@ class Simulation {
     double distribution(int i, int x, int y, int z) const;
     void set_distribution(int i, int x, int y, int z, double value);
     const LatticeState<T>& state() const { return state_; }
+
+    /// Everything that evolves (both distribution buffers, flags, free-surface fields, bubbles,
+    /// the step and the counters) as checkpoint sections; restore_state puts it back into a
+    /// simulation built from the same scene, which then goes on bitwise as the saved one would.
+    /// Every grid section must have this scene's size (InputError naming it otherwise).
+    void save_state(CheckpointSections& out) const;
+    void restore_state(const CheckpointSections& in);
 
   private:
     [[noreturn]] void report_instability() const;

@@ -1,0 +1,77 @@
+// Simulation<T>::save_state and restore_state: the checkpoint of the reference simulation.
+#include <cstdint>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "common/checkpoint_file.h"
+#include "common/errors.h"
+#include "reference/lbm/simulation.h"
+
+namespace lbmtrace::lbm {
+
+namespace {
+
+/// Calls visit(name, vector, grid_sized) for every evolving field of the lattice. Fields set up
+/// from the scene alone (periodic axes, wall velocities, the atmosphere face) are rebuilt by
+/// the constructor; the per-region bubble vectors change size as regions split and merge.
+template <class State, class Visit>
+void for_each_field(State& s, Visit&& visit) {
+    visit("distributions_0", s.distributions[0], true);
+    visit("distributions_1", s.distributions[1], true);
+    visit("flags", s.flags, true);
+    visit("wall_face", s.wall_face, true);
+    visit("mass", s.mass, true);
+    visit("rho", s.rho, true);
+    visit("fill", s.fill, true);
+    visit("excess", s.excess, true);
+    visit("excess_weight", s.excess_weight, true);
+    visit("conversion", s.conversion, true);
+    visit("next_flags", s.next_flags, true);
+    visit("active_rows", s.active_rows, true);
+    visit("bubble", s.bubble, true);
+    visit("bubble_amount", s.bubble_amount, false);
+    visit("bubble_volume", s.bubble_volume, false);
+    visit("bubble_rho", s.bubble_rho, false);
+}
+
+}  // namespace
+
+template <class T>
+void Simulation<T>::save_state(CheckpointSections& out) const {
+    for_each_field(state_, [&](const char* name, const auto& field, bool) {
+        out.put_vector(std::string("lattice.") + name, field);
+    });
+    out.put_value<std::int32_t>("lattice.current", state_.current);
+    out.put_value<std::int64_t>("simulation.step", step_);
+    out.put_value<std::int64_t>("simulation.clamped", clamped_);
+    out.put_value<std::int64_t>("simulation.implausible_steps", implausible_steps_);
+    out.put_value<double>("simulation.initial_mass", initial_mass_);
+}
+
+template <class T>
+void Simulation<T>::restore_state(const CheckpointSections& in) {
+    for_each_field(state_, [&](const char* name, auto& field, bool grid_sized) {
+        using Value = typename std::decay_t<decltype(field)>::value_type;
+        field = in.get_vector<Value>(std::string("lattice.") + name,
+                                     grid_sized ? std::int64_t(field.size()) : -1);
+    });
+    const auto current = in.get_value<std::int32_t>("lattice.current");
+    if (current != 0 && current != 1)
+        throw InputError(fmt::format("checkpoint {}: lattice.current is {}, expected 0 or 1",
+                                     in.source, current));
+    state_.current = current;
+    step_ = in.get_value<std::int64_t>("simulation.step");
+    clamped_ = in.get_value<std::int64_t>("simulation.clamped");
+    implausible_steps_ = in.get_value<std::int64_t>("simulation.implausible_steps");
+    initial_mass_ = in.get_value<double>("simulation.initial_mass");
+}
+
+template void Simulation<float>::save_state(CheckpointSections&) const;
+template void Simulation<double>::save_state(CheckpointSections&) const;
+template void Simulation<float>::restore_state(const CheckpointSections&);
+template void Simulation<double>::restore_state(const CheckpointSections&);
+
+}  // namespace lbmtrace::lbm
