@@ -13,9 +13,11 @@
 #include <fmt/format.h>
 
 #include "common/atomic_file.h"
+#include "common/checkpoint_file.h"
 #include "common/contact_sheet.h"
 #include "common/errors.h"
 #include "common/image_io.h"
+#include "common/interrupt.h"
 #include "common/memory_estimate.h"
 #include "common/progress.h"
 #include "common/render_settings.h"
@@ -24,6 +26,7 @@
 #include "common/vdb_io.h"
 #include "reference/lbm/simulation.h"
 #include "reference/render/tracer.h"
+#include "tools/lbmtrace/checkpointing.h"
 #include "tools/lbmtrace/commands.h"
 #include "tools/lbmtrace/render_input.h"
 #include "tools/lbmtrace/run_outputs.h"
@@ -43,6 +46,7 @@ struct RunOptions {
     std::optional<int> depth;
     bool strict = false;
     std::string max_memory;
+    CheckpointOptions checkpoints;
 };
 
 /// Renders snapshots with the double-precision reference tracer and writes each output step.
@@ -83,6 +87,42 @@ class FrameWriter {
         return path;
     }
 
+    /// What a checkpoint needs to go on writing: stats.csv so far and the contact sheet's tiles.
+    void save(CheckpointSections& sections) const {
+        sections.put_bytes("outputs.stats_csv", csv_);
+        std::vector<std::int32_t> sizes;
+        std::vector<float> pixels;
+        for (const Image& tile : tiles_) {
+            sizes.insert(sizes.end(), {tile.width, tile.height, tile.channels});
+            pixels.insert(pixels.end(), tile.pixels.begin(), tile.pixels.end());
+        }
+        sections.put_vector("outputs.tile_sizes", sizes);
+        sections.put_vector("outputs.tile_pixels", pixels);
+    }
+    /// Puts back what save() stored and rewrites stats.csv as it was at the checkpoint.
+    void restore(const CheckpointSections& sections) {
+        csv_ = sections.bytes("outputs.stats_csv");
+        const auto sizes = sections.get_vector<std::int32_t>("outputs.tile_sizes");
+        const auto pixels = sections.get_vector<float>("outputs.tile_pixels");
+        tiles_.clear();
+        std::size_t at = 0;
+        for (std::size_t i = 0; i + 2 < sizes.size(); i += 3) {
+            Image tile{sizes[i], sizes[i + 1], sizes[i + 2], {}};
+            const std::size_t n = std::size_t(tile.width) * tile.height * tile.channels;
+            if (tile.width < 1 || tile.height < 1 || tile.channels < 1 || n > pixels.size() - at)
+                throw InputError(fmt::format(
+                    "checkpoint {}: tile {} of {}x{}x{} does not fit the {} stored pixels",
+                    sections.source, i / 3, tile.width, tile.height, tile.channels, pixels.size()));
+            tile.pixels.assign(pixels.begin() + at, pixels.begin() + at + n);
+            at += n;
+            tiles_.push_back(std::move(tile));
+        }
+        if (sizes.size() % 3 != 0 || at != pixels.size())
+            throw InputError(fmt::format("checkpoint {}: the tiles do not add up to the pixels",
+                                         sections.source));
+        write_file_atomically(out_ / "stats.csv", csv_);
+    }
+
     int frames_written() const { return int(tiles_.size()); }
     double render_seconds() const { return render_seconds_; }
 
@@ -103,7 +143,7 @@ int run(const Scene& scene, const RenderSettings& settings, const RunOptions& o,
         const GlobalOptions& g) {
     const int steps = o.steps.value_or(scene.steps);
     const int every = o.every.value_or(scene.output_every);
-    const std::filesystem::path out = o.out;
+    const std::filesystem::path out = output_folder(o.checkpoints, o.out, o.out);
     // The output steps: 0, every K, and the last.
     const int frames = 1 + steps / every + (steps % every != 0 ? 1 : 0);
 
@@ -117,29 +157,60 @@ int run(const Scene& scene, const RenderSettings& settings, const RunOptions& o,
                    settings.camera.samples_per_pixel, settings.tracer.max_depth);
     }
 
-    std::error_code ec;
-    std::filesystem::create_directories(out, ec);
-    if (ec)
-        throw InputError(fmt::format("--out {}: cannot create it: {}", out.string(), ec.message()));
-
+    const std::string settings_text =
+        fmt::format("steps {} every {} spp {} depth {}", steps, every,
+                    settings.camera.samples_per_pixel, settings.tracer.max_depth);
+    RunCheckpoints checkpoints(
+        out, checkpoint_identity("run", scene, o.precision, "reference", settings_text),
+        o.checkpoints.every);
     FrameWriter writer(scene, settings, out, frames);
-    writer.write(sim, 0.0);
+    if (!o.checkpoints.resume.empty()) {
+        // Everything is checked before anything is written: a refused checkpoint changes nothing.
+        const Checkpoint checkpoint = checkpoints.newest_valid();
+        sim.restore_state(checkpoint.sections);
+        writer.restore(checkpoint.sections);
+        checkpoints.remove_newer_than(checkpoint.identity.step);
+        if (!g.quiet)
+            fmt::print("resuming {} at step {} from {}\n", scene.name, sim.steps_done(),
+                       checkpoint_path(checkpoints.folder(), checkpoint.identity.step).string());
+    } else {
+        std::error_code ec;
+        std::filesystem::create_directories(out, ec);
+        if (ec)
+            throw InputError(
+                fmt::format("--out {}: cannot create it: {}", out.string(), ec.message()));
+        if (checkpoints.enabled()) checkpoints.remove_earlier_run();
+        writer.write(sim, 0.0);
+    }
 
     const double cells = double(sim.shape().interior_cells());
+    const std::int64_t first_step = sim.steps_done();
     Stopwatch total;
     double simulate_seconds = 0.0;
-    step_with_outputs(sim, steps, every, "run " + scene.name, !g.quiet,
-                      [&](double mlups, double seconds) {
-                          simulate_seconds += seconds;
-                          writer.write(sim, mlups);
-                      });
+    const InterruptRequests interrupts;
+    const int signal = step_with_outputs(
+        sim, steps, every, "run " + scene.name, !g.quiet,
+        [&](double mlups, double seconds) {
+            simulate_seconds += seconds;
+            writer.write(sim, mlups);
+        },
+        [&](bool stopping) {
+            if (!checkpoints.due(sim.steps_done(), stopping)) return;
+            CheckpointSections sections;
+            sim.save_state(sections);
+            writer.save(sections);
+            checkpoints.write(sim.steps_done(), std::move(sections));
+        });
+    // Interrupted or not, the contact sheet shows every frame written so far.
     const std::filesystem::path sheet = writer.write_contact_sheet();
+    if (signal != 0) return report_interrupted(signal, sim.steps_done(), checkpoints, out);
+    const std::int64_t stepped = steps - first_step;
     if (!g.quiet) {
         fmt::print(
             "{}: {} steps in {:.1f} s ({:.1f} MLUPs simulating), {} frames of {}x{} rendered in "
             "{:.1f} s ({:.0f} ms each)\n",
-            scene.name, steps, total.seconds(),
-            cells * steps / std::max(simulate_seconds, 1e-9) / 1e6, writer.frames_written(),
+            scene.name, stepped, total.seconds(),
+            cells * stepped / std::max(simulate_seconds, 1e-9) / 1e6, writer.frames_written(),
             settings.camera.width, settings.camera.height, writer.render_seconds(),
             writer.render_seconds() / writer.frames_written() * 1e3);
         fmt::print("frames, snapshots and stats.csv in {}\n", out.string());
@@ -158,6 +229,8 @@ int run_command(const RunOptions& o, const GlobalOptions& g) {
     if (o.spp && (*o.spp < 1 || *o.spp > max_samples_per_pixel)) {
         throw InputError(fmt::format("--spp {}: must be 1 to {}", *o.spp, max_samples_per_pixel));
     }
+    if (o.out.empty() && o.checkpoints.resume.empty())
+        throw InputError("run: --out is required (or --resume with the folder of a run)");
     Scene scene = load_scene(o.scene);
     if (o.cells) scene = rescale(scene, *o.cells);
     RenderSettings settings = parse_render_settings(scene);
@@ -179,7 +252,7 @@ void register_run(CLI::App& app, const GlobalOptions& global, CommandAction& act
     CLI::App* sub = app.add_subcommand(
         "run", "simulate and render every K steps; frames, snapshots and a contact sheet");
     sub->add_option("scene", o->scene, "scene file (JSON)")->required();
-    sub->add_option("--out", o->out, "output folder")->required();
+    sub->add_option("--out", o->out, "output folder (required unless --resume names it)");
     sub->add_option("--steps", o->steps, "time steps (default: the scene's)")
         ->check(CLI::NonNegativeNumber);
     sub->add_option("--every", o->every, "render every K steps (default: the scene's)")
@@ -195,6 +268,7 @@ void register_run(CLI::App& app, const GlobalOptions& global, CommandAction& act
                   "stop with exit 3 when the flow leaves the scene's plausible range (otherwise "
                   "a warning)");
     sub->add_option("--max-memory", o->max_memory, max_memory_help);
+    add_checkpoint_options(*sub, o->checkpoints);
     sub->callback(
         [o, &global, &action] { action = [o, &global] { return run_command(*o, global); }; });
 }

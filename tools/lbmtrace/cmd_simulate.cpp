@@ -8,13 +8,16 @@
 #include <fmt/format.h>
 
 #include "common/atomic_file.h"
+#include "common/checkpoint_file.h"
 #include "common/errors.h"
+#include "common/interrupt.h"
 #include "common/memory_estimate.h"
 #include "common/progress.h"
 #include "common/scene.h"
 #include "common/timing.h"
 #include "common/vdb_io.h"
 #include "reference/lbm/simulation.h"
+#include "tools/lbmtrace/checkpointing.h"
 #include "tools/lbmtrace/commands.h"
 #include "tools/lbmtrace/lbm_backend.h"
 #include "tools/lbmtrace/run_outputs.h"
@@ -35,6 +38,7 @@ struct SimulateOptions {
     std::string backend = "reference";
     std::string device;
     std::string max_memory;
+    CheckpointOptions checkpoints;
 };
 
 /// What --verbose says about the backend beyond the scene.
@@ -48,12 +52,38 @@ void describe_backend(const gpu::ClSimulation& sim) {
 }
 #endif
 
+/// The flags that change what simulate writes; a resumed run must give the same.
+std::string run_settings(const Scene& scene, const SimulateOptions& o) {
+    return fmt::format("steps {} every {} clamp_velocity {}", o.steps.value_or(scene.steps),
+                       o.every.value_or(scene.output_every), o.clamp_velocity);
+}
+
+/// Simulations that can be checkpointed (the reference); the OpenCL port is refused up front.
+template <class Sim>
+void save_state(const Sim& sim, CheckpointSections& sections) {
+    if constexpr (requires { sim.save_state(sections); })
+        sim.save_state(sections);
+    else
+        throw InputError("--checkpoint-every: this backend cannot save its state");
+}
+template <class Sim>
+void restore_state(Sim& sim, const CheckpointSections& sections) {
+    if constexpr (requires { sim.restore_state(sections); })
+        sim.restore_state(sections);
+    else
+        throw InputError("--resume: this backend cannot restore a state");
+}
+
 template <class Sim>
 int simulate(Sim& sim, const SimulateOptions& o, const GlobalOptions& g) {
     const Scene& scene = sim.scene();
     const int steps = o.steps.value_or(scene.steps);
     const int every = o.every.value_or(scene.output_every);
-    const std::filesystem::path out = o.out.empty() ? "out/" + scene.name : o.out;
+    const std::filesystem::path out =
+        output_folder(o.checkpoints, o.out, std::filesystem::path("out") / scene.name);
+    RunCheckpoints checkpoints(
+        out, checkpoint_identity("simulate", scene, o.precision, o.backend, run_settings(scene, o)),
+        o.checkpoints.every);
 
     if (g.verbose) {
         fmt::print(stderr, "scene {} ({}x{}x{} cells, {} precision, tau {:.6g}, backend {})\n",
@@ -67,11 +97,6 @@ int simulate(Sim& sim, const SimulateOptions& o, const GlobalOptions& g) {
                        o.clamp_velocity);
     }
 
-    std::error_code ec;
-    std::filesystem::create_directories(out, ec);
-    if (ec)
-        throw InputError(fmt::format("--out {}: cannot create it: {}", out.string(), ec.message()));
-
     std::string csv = stats_csv_header();
     bool warned = false;
     const auto write_outputs = [&](double mlups) {
@@ -82,19 +107,50 @@ int simulate(Sim& sim, const SimulateOptions& o, const GlobalOptions& g) {
         write_file_atomically(out / "stats.csv", csv);
         return stats;
     };
-    write_outputs(0.0);
+    if (!o.checkpoints.resume.empty()) {
+        // Everything is checked before anything is written: a refused checkpoint changes nothing.
+        const Checkpoint checkpoint = checkpoints.newest_valid();
+        restore_state(sim, checkpoint.sections);
+        csv = checkpoint.sections.bytes("outputs.stats_csv");
+        checkpoints.remove_newer_than(checkpoint.identity.step);
+        // stats.csv goes back to the checkpoint's step; later snapshots are written again.
+        write_file_atomically(out / "stats.csv", csv);
+        if (!g.quiet)
+            fmt::print("resuming {} at step {} from {}\n", scene.name, sim.steps_done(),
+                       checkpoint_path(checkpoints.folder(), checkpoint.identity.step).string());
+    } else {
+        std::error_code ec;
+        std::filesystem::create_directories(out, ec);
+        if (ec)
+            throw InputError(
+                fmt::format("--out {}: cannot create it: {}", out.string(), ec.message()));
+        if (checkpoints.enabled()) checkpoints.remove_earlier_run();
+        write_outputs(0.0);
+    }
 
     const double cells = double(sim.shape().interior_cells());
+    const std::int64_t first_step = sim.steps_done();
     Stopwatch total;
-    step_with_outputs(sim, steps, every, "simulate " + scene.name, !g.quiet,
-                      [&](double mlups, double) { write_outputs(mlups); });
+    const InterruptRequests interrupts;
+    const int signal = step_with_outputs(
+        sim, steps, every, "simulate " + scene.name, !g.quiet,
+        [&](double mlups, double) { write_outputs(mlups); },
+        [&](bool stopping) {
+            if (!checkpoints.due(sim.steps_done(), stopping)) return;
+            CheckpointSections sections;
+            save_state(sim, sections);
+            sections.put_bytes("outputs.stats_csv", csv);
+            checkpoints.write(sim.steps_done(), std::move(sections));
+        });
+    if (signal != 0) return report_interrupted(signal, sim.steps_done(), checkpoints, out);
     const lbm::SimulationStats last = sim.stats();
     if (!g.quiet) {
+        const std::int64_t stepped = steps - first_step;
         fmt::print(
             "{}: {} steps in {:.1f} s ({:.1f} MLUPs), mass drift {:.2e}, {} fluid, {} "
             "interface, {} gas cells, max |u| {:.4f}\n",
-            scene.name, steps, total.seconds(),
-            cells * steps / std::max(total.seconds(), 1e-9) / 1e6, last.mass_drift, last.fluid,
+            scene.name, stepped, total.seconds(),
+            cells * stepped / std::max(total.seconds(), 1e-9) / 1e6, last.mass_drift, last.fluid,
             last.interface, last.gas, last.max_velocity);
         if (last.clamped > 0) fmt::print("velocity clamp limited {} cell updates\n", last.clamped);
         fmt::print("snapshots and stats.csv in {}\n", out.string());
@@ -130,8 +186,14 @@ void register_simulate(CLI::App& app, const GlobalOptions& global, CommandAction
                     "OpenCL device: index or part of its name (default: $LBMTRACE_CL_DEVICE, "
                     "else the first)");
     sub->add_option("--max-memory", o->max_memory, max_memory_help);
+    add_checkpoint_options(*sub, o->checkpoints);
     sub->callback([o, &global, &action] {
         action = [o, &global] {
+            if (o->backend == "opencl" &&
+                (o->checkpoints.every > 0 || !o->checkpoints.resume.empty()))
+                throw InputError(
+                    "--checkpoint-every and --resume: not supported with --backend opencl yet "
+                    "(its state is not read back from the device); use --backend reference");
             Scene scene = load_scene(o->scene);
             if (o->cells) scene = rescale(scene, *o->cells);
             // The OpenCL lattice lives on the device: the host holds the snapshots.

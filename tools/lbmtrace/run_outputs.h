@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "common/errors.h"
+#include "common/interrupt.h"
 #include "common/plausibility.h"
 #include "common/progress.h"
 #include "common/timing.h"
@@ -20,10 +21,6 @@ std::string stats_csv_header();
 /// One line of stats.csv for `stats`, with the MLUPs measured since the previous row.
 std::string stats_csv_row(const lbm::SimulationStats& stats, double mlups);
 
-/// Steps `sim` (lbm::Simulation<T> or gpu::ClSimulation) `steps` times with the progress line,
-/// calling output(mlups, seconds) after every `every`-th step and the last one, with the MLUPs
-/// and wall seconds of the steps since the previous output. An InstabilityError ends the
-/// progress line and passes on.
 /// SimulationOptions for --strict: stop on implausible flow, else print its first warning.
 inline lbm::SimulationOptions plausibility_options(bool strict) {
     lbm::SimulationOptions options;
@@ -50,15 +47,24 @@ inline void check_plausible_output(const Scene& scene, const lbm::SimulationStat
     warned = true;
 }
 
-template <class Sim, class Output>
-void step_with_outputs(Sim& sim, int steps, int every, const std::string& label, bool show_progress,
-                       Output&& output) {
+/// Steps `sim` (lbm::Simulation<T> or gpu::ClSimulation) from the step it is at (0, or the
+/// step of the checkpoint it was restored from) to `steps` with the progress line, calling
+/// output(mlups, seconds) after every `every`-th step and the last one, with the MLUPs and wall
+/// seconds of the steps since the previous output, then after_step(stopping). A SIGINT or
+/// SIGTERM (common/interrupt.h) stops the loop after the step it arrives in, with
+/// after_step(true); the signal is returned, or 0 when the run reached its end (a signal in
+/// the last step lets it end). An
+/// InstabilityError ends the progress line and passes on.
+template <class Sim, class Output, class AfterStep>
+int step_with_outputs(Sim& sim, int steps, int every, const std::string& label, bool show_progress,
+                      Output&& output, AfterStep&& after_step) {
+    const int first = int(sim.steps_done()) + 1;
     Progress progress(label, steps, show_progress);
     const double cells = double(sim.shape().interior_cells());
     Stopwatch interval;
     int interval_steps = 0;
     try {
-        for (int step = 1; step <= steps; ++step) {
+        for (int step = first; step <= steps; ++step) {
             sim.step();
             ++interval_steps;
             const double seconds = interval.seconds();
@@ -69,12 +75,19 @@ void step_with_outputs(Sim& sim, int steps, int every, const std::string& label,
                 interval = Stopwatch();
                 interval_steps = 0;
             }
+            const int signal = step < steps ? InterruptRequests::signal_received() : 0;
+            after_step(signal != 0);
+            if (signal != 0) {
+                progress.finish();
+                return signal;
+            }
         }
     } catch (const InstabilityError&) {
         progress.finish();
         throw;
     }
     progress.finish();
+    return 0;
 }
 
 }  // namespace lbmtrace::cli
