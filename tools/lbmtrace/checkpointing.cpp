@@ -113,6 +113,26 @@ fs::path RunCheckpoints::write(std::int64_t step, CheckpointSections sections) {
     return path;
 }
 
+bool resume_or_start(const RunCheckpoints& checkpoints, const CheckpointOptions& options,
+                     const fs::path& out, const std::string& scene_name, bool quiet,
+                     const std::function<void(const Checkpoint&)>& restore) {
+    if (!options.resume.empty()) {
+        const Checkpoint checkpoint = checkpoints.newest_valid();
+        restore(checkpoint);
+        checkpoints.remove_newer_than(checkpoint.identity.step);
+        if (!quiet)
+            fmt::print("resuming {} at step {} from {}\n", scene_name, checkpoint.identity.step,
+                       checkpoint_path(checkpoints.folder(), checkpoint.identity.step).string());
+        return true;
+    }
+    std::error_code ec;
+    fs::create_directories(out, ec);
+    if (ec)
+        throw InputError(fmt::format("--out {}: cannot create it: {}", out.string(), ec.message()));
+    if (checkpoints.enabled()) checkpoints.remove_earlier_run();
+    return false;
+}
+
 int report_interrupted(int signal, std::int64_t step, const RunCheckpoints& checkpoints,
                        const fs::path& out) {
     if (checkpoints.enabled())

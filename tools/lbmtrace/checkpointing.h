@@ -3,6 +3,7 @@
 // identifies them, writing them (keeping the newest two) and finding the one to go on from.
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -66,6 +67,14 @@ class RunCheckpoints {
     int every_;
     std::filesystem::path last_written_;
 };
+
+/// The start of a run's outputs. With --resume: hands the newest valid checkpoint to
+/// restore(checkpoint), which puts back the simulation and the outputs so far (nothing is
+/// written before it returns), removes the damaged newer ones and returns true. Without: makes
+/// the output folder, removes an earlier run's checkpoints there and returns false.
+bool resume_or_start(const RunCheckpoints& checkpoints, const CheckpointOptions& options,
+                     const std::filesystem::path& out, const std::string& scene_name, bool quiet,
+                     const std::function<void(const Checkpoint&)>& restore);
 
 /// What the command prints when a signal stopped it after `step`; returns its exit status,
 /// 128 + the signal (130 for SIGINT, 143 for SIGTERM).

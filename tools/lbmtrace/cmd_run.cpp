@@ -164,24 +164,13 @@ int run(const Scene& scene, const RenderSettings& settings, const RunOptions& o,
         out, checkpoint_identity("run", scene, o.precision, "reference", settings_text),
         o.checkpoints.every);
     FrameWriter writer(scene, settings, out, frames);
-    if (!o.checkpoints.resume.empty()) {
-        // Everything is checked before anything is written: a refused checkpoint changes nothing.
-        const Checkpoint checkpoint = checkpoints.newest_valid();
-        sim.restore_state(checkpoint.sections);
-        writer.restore(checkpoint.sections);
-        checkpoints.remove_newer_than(checkpoint.identity.step);
-        if (!g.quiet)
-            fmt::print("resuming {} at step {} from {}\n", scene.name, sim.steps_done(),
-                       checkpoint_path(checkpoints.folder(), checkpoint.identity.step).string());
-    } else {
-        std::error_code ec;
-        std::filesystem::create_directories(out, ec);
-        if (ec)
-            throw InputError(
-                fmt::format("--out {}: cannot create it: {}", out.string(), ec.message()));
-        if (checkpoints.enabled()) checkpoints.remove_earlier_run();
-        writer.write(sim, 0.0);
-    }
+    // Everything is checked before anything is written: a refused checkpoint changes nothing.
+    const bool resumed = resume_or_start(checkpoints, o.checkpoints, out, scene.name, g.quiet,
+                                         [&](const Checkpoint& checkpoint) {
+                                             sim.restore_state(checkpoint.sections);
+                                             writer.restore(checkpoint.sections);
+                                         });
+    if (!resumed) writer.write(sim, 0.0);
 
     const double cells = double(sim.shape().interior_cells());
     const std::int64_t first_step = sim.steps_done();

@@ -107,26 +107,16 @@ int simulate(Sim& sim, const SimulateOptions& o, const GlobalOptions& g) {
         write_file_atomically(out / "stats.csv", csv);
         return stats;
     };
-    if (!o.checkpoints.resume.empty()) {
-        // Everything is checked before anything is written: a refused checkpoint changes nothing.
-        const Checkpoint checkpoint = checkpoints.newest_valid();
-        restore_state(sim, checkpoint.sections);
-        csv = checkpoint.sections.bytes("outputs.stats_csv");
-        checkpoints.remove_newer_than(checkpoint.identity.step);
-        // stats.csv goes back to the checkpoint's step; later snapshots are written again.
-        write_file_atomically(out / "stats.csv", csv);
-        if (!g.quiet)
-            fmt::print("resuming {} at step {} from {}\n", scene.name, sim.steps_done(),
-                       checkpoint_path(checkpoints.folder(), checkpoint.identity.step).string());
-    } else {
-        std::error_code ec;
-        std::filesystem::create_directories(out, ec);
-        if (ec)
-            throw InputError(
-                fmt::format("--out {}: cannot create it: {}", out.string(), ec.message()));
-        if (checkpoints.enabled()) checkpoints.remove_earlier_run();
-        write_outputs(0.0);
-    }
+    // Everything is checked before anything is written: a refused checkpoint changes nothing.
+    const bool resumed = resume_or_start(checkpoints, o.checkpoints, out, scene.name, g.quiet,
+                                         [&](const Checkpoint& checkpoint) {
+                                             restore_state(sim, checkpoint.sections);
+                                             csv = checkpoint.sections.bytes("outputs.stats_csv");
+                                             // stats.csv goes back to the checkpoint's step; later
+                                             // snapshots are written again.
+                                             write_file_atomically(out / "stats.csv", csv);
+                                         });
+    if (!resumed) write_outputs(0.0);
 
     const double cells = double(sim.shape().interior_cells());
     const std::int64_t first_step = sim.steps_done();
