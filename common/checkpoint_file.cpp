@@ -22,22 +22,13 @@ namespace {
 // machines that run lbmtrace are.
 constexpr char magic[8] = {'L', 'B', 'M', 'C', 'K', 'P', 'T', '\n'};
 
-std::uint64_t fnv1a(std::string_view bytes) {
-    std::uint64_t hash = 0xcbf29ce484222325ull;
+/// FNV-1a 64 of `bytes`, going on from `hash` (the offset basis for a fresh one).
+std::uint64_t fnv1a(std::string_view bytes, std::uint64_t hash = 0xcbf29ce484222325ull) {
     for (const char c : bytes) {
         hash ^= std::uint8_t(c);
         hash *= 0x100000001b3ull;
     }
     return hash;
-}
-
-void append_u64(std::string& out, std::uint64_t value) {
-    out.append(reinterpret_cast<const char*>(&value), sizeof value);
-}
-
-void append_block(std::string& out, std::string_view bytes) {
-    append_u64(out, bytes.size());
-    out.append(bytes);
 }
 
 nlohmann::json identity_json(const CheckpointIdentity& id) {
@@ -111,15 +102,34 @@ void CheckpointSections::check_size(const std::string& name, std::size_t bytes, 
 }
 
 void write_checkpoint(const fs::path& path, const Checkpoint& checkpoint) {
-    std::string out(magic, sizeof magic);
-    append_block(out, identity_json(checkpoint.identity).dump());
-    append_u64(out, checkpoint.sections.all().size());
-    for (const auto& [name, bytes] : checkpoint.sections.all()) {
-        append_block(out, name);
-        append_block(out, bytes);
-    }
-    append_u64(out, fnv1a(out));
-    write_file_atomically(path, out);
+    // Streamed, with the checksum kept on the way: no second copy of the state in memory.
+    write_atomically(path, [&](const fs::path& temporary) {
+        std::ofstream stream(temporary, std::ios::binary | std::ios::trunc);
+        std::uint64_t hash = fnv1a({});
+        const auto put = [&](std::string_view bytes) {
+            hash = fnv1a(bytes, hash);
+            stream.write(bytes.data(), std::streamsize(bytes.size()));
+        };
+        const auto put_u64 = [&](std::uint64_t value) {
+            put({reinterpret_cast<const char*>(&value), sizeof value});
+        };
+        const auto put_block = [&](std::string_view bytes) {
+            put_u64(bytes.size());
+            put(bytes);
+        };
+        put({magic, sizeof magic});
+        put_block(identity_json(checkpoint.identity).dump());
+        put_u64(checkpoint.sections.all().size());
+        for (const auto& [name, bytes] : checkpoint.sections.all()) {
+            put_block(name);
+            put_block(bytes);
+        }
+        stream.write(reinterpret_cast<const char*>(&hash), sizeof hash);
+        stream.close();
+        if (!stream)
+            throw InputError(fmt::format("cannot write {}: {}", temporary.string(),
+                                         std::generic_category().message(errno)));
+    });
 }
 
 Checkpoint read_checkpoint(const fs::path& path) {
