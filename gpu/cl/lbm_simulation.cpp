@@ -5,9 +5,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <fmt/format.h>
 
+#include "common/checkpoint_file.h"
 #include "common/errors.h"
 #include "reference/lbm/bubbles.h"
 #include "reference/lbm/cell_flags.h"
@@ -102,6 +106,26 @@ struct ClSimulation::Impl {
     void run_ghosts();
     [[noreturn]] void report_instability();
     double cell_rho(std::int64_t cell) const;
+    /// Every device buffer that holds state, by name (the checkpoint's sections).
+    std::vector<std::pair<const char*, ClBuffer*>> state_buffers() {
+        return {{"f_0", &f[0]},
+                {"f_1", &f[1]},
+                {"flags", &flags},
+                {"wall_face", &wall_face},
+                {"mass", &mass},
+                {"rho", &rho},
+                {"fill_0", &fill[0]},
+                {"fill_1", &fill[1]},
+                {"excess", &excess},
+                {"excess_weight", &excess_weight},
+                {"conversion", &conversion},
+                {"next_flags", &next_flags},
+                {"near_filling", &near_filling},
+                {"near_emptying", &near_emptying},
+                {"bubble", &bubble},
+                {"bubble_rho", &bubble_rho},
+                {"status", &status}};
+    }
     glm::dvec3 cell_velocity(std::int64_t cell, double rho) const;
 };
 
@@ -433,6 +457,60 @@ void ClSimulation::step() {
 
 void ClSimulation::finish() {
     impl_->context.finish();
+}
+
+void ClSimulation::save_state(CheckpointSections& out) const {
+    Impl& m = *impl_;
+    for (const auto& [name, buffer] : m.state_buffers()) {
+        std::string bytes(buffer->bytes(), '\0');
+        m.context.read(*buffer, bytes.data(), bytes.size());
+        out.put_bytes(std::string("device.") + name, std::move(bytes));
+    }
+    // The gas regions are labelled on the host, from the previous step's labels and amounts.
+    out.put_vector("host.bubble", m.host.bubble);
+    out.put_vector("host.bubble_amount", m.host.bubble_amount);
+    out.put_vector("host.bubble_volume", m.host.bubble_volume);
+    out.put_vector("host.bubble_rho", m.host.bubble_rho);
+    out.put_value<std::int32_t>("device.current", m.current);
+    out.put_value<std::int32_t>("device.current_fill", m.current_fill);
+    out.put_value<std::int64_t>("simulation.step", m.step);
+    out.put_value<std::int64_t>("simulation.clamped", m.clamped);
+    out.put_value<double>("simulation.initial_mass", m.initial_mass);
+}
+
+void ClSimulation::restore_state(const CheckpointSections& in) {
+    Impl& m = *impl_;
+    for (const auto& [name, buffer] : m.state_buffers()) {
+        const std::string section = std::string("device.") + name;
+        const std::string& bytes = in.bytes(section);
+        // The bubble buffers grow with the number of gas regions; the others have this grid's.
+        const bool grows = buffer == &m.bubble || buffer == &m.bubble_rho;
+        if (grows && bytes.size() != buffer->bytes())
+            *buffer = m.context.allocate(bytes.size(), name);
+        if (bytes.size() != buffer->bytes())
+            throw InputError(
+                fmt::format("checkpoint {}: section '{}' holds {} bytes, this run's "
+                            "buffer {}",
+                            in.source, section, bytes.size(), buffer->bytes()));
+        m.context.write(*buffer, bytes.data(), bytes.size());
+    }
+    m.host.bubble = in.get_vector<std::int32_t>("host.bubble", std::int64_t(m.host.bubble.size()));
+    m.host.bubble_amount = in.get_vector<double>("host.bubble_amount");
+    m.host.bubble_volume = in.get_vector<double>("host.bubble_volume");
+    m.host.bubble_rho = in.get_vector<float>("host.bubble_rho");
+    const auto current = in.get_value<std::int32_t>("device.current");
+    const auto current_fill = in.get_value<std::int32_t>("device.current_fill");
+    if ((current != 0 && current != 1) || (current_fill != 0 && current_fill != 1))
+        throw InputError(fmt::format(
+            "checkpoint {}: device.current is {} and device.current_fill {}, expected 0 or 1",
+            in.source, current, current_fill));
+    m.current = current;
+    m.current_fill = current_fill;
+    m.step = in.get_value<std::int64_t>("simulation.step");
+    m.clamped = in.get_value<std::int64_t>("simulation.clamped");
+    m.initial_mass = in.get_value<double>("simulation.initial_mass");
+    m.host_fresh = false;  // the host copy is fetched again when asked for
+    m.flags_fresh = false;
 }
 
 std::int64_t ClSimulation::steps_done() const {

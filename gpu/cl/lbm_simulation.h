@@ -66,6 +66,12 @@ class ClSimulation {
     /// Cell types of the interior, x fastest (copies only the flags).
     std::vector<std::uint8_t> cell_types() const;
 
+    /// As lbm::Simulation<T>: every device buffer, the host's gas regions and the counters as
+    /// checkpoint sections, and back into a simulation of the same scene on the same device,
+    /// which then goes on bitwise as the saved one would. Sizes are checked (InputError).
+    void save_state(CheckpointSections& out) const;
+    void restore_state(const CheckpointSections& in);
+
   private:
     struct Impl;
     std::unique_ptr<Impl> impl_;

@@ -41,6 +41,20 @@ struct SimulateOptions {
     CheckpointOptions checkpoints;
 };
 
+/// The backend as a checkpoint names it: the OpenCL port's bits depend on its device too.
+std::string backend_identity(const lbm::Simulation<float>&) {
+    return "reference";
+}
+std::string backend_identity(const lbm::Simulation<double>&) {
+    return "reference";
+}
+#if LBMTRACE_WITH_OPENCL
+std::string backend_identity(const gpu::ClSimulation& sim) {
+    return fmt::format("opencl on {} / {} ({})", sim.device().platform, sim.device().device,
+                       sim.device().version);
+}
+#endif
+
 /// What --verbose says about the backend beyond the scene.
 void describe_backend(const lbm::Simulation<float>&) {}
 void describe_backend(const lbm::Simulation<double>&) {}
@@ -58,22 +72,6 @@ std::string run_settings(const Scene& scene, const SimulateOptions& o) {
                        o.every.value_or(scene.output_every), o.clamp_velocity);
 }
 
-/// Simulations that can be checkpointed (the reference); the OpenCL port is refused up front.
-template <class Sim>
-void save_state(const Sim& sim, CheckpointSections& sections) {
-    if constexpr (requires { sim.save_state(sections); })
-        sim.save_state(sections);
-    else
-        throw InputError("--checkpoint-every: this backend cannot save its state");
-}
-template <class Sim>
-void restore_state(Sim& sim, const CheckpointSections& sections) {
-    if constexpr (requires { sim.restore_state(sections); })
-        sim.restore_state(sections);
-    else
-        throw InputError("--resume: this backend cannot restore a state");
-}
-
 template <class Sim>
 int simulate(Sim& sim, const SimulateOptions& o, const GlobalOptions& g) {
     const Scene& scene = sim.scene();
@@ -81,9 +79,10 @@ int simulate(Sim& sim, const SimulateOptions& o, const GlobalOptions& g) {
     const int every = o.every.value_or(scene.output_every);
     const std::filesystem::path out =
         output_folder(o.checkpoints, o.out, std::filesystem::path("out") / scene.name);
-    RunCheckpoints checkpoints(
-        out, checkpoint_identity("simulate", scene, o.precision, o.backend, run_settings(scene, o)),
-        o.checkpoints.every);
+    RunCheckpoints checkpoints(out,
+                               checkpoint_identity("simulate", scene, o.precision,
+                                                   backend_identity(sim), run_settings(scene, o)),
+                               o.checkpoints.every);
 
     if (g.verbose) {
         fmt::print(stderr, "scene {} ({}x{}x{} cells, {} precision, tau {:.6g}, backend {})\n",
@@ -110,7 +109,7 @@ int simulate(Sim& sim, const SimulateOptions& o, const GlobalOptions& g) {
     // Everything is checked before anything is written: a refused checkpoint changes nothing.
     const bool resumed = resume_or_start(checkpoints, o.checkpoints, out, scene.name, g.quiet,
                                          [&](const Checkpoint& checkpoint) {
-                                             restore_state(sim, checkpoint.sections);
+                                             sim.restore_state(checkpoint.sections);
                                              csv = checkpoint.sections.bytes("outputs.stats_csv");
                                              // stats.csv goes back to the checkpoint's step; later
                                              // snapshots are written again.
@@ -128,7 +127,7 @@ int simulate(Sim& sim, const SimulateOptions& o, const GlobalOptions& g) {
         [&](bool stopping) {
             if (!checkpoints.due(sim.steps_done(), stopping)) return;
             CheckpointSections sections;
-            save_state(sim, sections);
+            sim.save_state(sections);
             sections.put_bytes("outputs.stats_csv", csv);
             checkpoints.write(sim.steps_done(), std::move(sections));
         });
@@ -179,11 +178,6 @@ void register_simulate(CLI::App& app, const GlobalOptions& global, CommandAction
     add_checkpoint_options(*sub, o->checkpoints);
     sub->callback([o, &global, &action] {
         action = [o, &global] {
-            if (o->backend == "opencl" &&
-                (o->checkpoints.every > 0 || !o->checkpoints.resume.empty()))
-                throw InputError(
-                    "--checkpoint-every and --resume: not supported with --backend opencl yet "
-                    "(its state is not read back from the device); use --backend reference");
             Scene scene = load_scene(o->scene);
             if (o->cells) scene = rescale(scene, *o->cells);
             // The OpenCL lattice lives on the device: the host holds the snapshots.
