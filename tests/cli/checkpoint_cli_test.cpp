@@ -1,6 +1,7 @@
 // --checkpoint-every and --resume: a run killed with SIGKILL at a random moment, or stopped by
 // SIGINT or SIGTERM, goes on from its newest checkpoint to outputs equal to an uninterrupted
-// run's; a damaged or foreign checkpoint is refused with exit 2 and nothing written.
+// run's, on the reference and on the OpenCL backend; a damaged or foreign checkpoint is
+// refused with exit 2 and nothing written.
 //
 // Equal means byte for byte, but for what differs between any two runs: the 36-byte UUID that
 // OpenVDB draws anew for each snapshot, the date in each EXR frame's header, and the mlups
@@ -115,6 +116,7 @@ std::map<std::string, std::string> folder_contents(const fs::path& dir) {
 
 std::vector<std::string> checkpoint_names(const fs::path& out) {
     std::vector<std::string> names;
+    if (!fs::is_directory(out / "checkpoints")) return names;
     for (const auto& entry : fs::directory_iterator(out / "checkpoints"))
         names.push_back(entry.path().filename().string());
     std::sort(names.begin(), names.end());
@@ -201,17 +203,30 @@ class CheckpointCli : public ::testing::Test {
 TEST_F(CheckpointCli, SigkillAtARandomMomentThenResumeEqualsUninterrupted) {
     const int steps = 800;
     const fs::path whole = tmp.path() / "whole", killed = tmp.path() / "killed";
+    // The time it steps: from its first output (stats.csv appears) to its exit, without the
+    // start-up, which varies with the machine's load.
+    const auto stepping = [&](const fs::path& out, pid_t pid) {
+        while (!fs::exists(out / "stats.csv") && waitpid(pid, nullptr, WNOHANG) == 0)
+            std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        return std::chrono::steady_clock::now();
+    };
+    const pid_t first =
+        start(simulate_args(steps, {"--out", whole.string(), "--checkpoint-every", "25"}),
+              tmp.path() / "whole.log");
+    const auto first_output = stepping(whole, first);
+    ASSERT_EQ(wait_for(first), 0) << read_bytes(tmp.path() / "whole.log");
     const double seconds =
-        uninterrupted(simulate_args(steps, {"--out", whole.string(), "--checkpoint-every", "25"}));
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - first_output).count();
 
     const char* given = std::getenv("LBMTRACE_TEST_SEED");
     const unsigned seed =
         given ? unsigned(std::strtoul(given, nullptr, 10)) : std::random_device{}();
     std::mt19937 random(seed);
-    const double delay = std::uniform_real_distribution<double>(0.3, 0.8)(random) * seconds;
+    const double delay = std::uniform_real_distribution<double>(0.2, 0.8)(random) * seconds;
     const pid_t pid =
         start(simulate_args(steps, {"--out", killed.string(), "--checkpoint-every", "25"}),
               tmp.path() / "killed.log");
+    stepping(killed, pid);
     std::this_thread::sleep_for(std::chrono::duration<double>(delay));
     kill(pid, SIGKILL);
     const int status = wait_for(pid);
@@ -219,7 +234,7 @@ TEST_F(CheckpointCli, SigkillAtARandomMomentThenResumeEqualsUninterrupted) {
     // The step it died in lies after its newest checkpoint and its last output row.
     const long newest = left.empty() ? -1 : std::stol(left.back().substr(5, 9));
     std::printf(
-        "seed %u (LBMTRACE_TEST_SEED=%u repeats it): SIGKILL after %.2f s of a %.2f s run, exit "
+        "seed %u (LBMTRACE_TEST_SEED=%u repeats it): SIGKILL %.2f s into %.2f s of stepping, exit "
         "%d; it died after step %ld (newest checkpoint %ld, last stats.csv row %ld), %zu "
         "checkpoints left\n",
         seed, seed, delay, seconds, status, std::max(newest, last_output_step(killed)), newest,
@@ -307,19 +322,29 @@ TEST_F(CheckpointCli, SigtermStopsRunWithALastCheckpointAndResumeFinishesEqual) 
     expect_same_outputs(whole, stopped);
 }
 
-TEST_F(CheckpointCli, OpenclBackendRefusesCheckpointsBeforeWritingAnything) {
-    const fs::path out = tmp.path() / "opencl";
-    for (const std::vector<std::string>& flags :
-         {std::vector<std::string>{"--out", out.string(), "--checkpoint-every", "10"},
-          std::vector<std::string>{"--resume", out.string()}}) {
-        std::vector<std::string> a = simulate_args(20, flags);
-        a.insert(a.end(), {"--backend", "opencl"});
-        const CommandResult r = lbmtrace(a);
-        std::printf("exit %d: %s", r.status, r.output.c_str());
-        EXPECT_EQ(r.status, 2);
-        EXPECT_NE(r.output.find("not supported with --backend opencl"), std::string::npos);
-        EXPECT_FALSE(fs::exists(out));
-    }
+TEST_F(CheckpointCli, OpenclResumeEqualsUninterruptedAndOtherBackendIsRefused) {
+    const fs::path whole = tmp.path() / "whole", cut = tmp.path() / "cut";
+    uninterrupted(simulate_args(100, {"--out", whole.string(), "--backend", "opencl"}));
+    uninterrupted(simulate_args(
+        100, {"--out", cut.string(), "--backend", "opencl", "--checkpoint-every", "60"}));
+    // What a run killed after step 60 leaves: its checkpoint, and no outputs past step 40.
+    fs::remove(cut / "fill_000080.vdb");
+    fs::remove(cut / "fill_000100.vdb");
+    ASSERT_EQ(checkpoint_names(cut), std::vector<std::string>{"step_000000060.ckpt"});
+
+    const auto before = folder_contents(cut);
+    const CommandResult reference = lbmtrace(simulate_args(100, {"--resume", cut.string()}));
+    std::printf("reference backend on an OpenCL checkpoint: exit %d: %s", reference.status,
+                reference.output.c_str());
+    EXPECT_EQ(reference.status, 2);
+    EXPECT_NE(reference.output.find("backend is 'opencl on "), std::string::npos);
+    EXPECT_TRUE(folder_contents(cut) == before) << "the folder changed";
+
+    const CommandResult resumed =
+        lbmtrace(simulate_args(100, {"--resume", cut.string(), "--backend", "opencl"}));
+    std::printf("%s", resumed.output.c_str());
+    ASSERT_EQ(resumed.status, 0);
+    expect_same_outputs(whole, cut);
 }
 
 class DamagedCheckpoint : public CheckpointCli {
