@@ -1,0 +1,29 @@
+#pragma once
+// What each fuzz target does with one input, shared with the unit test that runs every corpus
+// file in the normal build (tests/unit/fuzz_corpus_test.cpp). Each function takes the input the
+// way the command line does and calls the same entry points; bad input ends in the parser's
+// own error type (InputError, or std::invalid_argument for a ray-log line), and anything else
+// that escapes is a finding.
+#include <filesystem>
+#include <string_view>
+
+namespace lbmtrace::fuzz {
+
+/// `lbmtrace render SCENE` up to the first frame: load_scene, parse_render_settings, the
+/// memory estimate and the plausible flow range; then the scene written back with
+/// scene_to_json must parse again (std::logic_error if it does not).
+void read_scene_input(const std::filesystem::path& file);
+
+/// `lbmtrace diff A A`: read_image and compare_images of the image with itself.
+void read_image_input(const std::filesystem::path& file);
+
+/// Each line of a `lbmtrace ray --json` log through parse_ray_event_json; an event that parses
+/// must come back the same through ray_event_json (std::logic_error if it does not).
+void read_ray_log_input(std::string_view text);
+
+/// Every reader of VDB files: read_snapshot, list_grids, and each scalar grid listed through
+/// read_float_grid and `render --grid`'s read_user_grid on a 16^3 scene. Each read is tried on
+/// its own, so one refused read does not hide the next; InputError only after all ran.
+void read_vdb_input(const std::filesystem::path& file);
+
+}  // namespace lbmtrace::fuzz
