@@ -1,7 +1,9 @@
 #include "common/ray_log.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <stdexcept>
@@ -88,10 +90,18 @@ glm::dvec3 to_vec(const json& j, const std::string& field) {
     return {to_number(j[0], field), to_number(j[1], field), to_number(j[2], field)};
 }
 
+/// Whether `j` is an integer that int holds: get<int>() would wrap a larger one silently.
+bool is_int(const json& j) {
+    if (j.is_number_unsigned()) return j.get<std::uint64_t>() <= std::uint64_t(INT_MAX);
+    if (!j.is_number_integer()) return false;
+    const auto v = j.get<std::int64_t>();
+    return v >= INT_MIN && v <= INT_MAX;
+}
+
 int to_int(const json& j, const std::string& field) {
-    if (!j.is_number_integer())
-        throw std::invalid_argument(
-            fmt::format("ray event: field {}: {} is not an integer", field, j.dump()));
+    if (!is_int(j))
+        throw std::invalid_argument(fmt::format(
+            "ray event: field {}: {} is not an integer in int's range", field, j.dump()));
     return j.get<int>();
 }
 
@@ -317,7 +327,8 @@ RayEvent parse_ray_event_json(std::string_view line) {
     json j;
     try {
         j = json::parse(line);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {
+        // parse_error for a syntax error, out_of_range for a number past a double's range.
         throw std::invalid_argument(fmt::format("ray event: not JSON: {}", e.what()));
     }
     if (!j.is_object()) throw std::invalid_argument("ray event: not a JSON object");

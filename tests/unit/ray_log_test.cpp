@@ -4,6 +4,7 @@
 #include "common/ray_log.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -91,6 +92,17 @@ TEST(RayLog, EveryKindRoundTripsThroughJson) {
     EXPECT_THROW(parse_ray_event_json("{\"kind\": \"warp\", \"level\": 1}"), std::invalid_argument);
     EXPECT_THROW(parse_ray_event_json("{\"kind\": \"root\", \"level\": 1}"), std::invalid_argument);
     EXPECT_THROW(parse_ray_event_json("not json"), std::invalid_argument);
+    // A number past a double's range escaped as nlohmann's out_of_range (ray_log fuzz target,
+    // corpus/ray_log/crash_number_overflow.jsonl).
+    EXPECT_THROW(parse_ray_event_json(R"({"kind": "depth_limit", "level": 1e999})"),
+                 std::invalid_argument);
+    // An integer past int's range wrapped silently.
+    EXPECT_THROW(parse_ray_event_json(R"({"kind": "depth_limit", "level": 3000000000})"),
+                 std::invalid_argument);
+    EXPECT_THROW(parse_ray_event_json(R"({"kind": "depth_limit", "level": -2147483649})"),
+                 std::invalid_argument);
+    EXPECT_EQ(parse_ray_event_json(R"({"kind": "depth_limit", "level": -2147483648})").level,
+              INT_MIN);
 }
 
 std::optional<glm::ivec2> find_pixel(const Tracer<double>& tracer, HitKind kind) {
