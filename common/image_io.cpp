@@ -12,12 +12,15 @@
 
 #include "common/atomic_file.h"
 #include "common/errors.h"
+#include "common/render_settings.h"  // max_image_size
 
 namespace lbmtrace {
 
 namespace fs = std::filesystem;
 
 namespace {
+
+constexpr std::int64_t max_image_values = std::int64_t(max_image_size) * max_image_size * 4;
 
 std::string lower_extension(const fs::path& path) {
     std::string extension = path.extension().string();
@@ -128,6 +131,16 @@ Image read_image(const fs::path& path) {
     if (spec.depth > 1) {
         throw InputError(fmt::format("{}: is a volume image (depth {}), expected a 2D image",
                                      path.string(), spec.depth));
+    }
+    // The header's size is allocated before any pixel is read: a few bytes can claim
+    // gigabytes. Anything past the largest frame lbmtrace renders (RGBA) is refused first.
+    const std::int64_t values = std::int64_t(spec.width) * spec.height * spec.nchannels;
+    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || values > max_image_values) {
+        throw InputError(
+            fmt::format("{}: is {} x {} pixels with {} channels; expected at most "
+                        "{} values ({} x {} pixels of 4 channels)",
+                        path.string(), spec.width, spec.height, spec.nchannels, max_image_values,
+                        max_image_size, max_image_size));
     }
     Image image;
     image.width = spec.width;

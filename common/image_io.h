@@ -33,7 +33,8 @@ void write_image(const std::filesystem::path& path, const Image& image,
 
 /// Reads any image OpenImageIO can read (first subimage) as linear floats: 8- and 16-bit
 /// images in sRGB (PNG, JPEG) are decoded to linear, alpha excepted. InputError naming the file
-/// on failure.
+/// on failure, and for an image of more values than the largest frame lbmtrace renders
+/// (max_image_size^2 pixels of 4 channels), refused before its pixels are allocated.
 Image read_image(const std::filesystem::path& path);
 
 /// What OpenImageIO's ImageBufAlgo::compare measures between two images of one size and channel

@@ -167,6 +167,16 @@ TEST_F(ImageIoTest, MissingAndCorruptFilesNameTheFile) {
     EXPECT_NE(message.find(corrupt.string()), std::string::npos) << message;
 }
 
+// Found with the image fuzz target: a PNG header claiming 60000 x 60000 pixels made read_image
+// allocate 43 GB for them before reading any (std::bad_alloc, `lbmtrace diff` exit 1).
+TEST_F(ImageIoTest, HeaderClaimingMoreThanTheLargestFrameIsRefusedBeforeAllocating) {
+    const fs::path huge = fs::path(LBMTRACE_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / "image" /
+                          "near_huge_ihdr.png";
+    const std::string message = input_error_message([&] { lbmtrace::read_image(huge); });
+    EXPECT_NE(message.find(huge.string()), std::string::npos) << message;
+    EXPECT_NE(message.find("60000 x 60000 pixels with 3 channels"), std::string::npos) << message;
+}
+
 TEST_F(ImageIoTest, MalformedImageIsRejected) {
     Image image = make_image(3);
     image.pixels.pop_back();
