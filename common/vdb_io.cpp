@@ -482,7 +482,8 @@ void write_float_grid(const fs::path& path, const std::string& grid_name,
 namespace {
 
 /// read_snapshot's work, in the child process.
-Snapshot read_snapshot_here(const fs::path& path, ChildStage& stage) {
+Snapshot read_snapshot_here(const fs::path& path, ChildStage& stage,
+                            const std::array<int, 3>* expected_cells) {
     auto file = open_vdb(path, stage);
     const openvdb::MetaMap::Ptr meta = file->getMetadata();
     if (!(*meta)[meta_cells]) {
@@ -495,6 +496,13 @@ Snapshot read_snapshot_here(const fs::path& path, ChildStage& stage) {
     if (cells.x() <= 0 || cells.y() <= 0 || cells.z() <= 0) {
         input_error(path, fmt::format("metadata 'cells' is ({}, {}, {}), expected positive counts",
                                       cells.x(), cells.y(), cells.z()));
+    }
+    if (expected_cells && (cells.x() != (*expected_cells)[0] || cells.y() != (*expected_cells)[1] ||
+                           cells.z() != (*expected_cells)[2])) {
+        input_error(path, fmt::format("holds {}x{}x{} cells (metadata 'cells'), but the scene has "
+                                      "{}x{}x{}",
+                                      cells.x(), cells.y(), cells.z(), (*expected_cells)[0],
+                                      (*expected_cells)[1], (*expected_cells)[2]));
     }
     if (std::int64_t(cells.x()) * cells.y() * cells.z() > max_dense_voxels) {
         input_error(path, fmt::format("metadata 'cells' is ({}, {}, {}): more than {} cells",
@@ -609,7 +617,15 @@ Snapshot snapshot_from_bytes(ChildInput& in) {
 
 Snapshot read_snapshot(const fs::path& path) {
     const std::string bytes = read_in_child(path, [&](ChildOutput& out, ChildStage& stage) {
-        write_snapshot_bytes(out, read_snapshot_here(path, stage));
+        write_snapshot_bytes(out, read_snapshot_here(path, stage, nullptr));
+    });
+    ChildInput in(bytes);
+    return snapshot_from_bytes(in);
+}
+
+Snapshot read_snapshot(const fs::path& path, const std::array<int, 3>& expected_cells) {
+    const std::string bytes = read_in_child(path, [&](ChildOutput& out, ChildStage& stage) {
+        write_snapshot_bytes(out, read_snapshot_here(path, stage, &expected_cells));
     });
     ChildInput in(bytes);
     return snapshot_from_bytes(in);

@@ -45,6 +45,10 @@ void write_snapshot(const std::filesystem::path& path, const Snapshot& snapshot)
 /// not an lbmtrace snapshot, a missing grid or metadata, a wrong type, a voxel outside the
 /// recorded cell counts, a NaN) throws InputError naming the file, the grid and the value.
 Snapshot read_snapshot(const std::filesystem::path& path);
+/// As above, for a file that must hold `expected_cells` (the scene's nx, ny, nz): other cell
+/// counts in its metadata are an InputError before any grid is read or any field allocated,
+/// so a corrupt header cannot claim gigabytes.
+Snapshot read_snapshot(const std::filesystem::path& path, const std::array<int, 3>& expected_cells);
 
 /// A scalar grid of any OpenVDB file, dense over its active voxels' bounding box.
 struct DenseFloatGrid {

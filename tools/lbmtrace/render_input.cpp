@@ -13,15 +13,8 @@ namespace lbmtrace::cli {
 Snapshot fill_snapshot(const Scene& scene, const std::string& volume_file,
                        std::optional<int> step) {
     if (!volume_file.empty()) {
-        Snapshot snapshot = read_snapshot(volume_file);
-        if (snapshot.nx != scene.cells.x || snapshot.ny != scene.cells.y ||
-            snapshot.nz != scene.cells.z) {
-            throw InputError(
-                fmt::format("--volume {}: grid fill is {}x{}x{} cells, but scene {} has {}x{}x{}",
-                            volume_file, snapshot.nx, snapshot.ny, snapshot.nz, scene.name,
-                            scene.cells.x, scene.cells.y, scene.cells.z));
-        }
-        return snapshot;
+        // The scene's cell counts, checked before the file's own claim is allocated.
+        return read_snapshot(volume_file, {scene.cells.x, scene.cells.y, scene.cells.z});
     }
     lbm::Simulation<double> simulation(scene);
     simulation.advance(step.value_or(0));
