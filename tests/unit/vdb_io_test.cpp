@@ -368,6 +368,30 @@ TEST_F(VdbIoTest, CorpusFilesThatCrashedTheReaderAreInputErrors) {
     EXPECT_EQ(lbmtrace::read_snapshot(path).fill, make_snapshot().fill);
 }
 
+// A header's cell counts are checked against the scene's before they are allocated: this
+// file claims 1024^3 cells (24 GB of dense fields) for a 4^3 scene.
+TEST_F(VdbIoTest, CellCountsOtherThanTheScenesAreRefusedBeforeReadingGrids) {
+    const fs::path path = directory_ / "claims_more.vdb";
+    lbmtrace::write_snapshot(path, lbmtrace::test::cube_snapshot(4));
+    openvdb::initialize();
+    {
+        openvdb::io::File file(path.string());
+        file.open();
+        openvdb::GridPtrVecPtr grids = file.getGrids();
+        openvdb::MetaMap::Ptr meta = file.getMetadata();
+        file.close();
+        meta->removeMeta("cells");
+        meta->insertMeta("cells", openvdb::Vec3IMetadata(openvdb::Vec3i(1024, 1024, 1024)));
+        openvdb::io::File(path.string()).write(*grids, *meta);
+    }
+    const std::string message = message_of([&] { lbmtrace::read_snapshot(path, {4, 4, 4}); });
+    EXPECT_TRUE(contains(message, path.string())) << message;
+    EXPECT_TRUE(contains(message,
+                         "holds 1024x1024x1024 cells (metadata 'cells'), but the scene "
+                         "has 4x4x4"))
+        << message;
+}
+
 TEST_F(VdbIoTest, FillOutsideZeroToOneIsAnInputError) {
     Snapshot s = make_snapshot();
     const fs::path path = directory_ / "s.vdb";
