@@ -28,3 +28,9 @@ if(TARGET crossval_tests)
     target_sources(crossval_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/lbmtrace/render_input.cpp
                                           ${PROJECT_SOURCE_DIR}/tools/lbmtrace/golden_frames.cpp)
 endif()
+
+# The fuzzing corpus runs through the fuzz targets' own code (tests/fuzz/fuzz_inputs.h).
+if(TARGET unit_tests)
+    target_sources(unit_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/fuzz/fuzz_inputs.cpp
+                                      ${PROJECT_SOURCE_DIR}/tools/lbmtrace/user_grid.cpp)
+endif()

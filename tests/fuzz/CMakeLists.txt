@@ -22,8 +22,9 @@ add_library(lbmtrace_fuzz_inputs STATIC
     ${PROJECT_SOURCE_DIR}/tools/lbmtrace/user_grid.cpp
     fuzz_inputs.cpp)
 target_include_directories(lbmtrace_fuzz_inputs PUBLIC ${PROJECT_SOURCE_DIR})
-target_compile_options(lbmtrace_fuzz_inputs PUBLIC -O1 -g ${fuzz_sanitizers}
-    -fsanitize-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/ubsan_ignore.txt
+# Frame pointers: ASan's fast unwinder then reaches the library frames that lsan.supp names.
+target_compile_options(lbmtrace_fuzz_inputs PUBLIC -O1 -g -fno-omit-frame-pointer
+    ${fuzz_sanitizers} -fsanitize-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/ubsan_ignore.txt
     PRIVATE -fsanitize=fuzzer-no-link)
 target_link_libraries(lbmtrace_fuzz_inputs
     PUBLIC glm::glm nlohmann_json::nlohmann_json fmt::fmt TBB::tbb

@@ -1,5 +1,6 @@
 #include "tests/fuzz/fuzz_inputs.h"
 
+#include <array>
 #include <exception>
 #include <stdexcept>
 #include <string>
@@ -78,26 +79,29 @@ void read_ray_log_input(std::string_view text) {
 
 void read_vdb_input(const std::filesystem::path& file) {
     std::exception_ptr first_error;
+    int accepted = 0;
     const auto attempt = [&](auto&& read) {
         try {
             read();
+            ++accepted;
         } catch (const InputError&) {
             if (!first_error) first_error = std::current_exception();
         }
     };
-    attempt([&] { (void)read_snapshot(file); });
+    // `render --volume` for a 4^3 scene (the seeds' cube) and for dam_a16 (corpus/snapshot/).
+    for (const std::array<int, 3>& cells : {std::array{4, 4, 4}, std::array{192, 40, 1}}) {
+        attempt([&] { (void)read_snapshot(file, cells); });
+    }
     std::vector<GridSummary> grids;
     attempt([&] { grids = list_grids(file); });
     static const Scene scene = parse_scene(
         nlohmann::json::parse(R"({"name": "fuzz", "domain": {"cells": [16, 16, 16]}})"), "fuzz");
-    // A handful of grids: each read is a process of its own.
-    for (std::size_t n = 0; n < grids.size() && n < 6; ++n) {
-        const GridSummary& grid = grids[n];
-        attempt([&] { (void)read_float_grid(file, grid.name); });  // refuses non-scalar ones
-        if (grid.value_type != "float" && grid.value_type != "double") continue;
-        attempt([&] { (void)cli::read_user_grid(scene, file.string(), grid.name, 0.5); });
+    // A few grids: each read is a process of its own. read_user_grid reads through
+    // read_float_grid, which refuses the non-scalar ones.
+    for (std::size_t n = 0; n < grids.size() && n < 3; ++n) {
+        attempt([&] { (void)cli::read_user_grid(scene, file.string(), grids[n].name, 0.5); });
     }
-    if (first_error) std::rethrow_exception(first_error);
+    if (accepted == 0 && first_error) std::rethrow_exception(first_error);
 }
 
 }  // namespace lbmtrace::fuzz

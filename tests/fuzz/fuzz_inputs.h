@@ -21,9 +21,12 @@ void read_image_input(const std::filesystem::path& file);
 /// must come back the same through ray_event_json (std::logic_error if it does not).
 void read_ray_log_input(std::string_view text);
 
-/// Every reader of VDB files: read_snapshot, list_grids, and each scalar grid listed through
-/// read_float_grid and `render --grid`'s read_user_grid on a 16^3 scene. Each read is tried on
-/// its own, so one refused read does not hide the next; InputError only after all ran.
+/// Every reader of VDB files the command line uses: read_snapshot as `render --volume` calls it
+/// (for a 4^3 scene and for dam_a16's 192 x 40 x 1), list_grids, and the first three grids
+/// listed through `render --grid`'s read_user_grid (read_float_grid, then placed on a 16^3
+/// scene). Each read is tried on
+/// its own, so one refused read does not hide the next; the first InputError is thrown after
+/// all ran, when none of them read the file.
 void read_vdb_input(const std::filesystem::path& file);
 
 }  // namespace lbmtrace::fuzz

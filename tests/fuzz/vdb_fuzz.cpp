@@ -10,10 +10,11 @@
 //    here, in the parent;
 //  - a sanitizer report ends the child through our death callback, which marks a shared page
 //    when the report is in this executable's code (lbmtrace's, and the OpenVDB templates it
-//    instantiates) rather than in Debian's uninstrumented libopenvdb; the parent then aborts,
-//    and libFuzzer keeps the input as a crash;
+//    instantiates) rather than in Debian's uninstrumented libraries (libopenvdb, or libstdc++
+//    called by it); the parent then aborts, and libFuzzer keeps the input as a crash;
 //  - the child is killed when this process exits (a timeout here must not leave it running).
 #include <dlfcn.h>
+#include <link.h>
 #include <pthread.h>
 #include <sanitizer/asan_interface.h>
 #include <sanitizer/common_interface_defs.h>
@@ -41,21 +42,40 @@ struct ChildReport {
 };
 ChildReport* child_report = nullptr;
 
-bool in_this_executable(const void* pc) {
+/// Whether `pc` lies in this executable's own code: not in a shared library, and not in one of
+/// the symbols the executable exports, which are the sanitizers' runtime and interceptors (our
+/// code is not exported).
+bool in_our_code(const void* pc, bool* in_runtime = nullptr) {
     Dl_info where{}, self{};
-    if (!dladdr(pc, &where) || !dladdr(reinterpret_cast<const void*>(&in_this_executable), &self))
+    void* entry = nullptr;  // the ElfW(Sym) of the exported symbol found, if any
+    if (!dladdr1(pc, &where, &entry, RTLD_DL_SYMENT) ||
+        !dladdr(reinterpret_cast<const void*>(&child_report), &self) || !where.dli_fname ||
+        !self.dli_fname || std::strcmp(where.dli_fname, self.dli_fname) != 0)
         return false;
-    return where.dli_fname && self.dli_fname && std::strcmp(where.dli_fname, self.dli_fname) == 0;
+    const auto address = reinterpret_cast<std::uintptr_t>(pc);
+    const auto start = reinterpret_cast<std::uintptr_t>(where.dli_saddr);
+    const auto* symbol = static_cast<const ElfW(Sym)*>(entry);
+    const bool exported =
+        symbol && where.dli_saddr && address >= start && address < start + symbol->st_size;
+    if (in_runtime) *in_runtime = exported;
+    return !exported;
 }
 
 void child_death() {
-    // UBSan reports come only from instrumented code, which is ours. An ASan report without a
-    // program counter (a bad free, say) follows the heap damage OpenVDB's reader does.
+    // UBSan reports come only from instrumented code, which is ours. An ASan report found by an
+    // interceptor (memcpy, say) is the caller's: one frame up, which the runtime's frame pointer
+    // gives. A report without a program counter (a bad free, say) follows heap damage that
+    // OpenVDB's reader did.
     bool ours = true;
     const char* what = "undefined behaviour";
     if (__asan_report_present()) {
         const void* pc = reinterpret_cast<const void*>(__asan_get_report_pc());
-        ours = pc != nullptr && in_this_executable(pc);
+        bool in_runtime = false;
+        ours = pc != nullptr && in_our_code(pc, &in_runtime);
+        if (in_runtime) {
+            const auto* frame = static_cast<void* const*>(__asan_get_report_bp());
+            ours = frame != nullptr && in_our_code(frame[1]);
+        }
         what = __asan_get_report_description();
     }
     if (ours) {
