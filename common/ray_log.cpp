@@ -11,6 +11,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "common/render_settings.h"  // max_tracer_depth
+
 namespace lbmtrace {
 
 namespace {
@@ -237,7 +239,8 @@ const std::vector<std::string>& ray_event_fields(RayEventKind kind) {
 }
 
 std::string format_ray_event(const RayEvent& e) {
-    const std::string indent(std::size_t(2 * std::max(0, e.level - 1)), ' ');
+    const std::string indent(std::size_t(2 * std::max<std::int64_t>(0, std::int64_t(e.level) - 1)),
+                             ' ');
     std::string body;
     switch (e.kind) {
         case RayEventKind::camera_ray:
@@ -341,6 +344,10 @@ RayEvent parse_ray_event_json(std::string_view line) {
     e.kind = *kind;
     if (!j.contains("level")) throw std::invalid_argument("ray event: no \"level\"");
     e.level = to_int(j["level"], "level");
+    // The camera ray is level 1; a ray past the deepest tracer (depth_limit) one more.
+    if (e.level < 1 || e.level > max_tracer_depth + 1)
+        throw std::invalid_argument(
+            fmt::format("ray event: level {} is outside [1, {}]", e.level, max_tracer_depth + 1));
     for (const std::string& f : ray_event_fields(e.kind)) {
         if (!j.contains(f))
             throw std::invalid_argument(fmt::format("ray event: {} without field \"{}\"", name, f));

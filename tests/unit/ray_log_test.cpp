@@ -101,8 +101,16 @@ TEST(RayLog, EveryKindRoundTripsThroughJson) {
                  std::invalid_argument);
     EXPECT_THROW(parse_ray_event_json(R"({"kind": "depth_limit", "level": -2147483649})"),
                  std::invalid_argument);
-    EXPECT_EQ(parse_ray_event_json(R"({"kind": "depth_limit", "level": -2147483648})").level,
-              INT_MIN);
+    // Found by the ray_log fuzz target (corpus/ray_log/crash_level_int_min.jsonl): level
+    // INT_MIN overflowed the indentation in format_ray_event. Levels are 1 (camera ray) to one
+    // past the deepest tracer.
+    EXPECT_THROW(parse_ray_event_json(R"({"kind": "depth_limit", "level": -2147483648})"),
+                 std::invalid_argument);
+    EXPECT_THROW(parse_ray_event_json(R"({"kind": "depth_limit", "level": 0})"),
+                 std::invalid_argument);
+    EXPECT_EQ(parse_ray_event_json(R"({"kind": "depth_limit", "level": 33})").level, 33);
+    EXPECT_THROW(parse_ray_event_json(R"({"kind": "depth_limit", "level": 34})"),
+                 std::invalid_argument);
 }
 
 std::optional<glm::ivec2> find_pixel(const Tracer<double>& tracer, HitKind kind) {
