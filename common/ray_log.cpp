@@ -1,13 +1,17 @@
 #include "common/ray_log.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <stdexcept>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
+
+#include "common/render_settings.h"  // max_tracer_depth
 
 namespace lbmtrace {
 
@@ -88,10 +92,18 @@ glm::dvec3 to_vec(const json& j, const std::string& field) {
     return {to_number(j[0], field), to_number(j[1], field), to_number(j[2], field)};
 }
 
+/// Whether `j` is an integer that int holds: get<int>() would wrap a larger one silently.
+bool is_int(const json& j) {
+    if (j.is_number_unsigned()) return j.get<std::uint64_t>() <= std::uint64_t(INT_MAX);
+    if (!j.is_number_integer()) return false;
+    const auto v = j.get<std::int64_t>();
+    return v >= INT_MIN && v <= INT_MAX;
+}
+
 int to_int(const json& j, const std::string& field) {
-    if (!j.is_number_integer())
-        throw std::invalid_argument(
-            fmt::format("ray event: field {}: {} is not an integer", field, j.dump()));
+    if (!is_int(j))
+        throw std::invalid_argument(fmt::format(
+            "ray event: field {}: {} is not an integer in int's range", field, j.dump()));
     return j.get<int>();
 }
 
@@ -227,7 +239,8 @@ const std::vector<std::string>& ray_event_fields(RayEventKind kind) {
 }
 
 std::string format_ray_event(const RayEvent& e) {
-    const std::string indent(std::size_t(2 * std::max(0, e.level - 1)), ' ');
+    const std::string indent(std::size_t(2 * std::max<std::int64_t>(0, std::int64_t(e.level) - 1)),
+                             ' ');
     std::string body;
     switch (e.kind) {
         case RayEventKind::camera_ray:
@@ -321,7 +334,8 @@ RayEvent parse_ray_event_json(std::string_view line) {
     json j;
     try {
         j = json::parse(line);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {
+        // parse_error for a syntax error, out_of_range for a number past a double's range.
         throw std::invalid_argument(fmt::format("ray event: not JSON: {}", e.what()));
     }
     if (!j.is_object()) throw std::invalid_argument("ray event: not a JSON object");
@@ -334,6 +348,10 @@ RayEvent parse_ray_event_json(std::string_view line) {
     e.kind = *kind;
     if (!j.contains("level")) throw std::invalid_argument("ray event: no \"level\"");
     e.level = to_int(j["level"], "level");
+    // The camera ray is level 1; a ray past the deepest tracer (depth_limit) one more.
+    if (e.level < 1 || e.level > max_tracer_depth + 1)
+        throw std::invalid_argument(
+            fmt::format("ray event: level {} is outside [1, {}]", e.level, max_tracer_depth + 1));
     for (const std::string& f : ray_event_fields(e.kind)) {
         if (!j.contains(f))
             throw std::invalid_argument(fmt::format("ray event: {} without field \"{}\"", name, f));

@@ -4,6 +4,7 @@
 #include "common/ray_log.h"
 
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -90,6 +91,25 @@ TEST(RayLog, EveryKindRoundTripsThroughJson) {
     EXPECT_THROW(parse_ray_event_json("{\"kind\": \"warp\", \"level\": 1}"), std::invalid_argument);
     EXPECT_THROW(parse_ray_event_json("{\"kind\": \"root\", \"level\": 1}"), std::invalid_argument);
     EXPECT_THROW(parse_ray_event_json("not json"), std::invalid_argument);
+    // A number past a double's range escaped as nlohmann's out_of_range (ray_log fuzz target,
+    // corpus/ray_log/crash_number_overflow.jsonl).
+    EXPECT_THROW(parse_ray_event_json(R"({"kind": "depth_limit", "level": 1e999})"),
+                 std::invalid_argument);
+    // An integer past int's range wrapped silently.
+    EXPECT_THROW(parse_ray_event_json(R"({"kind": "depth_limit", "level": 3000000000})"),
+                 std::invalid_argument);
+    EXPECT_THROW(parse_ray_event_json(R"({"kind": "depth_limit", "level": -2147483649})"),
+                 std::invalid_argument);
+    // Found by the ray_log fuzz target (corpus/ray_log/crash_level_int_min.jsonl): level
+    // INT_MIN overflowed the indentation in format_ray_event. Levels are 1 (camera ray) to one
+    // past the deepest tracer.
+    EXPECT_THROW(parse_ray_event_json(R"({"kind": "depth_limit", "level": -2147483648})"),
+                 std::invalid_argument);
+    EXPECT_THROW(parse_ray_event_json(R"({"kind": "depth_limit", "level": 0})"),
+                 std::invalid_argument);
+    EXPECT_EQ(parse_ray_event_json(R"({"kind": "depth_limit", "level": 33})").level, 33);
+    EXPECT_THROW(parse_ray_event_json(R"({"kind": "depth_limit", "level": 34})"),
+                 std::invalid_argument);
 }
 
 std::optional<glm::ivec2> find_pixel(const Tracer<double>& tracer, HitKind kind) {
