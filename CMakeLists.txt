@@ -21,6 +21,21 @@ if(LBMTRACE_NATIVE)
     add_compile_options(-march=native)
 endif()
 
+# Sanitizer builds (tools/test --sanitize): our targets only; the Debian libraries they link stay
+# uninstrumented, which is why tools/sanitizers/*.supp may name them (and nothing of ours).
+set(LBMTRACE_SANITIZE "" CACHE STRING "Sanitizer build: address (ASan + UBSan), thread (TSan) or empty")
+set_property(CACHE LBMTRACE_SANITIZE PROPERTY STRINGS "" address thread)
+if(LBMTRACE_SANITIZE STREQUAL "address")
+    set(sanitize_flags -fsanitize=address,undefined -fno-omit-frame-pointer
+                       -fno-sanitize-recover=undefined)
+elseif(LBMTRACE_SANITIZE STREQUAL "thread")
+    set(sanitize_flags -fsanitize=thread -fno-omit-frame-pointer)
+elseif(NOT LBMTRACE_SANITIZE STREQUAL "")
+    message(FATAL_ERROR "LBMTRACE_SANITIZE is '${LBMTRACE_SANITIZE}'; expected address, thread or empty")
+endif()
+add_compile_options(${sanitize_flags})
+add_link_options(${sanitize_flags})
+
 # Dependencies: Debian 12 packages only (tools/bootstrap installs them).
 find_package(TBB REQUIRED)
 find_package(fmt REQUIRED)
