@@ -52,6 +52,9 @@ TEST(ChildProcess, ADyingChildIsReportedWithItsStage) {
         lbmtrace::run_in_child_process([](ChildOutput& out, ChildStage& stage) {
             out.value(1);  // a partial result must not be taken for a whole one
             stage.set("grid 'density'");
+            // The default action, as for a reader that corrupts memory: a sanitizer's handler
+            // would turn the signal into a report and an exit status.
+            std::signal(SIGSEGV, SIG_DFL);
             std::raise(SIGSEGV);
         });
         FAIL() << "nothing thrown";
