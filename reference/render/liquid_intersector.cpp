@@ -10,6 +10,18 @@
 
 namespace lbmtrace::render {
 
+namespace {
+
+/// A walk's event of `kind` in `dual_cell` (its level is the caller's, see LevelledEvents).
+RayEvent walk_event(RayEventKind kind, const glm::ivec3& dual_cell) {
+    RayEvent e;
+    e.kind = kind;
+    e.cell = dual_cell;
+    return e;
+}
+
+}  // namespace
+
 template <class T>
 LiquidVolumeIntersector<T>::LiquidVolumeIntersector(Volume<T> volume,
                                                     const VolumePlacement& placement, T iso,
@@ -48,9 +60,7 @@ std::optional<VolumeHit<T>> LiquidVolumeIntersector<T>::intersect_cells(const Dd
         const std::array<T, 8> corners = volume_.corners(crossing.dual_cell);
         const bool candidate = value_range(corners).contains(iso_);
         if constexpr (Events::enabled) {
-            RayEvent cell;
-            cell.kind = RayEventKind::dual_cell;
-            cell.cell = crossing.dual_cell;
+            RayEvent cell = walk_event(RayEventKind::dual_cell, crossing.dual_cell);
             cell.t_in = double(crossing.t_in);
             cell.t_out = double(crossing.t_out);
             for (std::size_t i = 0; i < 8; ++i) cell.corners[i] = double(corners[i]);
@@ -72,12 +82,10 @@ std::optional<VolumeHit<T>> LiquidVolumeIntersector<T>::intersect_cells(const Dd
         hit.kind = root.kind;
         found = hit;
         if constexpr (Events::enabled) {
-            RayEvent event;
-            event.kind = RayEventKind::root;
-            event.cell = crossing.dual_cell;
-            event.t = double(hit.t);
-            event.detail = root_kind_name(root.kind);
-            events.push_back(std::move(event));
+            RayEvent found_root = walk_event(RayEventKind::root, crossing.dual_cell);
+            found_root.t = double(hit.t);
+            found_root.detail = root_kind_name(root.kind);
+            events.push_back(std::move(found_root));
         }
         return WalkControl::stop;
     };
