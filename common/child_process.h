@@ -65,7 +65,9 @@ class ChildInput {
         const auto size = value<std::uint64_t>();
         if (size > rest_.size() / sizeof(T)) too_short(size * sizeof(T));
         std::vector<T> v(size);
-        std::memcpy(v.data(), take(size * sizeof(T)), size * sizeof(T));
+        // An empty vector's data() may be null, and memcpy from or to null is undefined even
+        // for 0 bytes (UBSan found it).
+        if (size > 0) std::memcpy(v.data(), take(size * sizeof(T)), size * sizeof(T));
         return v;
     }
 
