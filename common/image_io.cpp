@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iterator>
 #include <stdexcept>
 
 #include <OpenImageIO/imagebuf.h>
@@ -57,6 +60,130 @@ void write_with_oiio(const fs::path& temporary, const fs::path& target, const OI
         !out->close()) {
         throw InputError(
             fmt::format("{}: cannot write image: {}", target.string(), oiio_error(out.get())));
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// EXR header. OpenEXR 3.1 trusts an attribute's size: a 626-byte file whose attribute claimed
+// 1.7 GB kept OpenImageIO's reader busy for seconds (9 s under ASan) before it failed. The
+// header is walked here before OpenImageIO opens the file; OpenEXR's own checks do the rest.
+
+constexpr std::uint32_t exr_magic = 20000630;
+constexpr std::uint32_t exr_tiled_flag = 0x200, exr_long_names_flag = 0x400,
+                        exr_multipart_flag = 0x1000;
+
+/// Scanlines per chunk of each OpenEXR compression (none, rle, zips, zip, piz, pxr24, b44,
+/// b44a, dwaa, dwab): the line offset table has one entry per chunk.
+int exr_lines_per_chunk(std::uint8_t compression) {
+    constexpr int lines[] = {1, 1, 1, 16, 32, 16, 32, 32, 32, 256};
+    return compression < std::size(lines) ? lines[compression] : 1;
+}
+
+/// InputError unless every attribute of `path`'s EXR header(s) fits the file, the data window
+/// holds at most `max_pixels` pixels and the offset table (8 bytes a chunk) fits after the
+/// header. Files without EXR's magic number are left to OpenImageIO.
+void check_exr_header(const fs::path& path, std::int64_t max_pixels) {
+    // Read piecewise: a valid EXR's pixels can be gigabytes, its header is small.
+    std::ifstream file(path, std::ios::binary);
+    std::error_code error;
+    const std::uint64_t size = fs::file_size(path, error);
+    if (error || !file) return;  // OpenImageIO reports what cannot be opened
+    auto bytes_at = [&](std::uint64_t at, std::size_t count) {
+        std::string bytes(std::size_t(std::min<std::uint64_t>(count, size - std::min(at, size))),
+                          '\0');
+        file.clear();
+        file.seekg(std::streamoff(at));
+        file.read(bytes.data(), std::streamsize(bytes.size()));
+        return bytes;
+    };
+    auto int32_at = [&](std::uint64_t at) {
+        std::int32_t v = 0;
+        const std::string bytes = bytes_at(at, sizeof v);
+        std::memcpy(&v, bytes.data(), bytes.size());
+        return v;
+    };
+    if (size < 8 || std::uint32_t(int32_at(0)) != exr_magic) return;
+    auto corrupt = [&](std::uint64_t at, const std::string& what) {
+        throw InputError(
+            fmt::format("{}: is a corrupt EXR file: {} at byte {} (the file has {} "
+                        "bytes)",
+                        path.string(), what, at, size));
+    };
+    const auto flags = std::uint32_t(int32_at(4));
+    const std::size_t max_name = (flags & exr_long_names_flag) ? 255 : 31;
+    std::uint64_t at = 8;
+    // Reads a NUL-terminated name of at most max_name characters.
+    auto name_at = [&](const char* what) {
+        std::string name = bytes_at(at, max_name + 1);
+        const std::size_t length = name.find('\0');
+        if (length == std::string::npos) {
+            corrupt(at, fmt::format("{} is not a string of at most {} characters", what, max_name));
+        }
+        name.resize(length);
+        at += length + 1;
+        return name;
+    };
+    std::int64_t chunks = 0;
+    for (int part = 0;; ++part) {
+        if (at >= size) corrupt(at, fmt::format("header {} is cut short", part));
+        if (bytes_at(at, 1)[0] == '\0') {  // an empty header ends a multipart file's list
+            if (part > 0) break;
+            corrupt(at, "the header has no attributes");
+        }
+        std::int64_t pixels = 0, lines_per_chunk = 1, chunk_count = -1, tile_width = 0,
+                     tile_height = 0, width = 0, height = 0;
+        bool tiled = (flags & exr_tiled_flag) != 0;
+        while (at < size && bytes_at(at, 1)[0] != '\0') {
+            const std::string name = name_at("an attribute name");
+            const std::string type = name_at(fmt::format("attribute '{}''s type", name).c_str());
+            if (size - at < 4) corrupt(at, fmt::format("attribute '{}' has no size", name));
+            const std::int32_t value_size = int32_at(at);
+            at += 4;
+            if (value_size < 0 || std::uint64_t(value_size) > size - at) {
+                corrupt(at, fmt::format("attribute '{}' (type '{}') claims {} bytes, {} are left",
+                                        name, type, value_size, size - at));
+            }
+            if (name == "dataWindow" && type == "box2i" && value_size == 16) {
+                const std::int64_t x_min = int32_at(at), y_min = int32_at(at + 4),
+                                   x_max = int32_at(at + 8), y_max = int32_at(at + 12);
+                width = x_max - x_min + 1;
+                height = y_max - y_min + 1;
+                pixels = width * height;
+                if (width <= 0 || height <= 0 || pixels > max_pixels) {
+                    corrupt(at, fmt::format("dataWindow ({}, {})..({}, {}) is {} x {} pixels; "
+                                            "expected 1 to {} pixels",
+                                            x_min, y_min, x_max, y_max, width, height, max_pixels));
+                }
+            } else if (name == "compression" && type == "compression" && value_size == 1) {
+                lines_per_chunk = exr_lines_per_chunk(std::uint8_t(bytes_at(at, 1)[0]));
+            } else if (name == "chunkCount" && type == "int" && value_size == 4) {
+                chunk_count = int32_at(at);
+            } else if (name == "tiles" && type == "tiledesc" && value_size == 9) {
+                tile_width = std::uint32_t(int32_at(at));
+                tile_height = std::uint32_t(int32_at(at + 4));
+            } else if (name == "type" && type == "string") {
+                tiled = bytes_at(at, std::size_t(value_size)) == "tiledimage";
+            }
+            at += std::uint64_t(value_size);
+        }
+        if (at >= size) corrupt(at, fmt::format("header {} is cut short", part));
+        ++at;  // the header's closing NUL
+        if (pixels == 0) corrupt(at, fmt::format("header {} has no dataWindow", part));
+        // The chunk count a part declares, or at least the chunks of its first level.
+        if (chunk_count < -1) corrupt(at, fmt::format("chunkCount {} is negative", chunk_count));
+        if (chunk_count < 0) {
+            chunk_count = tiled && tile_width > 0 && tile_height > 0
+                              ? ((width + tile_width - 1) / tile_width) *
+                                    ((height + tile_height - 1) / tile_height)
+                              : (height + lines_per_chunk - 1) / lines_per_chunk;
+        }
+        chunks += chunk_count;
+        if (!(flags & exr_multipart_flag)) break;
+    }
+    if (std::uint64_t(chunks) > (size - std::min(at, size)) / 8) {
+        corrupt(at, fmt::format("its headers claim {} chunks, more than the {} bytes after them "
+                                "can index (8 bytes a chunk)",
+                                chunks, size - std::min(at, size)));
     }
 }
 
@@ -120,6 +247,7 @@ void write_image(const fs::path& path, const Image& image, const ImageWriteOptio
 Image read_image(const fs::path& path) {
     std::error_code error;
     if (!fs::exists(path, error)) throw InputError(fmt::format("{}: no such file", path.string()));
+    check_exr_header(path, max_image_values);
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);  // keep straight alpha as stored
     auto in = OIIO::ImageInput::open(path.string(), &config);

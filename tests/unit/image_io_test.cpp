@@ -4,6 +4,8 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <string>
@@ -175,6 +177,41 @@ TEST_F(ImageIoTest, HeaderClaimingMoreThanTheLargestFrameIsRefusedBeforeAllocati
     const std::string message = input_error_message([&] { lbmtrace::read_image(huge); });
     EXPECT_NE(message.find(huge.string()), std::string::npos) << message;
     EXPECT_NE(message.find("60000 x 60000 pixels with 3 channels"), std::string::npos) << message;
+}
+
+// Found with the image fuzz target: attribute 'ring' of this 626-byte EXR claims 1768882176
+// bytes. OpenEXR trusted it: 1.1 s in OpenImageIO's reader (6 to 9 s under ASan, over
+// libFuzzer's 10 s limit) before it failed. The header walk refuses it before OpenImageIO opens
+// the file, in less than a valid EXR of the same size (626 bytes) takes to read.
+TEST_F(ImageIoTest, ExrAttributeLargerThanTheFileIsRefusedBeforeOpenImageIOReadsIt) {
+    const fs::path corpus = fs::path(LBMTRACE_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / "image";
+    const fs::path valid = corpus / "y_float_none.exr",
+                   corrupt = corpus / "image_timeout_3f8f0933.exr";
+    ASSERT_EQ(fs::file_size(valid), fs::file_size(corrupt));
+    auto best_of_three = [](const std::function<void()>& f) {
+        double best = 1e30;
+        for (int n = 0; n < 3; ++n) {
+            const auto start = std::chrono::steady_clock::now();
+            f();
+            best = std::min(
+                best,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+        }
+        return best;
+    };
+    const double valid_seconds = best_of_three([&] { lbmtrace::read_image(valid); });
+    std::string message;
+    const double corrupt_seconds = best_of_three(
+        [&] { message = input_error_message([&] { lbmtrace::read_image(corrupt); }); });
+    EXPECT_NE(message.find(corrupt.string()), std::string::npos) << message;
+    EXPECT_NE(message.find("attribute 'ring'"), std::string::npos) << message;
+    EXPECT_NE(message.find("claims 1768882176 bytes, 352 are left"), std::string::npos) << message;
+    // Refusing reads a few header bytes; reading the valid file parses the same header and its
+    // pixels. The bound is the valid read's time: a margin of 1x, still a thousand times below
+    // the 1.1 s OpenImageIO spent on the file.
+    std::printf("refused in %.6f s; bound: a valid %ju-byte EXR's read, %.6f s\n", corrupt_seconds,
+                std::uintmax_t(fs::file_size(valid)), valid_seconds);
+    EXPECT_LT(corrupt_seconds, valid_seconds);
 }
 
 TEST_F(ImageIoTest, MalformedImageIsRejected) {
