@@ -127,7 +127,10 @@ void check_exr_header(const fs::path& path, std::int64_t max_pixels) {
     for (int part = 0;; ++part) {
         if (at >= size) corrupt(at, fmt::format("header {} is cut short", part));
         if (bytes_at(at, 1)[0] == '\0') {  // an empty header ends a multipart file's list
-            if (part > 0) break;
+            if (part > 0) {
+                ++at;
+                break;
+            }
             corrupt(at, "the header has no attributes");
         }
         std::int64_t pixels = 0, lines_per_chunk = 1, chunk_count = -1, tile_width = 0,
