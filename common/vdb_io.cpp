@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <mutex>
 #include <set>
 #include <stdexcept>
@@ -153,6 +154,65 @@ class LayoutReader {
     std::uint64_t size_ = 0, offset_ = 0;
 };
 
+/// Walks grid `name`'s compression flags and metadata (OpenVDB's MetaMap::readMeta: a count,
+/// then per entry a name, a type name, a size and the value), which lie between its start and
+/// its data block. OpenVDB allocates what each size claims, and the delayed-load entry's leaf
+/// count (io::DelayedLoadMetadata::readValue): a 10 KB file claiming 1.5 billion leaves took
+/// 1.55 GB and 14 s to refuse. Every size must fit before the data block, and the leaf count
+/// within the data block (each leaf's buffer takes a byte at least).
+void check_grid_metadata(LayoutReader& in, const fs::path& path, const std::string& name,
+                         std::uint64_t block_start, std::uint64_t grid_end) {
+    auto left = [&] { return block_start - std::min(in.offset(), block_start); };
+    auto refuse = [&](const std::string& field, std::uint64_t value, std::uint64_t room) {
+        input_error(path, fmt::format("grid '{}' is corrupt: {} is {}, but {} bytes are left "
+                                      "before its data block at byte {}",
+                                      name, field, value, room, block_start));
+    };
+    in.value<std::uint32_t>("a grid's compression flags");
+    // Each entry holds two string lengths and a size at least: 12 bytes.
+    const auto entries = in.value<std::uint32_t>("a grid's metadata count");
+    if (in.offset() > block_start || entries > left() / 12) {
+        refuse("its metadata count", entries, left());
+    }
+    for (std::uint32_t n = 0; n < entries; ++n) {
+        const std::string entry = in.text("a grid metadata name");
+        const std::string type = in.text("a grid metadata type");
+        const auto size = in.value<std::uint32_t>("a grid metadata size");
+        if (in.offset() > block_start || size > left()) {
+            refuse(fmt::format("the size of metadata '{}' ({})", entry, type), size, left());
+        }
+        const std::uint64_t value_end = in.offset() + size;
+        if (type == "__delayedload" && size > 0) {
+            // count, then per-leaf masks (int8) and compressed sizes (int64), each block either
+            // raw (size field 0) or compressed (its byte count first).
+            auto value_left = [&] { return value_end - std::min(in.offset(), value_end); };
+            const std::string field = fmt::format("metadata '{}' ({})", entry, type);
+            if (size < 8) refuse(field + "'s size", size, left());
+            const auto leaves = in.value<std::uint32_t>("a delayed-load leaf count");
+            if (leaves > grid_end - block_start) {
+                input_error(path, fmt::format("grid '{}' is corrupt: {} claims {} leaves, more "
+                                              "than its {}-byte data block can hold",
+                                              name, field, leaves, grid_end - block_start));
+            }
+            for (const std::uint64_t bytes_per_leaf : {1, 8}) {
+                if (value_left() < 4) break;  // the compressed sizes are optional
+                const auto stored = in.value<std::uint32_t>("a delayed-load block size");
+                if (bytes_per_leaf == 8 && stored == std::numeric_limits<std::uint32_t>::max()) {
+                    break;
+                }
+                const std::uint64_t bytes = stored > 0 ? stored : leaves * bytes_per_leaf;
+                if (bytes > value_left()) {
+                    refuse(field + fmt::format("'s {} block size",
+                                               bytes_per_leaf == 1 ? "mask" : "compressed-size"),
+                           bytes, value_left());
+                }
+                in.skip(bytes, "a delayed-load block");
+            }
+        }
+        in.seek(value_end);
+    }
+}
+
 /// Walks the header, the file metadata and the grid descriptors of `path` (format 222 and
 /// later, with grid offsets, as every OpenVDB since 3.0 writes); other layouts are left to
 /// OpenVDB alone. InputError for anything that cannot fit the file.
@@ -214,6 +274,8 @@ void check_layout(const fs::path& path) {
                                     "has {} bytes (truncated?)",
                                     name, grid_end, in.size()));
         }
+        in.seek(std::uint64_t(grid_start));
+        check_grid_metadata(in, path, name, std::uint64_t(block_start), std::uint64_t(grid_end));
         in.seek(std::uint64_t(grid_end));
     }
 }

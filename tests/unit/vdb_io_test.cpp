@@ -5,7 +5,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -390,6 +392,70 @@ TEST_F(VdbIoTest, CellCountsOtherThanTheScenesAreRefusedBeforeReadingGrids) {
                          "holds 1024x1024x1024 cells (metadata 'cells'), but the scene "
                          "has 4x4x4"))
         << message;
+}
+
+// Found with the vdb fuzz target: grid 'surface''s delayed-load metadata in this mutated
+// grid_level_set.vdb claims 1540424961 leaves. OpenVDB's readAllGridMetadata allocated them:
+// the reader's child took 14 s and 1.55 GB (over 10 s under ASan) before the InputError. The
+// layout walk refuses it before OpenVDB opens the file.
+TEST_F(VdbIoTest, DelayedLoadLeafCountPastTheGridsDataIsRefusedBeforeOpenVdbReadsIt) {
+    const fs::path corpus = fs::path(LBMTRACE_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / "vdb";
+    const fs::path valid = corpus / "grid_level_set.vdb",
+                   corrupt = corpus / "vdb_timeout_034fcbcd.vdb";
+    auto seconds_of = [](const std::function<void()>& f) {
+        const auto start = std::chrono::steady_clock::now();
+        f();
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
+    double valid_seconds = 1e30;
+    for (int n = 0; n < 3; ++n) {
+        valid_seconds = std::min(
+            valid_seconds, seconds_of([&] { EXPECT_EQ(lbmtrace::list_grids(valid).size(), 1u); }));
+    }
+    std::string message;
+    double corrupt_seconds = 1e30;
+    for (int n = 0; n < 3; ++n) {
+        corrupt_seconds = std::min(corrupt_seconds, seconds_of([&] {
+                                       message = message_of([&] { lbmtrace::list_grids(corrupt); });
+                                   }));
+    }
+    EXPECT_TRUE(contains(message, corrupt.string())) << message;
+    EXPECT_TRUE(contains(message, "grid 'surface'")) << message;
+    EXPECT_TRUE(contains(message,
+                         "metadata 'file_delayed_load' (__delayedload) claims "
+                         "1540424961 leaves"))
+        << message;
+    // Both fork a reader child; the valid file's child also runs OpenVDB's whole read. Bound:
+    // three times the valid listing (best of three each; the margin covers a loaded machine's
+    // fork), against 14 s.
+    std::printf("refused in %.4f s; bound: 3 x a valid %ju-byte grid's listing (%.4f s) = %.4f s\n",
+                corrupt_seconds, std::uintmax_t(fs::file_size(valid)), valid_seconds,
+                3 * valid_seconds);
+    EXPECT_LT(corrupt_seconds, 3 * valid_seconds);
+}
+
+// The metadata walk accepts what OpenVDB writes: the fuzz seeds, the golden volumes, and a
+// grid written by python3-openvdb (corpus/vdb/grid_pyopenvdb.vdb).
+TEST_F(VdbIoTest, ValidFilesPassTheMetadataWalk) {
+    const fs::path source = LBMTRACE_SOURCE_DIR;
+    std::vector<fs::path> files;
+    for (const auto& entry : fs::directory_iterator(source / "tests" / "fuzz" / "corpus" / "vdb")) {
+        const std::string name = entry.path().filename().string();
+        if (name.rfind("grid_", 0) == 0 || name.rfind("snapshot_", 0) == 0) files.push_back(entry);
+    }
+    for (const auto& scene : fs::directory_iterator(source / "golden")) {
+        if (!scene.is_directory()) continue;
+        for (const auto& entry : fs::directory_iterator(scene)) {
+            if (entry.path().extension() == ".vdb") files.push_back(entry);
+        }
+    }
+    EXPECT_GE(files.size(), 11u);
+    for (const fs::path& path : files) {
+        std::vector<lbmtrace::GridSummary> grids;
+        EXPECT_NO_THROW(grids = lbmtrace::list_grids(path)) << path;
+        EXPECT_FALSE(grids.empty()) << path;
+        std::printf("%s: %zu grids\n", path.filename().string().c_str(), grids.size());
+    }
 }
 
 TEST_F(VdbIoTest, FillOutsideZeroToOneIsAnInputError) {
