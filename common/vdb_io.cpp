@@ -213,6 +213,69 @@ void check_grid_metadata(LayoutReader& in, const fs::path& path, const std::stri
     }
 }
 
+/// Bytes of a tree's value type, from the grid type ("Tree_float_5_4_3"); 0 for types the
+/// topology walk leaves to OpenVDB.
+std::uint64_t tree_value_size(const std::string& grid_type) {
+    const std::string prefix = "Tree_";
+    if (grid_type.rfind(prefix, 0) != 0) return 0;
+    const std::string value =
+        grid_type.substr(prefix.size(), grid_type.find('_', prefix.size()) - prefix.size());
+    for (const auto& [name, size] : {std::pair<const char*, std::uint64_t>{"float", 4},
+                                     {"double", 8},
+                                     {"int32", 4},
+                                     {"int64", 8},
+                                     {"vec3s", 12},
+                                     {"vec3d", 24},
+                                     {"vec3i", 12}}) {
+        if (value == name) return size;
+    }
+    return 0;
+}
+
+/// Walks grid `name`'s transform and its root node's tiles. RootNode::readTopology reads each
+/// tile's active flag straight into a bool: a root claiming millions of tiles (found by the vdb
+/// fuzz target) made it read past the data and load garbage as a bool (undefined behaviour),
+/// and so would a flag byte other than 0 or 1. Stops, leaving the rest to OpenVDB, at a map
+/// type or value type whose size it does not know.
+void check_root_tiles(LayoutReader& in, const fs::path& path, const std::string& name,
+                      const std::string& grid_type, std::uint64_t block_start) {
+    const std::uint64_t value_size = tree_value_size(grid_type);
+    if (value_size == 0) return;
+    // Bytes of each map's fields (math/Maps.h, read()): Mat4d, or Vec3d each.
+    const std::string map = in.text("a grid's transform type");
+    std::uint64_t map_size = 0;
+    for (const auto& [type, size] : {std::pair<const char*, std::uint64_t>{"AffineMap", 128},
+                                     {"UnitaryMap", 128},
+                                     {"ScaleMap", 5 * 24},
+                                     {"UniformScaleMap", 5 * 24},
+                                     {"TranslationMap", 24},
+                                     {"ScaleTranslateMap", 6 * 24},
+                                     {"UniformScaleTranslateMap", 6 * 24}}) {
+        if (map == type) map_size = size;
+    }
+    if (map_size == 0) return;
+    in.skip(map_size, "a grid's transform");
+    in.skip(4 + value_size, "a grid's buffer count and background");
+    const auto tiles = in.value<std::uint32_t>("a root tile count");
+    in.value<std::uint32_t>("a root child count");
+    const std::uint64_t tile_size = 12 + value_size + 1;
+    if (in.offset() > block_start || tiles > (block_start - in.offset()) / tile_size) {
+        input_error(path,
+                    fmt::format("grid '{}' is corrupt: its root claims {} tiles, more than "
+                                "the {} bytes before its data block can hold",
+                                name, tiles, block_start - std::min(in.offset(), block_start)));
+    }
+    for (std::uint32_t n = 0; n < tiles; ++n) {
+        in.skip(12 + value_size, "a root tile");
+        const auto active = in.value<std::uint8_t>("a root tile's active flag");
+        if (active > 1) {
+            input_error(path, fmt::format("grid '{}' is corrupt: root tile {}'s active flag is {}, "
+                                          "expected 0 or 1",
+                                          name, n, active));
+        }
+    }
+}
+
 /// Walks the header, the file metadata and the grid descriptors of `path` (format 222 and
 /// later, with grid offsets, as every OpenVDB since 3.0 writes); other layouts are left to
 /// OpenVDB alone. InputError for anything that cannot fit the file.
@@ -257,8 +320,8 @@ void check_layout(const fs::path& path) {
     for (std::int32_t n = 0; n < grids; ++n) {
         std::string name = in.text("a grid name");
         name = name.substr(0, name.find('\x1e'));  // OpenVDB's suffix for repeated names
-        in.text("a grid type");
-        in.text("a grid's instance parent");
+        const std::string grid_type = in.text("a grid type");
+        const std::string parent = in.text("a grid's instance parent");
         const auto grid_start = in.value<std::int64_t>("a grid offset");
         const auto block_start = in.value<std::int64_t>("a grid offset");
         const auto grid_end = in.value<std::int64_t>("a grid offset");
@@ -276,6 +339,11 @@ void check_layout(const fs::path& path) {
         }
         in.seek(std::uint64_t(grid_start));
         check_grid_metadata(in, path, name, std::uint64_t(block_start), std::uint64_t(grid_end));
+        // Since grid instancing the transform precedes the topology; instances have none.
+        if (version >= openvdb::OPENVDB_FILE_VERSION_GRID_INSTANCING && parent.empty()) {
+            check_root_tiles(in, path, name, grid_type.substr(0, grid_type.find("_HalfFloat")),
+                             std::uint64_t(block_start));
+        }
         in.seek(std::uint64_t(grid_end));
     }
 }

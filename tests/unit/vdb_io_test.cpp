@@ -434,6 +434,21 @@ TEST_F(VdbIoTest, DelayedLoadLeafCountPastTheGridsDataIsRefusedBeforeOpenVdbRead
     EXPECT_LT(corrupt_seconds, 3 * valid_seconds);
 }
 
+// Found with the vdb fuzz target: grid 'fill''s root node in this mutated snapshot claims
+// 4190208 tiles; OpenVDB's RootNode::readTopology read them past the grid's topology and, the
+// stream failing, loaded an uninitialized tile's active flag (byte 255) as a bool (UBSan: "not
+// a valid value for type 'bool'"). The layout walk refuses the count first.
+TEST_F(VdbIoTest, RootTileCountPastTheTopologyIsRefusedBeforeOpenVdbReadsIt) {
+    const fs::path path = fs::path(LBMTRACE_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / "vdb" /
+                          "vdb_ubsan_bool_4a81e5ff.vdb";
+    const std::string message = message_of([&] { lbmtrace::read_float_grid(path, "fill"); });
+    EXPECT_TRUE(contains(message, path.string())) << message;
+    EXPECT_TRUE(contains(message,
+                         "grid 'fill' is corrupt: its root claims 4190208 tiles, more "
+                         "than the 18684 bytes before its data block can hold"))
+        << message;
+}
+
 // The metadata walk accepts what OpenVDB writes: the fuzz seeds, the golden volumes, and a
 // grid written by python3-openvdb (corpus/vdb/grid_pyopenvdb.vdb).
 TEST_F(VdbIoTest, ValidFilesPassTheMetadataWalk) {
