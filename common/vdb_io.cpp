@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <mutex>
 #include <set>
 #include <stdexcept>
@@ -155,6 +156,128 @@ class LayoutReader {
     std::uint64_t size_ = 0, offset_ = 0;
 };
 
+/// Walks grid `name`'s compression flags and metadata (OpenVDB's MetaMap::readMeta: a count,
+/// then per entry a name, a type name, a size and the value), which lie between its start and
+/// its data block. OpenVDB allocates what each size claims, and the delayed-load entry's leaf
+/// count (io::DelayedLoadMetadata::readValue): a 10 KB file claiming 1.5 billion leaves took
+/// 1.55 GB and 14 s to refuse. Every size must fit before the data block, and the leaf count
+/// within the data block (each leaf's buffer takes a byte at least).
+void check_grid_metadata(LayoutReader& in, const fs::path& path, const std::string& name,
+                         std::uint64_t block_start, std::uint64_t grid_end) {
+    auto left = [&] { return block_start - std::min(in.offset(), block_start); };
+    auto refuse = [&](const std::string& field, std::uint64_t value, std::uint64_t room) {
+        input_error(path, fmt::format("grid '{}' is corrupt: {} is {}, but {} bytes are left "
+                                      "before its data block at byte {}",
+                                      name, field, value, room, block_start));
+    };
+    in.value<std::uint32_t>("a grid's compression flags");
+    // Each entry holds two string lengths and a size at least: 12 bytes.
+    const auto entries = in.value<std::uint32_t>("a grid's metadata count");
+    if (in.offset() > block_start || entries > left() / 12) {
+        refuse("its metadata count", entries, left());
+    }
+    for (std::uint32_t n = 0; n < entries; ++n) {
+        const std::string entry = in.text("a grid metadata name");
+        const std::string type = in.text("a grid metadata type");
+        const auto size = in.value<std::uint32_t>("a grid metadata size");
+        if (in.offset() > block_start || size > left()) {
+            refuse(fmt::format("the size of metadata '{}' ({})", entry, type), size, left());
+        }
+        const std::uint64_t value_end = in.offset() + size;
+        if (type == "__delayedload" && size > 0) {
+            // count, then per-leaf masks (int8) and compressed sizes (int64), each block either
+            // raw (size field 0) or compressed (its byte count first).
+            auto value_left = [&] { return value_end - std::min(in.offset(), value_end); };
+            const std::string field = fmt::format("metadata '{}' ({})", entry, type);
+            if (size < 8) refuse(field + "'s size", size, left());
+            const auto leaves = in.value<std::uint32_t>("a delayed-load leaf count");
+            if (leaves > grid_end - block_start) {
+                input_error(path, fmt::format("grid '{}' is corrupt: {} claims {} leaves, more "
+                                              "than its {}-byte data block can hold",
+                                              name, field, leaves, grid_end - block_start));
+            }
+            for (const std::uint64_t bytes_per_leaf : {1, 8}) {
+                if (value_left() < 4) break;  // the compressed sizes are optional
+                const auto stored = in.value<std::uint32_t>("a delayed-load block size");
+                if (bytes_per_leaf == 8 && stored == std::numeric_limits<std::uint32_t>::max()) {
+                    break;
+                }
+                const std::uint64_t bytes = stored > 0 ? stored : leaves * bytes_per_leaf;
+                if (bytes > value_left()) {
+                    refuse(field + fmt::format("'s {} block size",
+                                               bytes_per_leaf == 1 ? "mask" : "compressed-size"),
+                           bytes, value_left());
+                }
+                in.skip(bytes, "a delayed-load block");
+            }
+        }
+        in.seek(value_end);
+    }
+}
+
+/// Bytes of a tree's value type, from the grid type ("Tree_float_5_4_3"); 0 for types the
+/// topology walk leaves to OpenVDB.
+std::uint64_t tree_value_size(const std::string& grid_type) {
+    const std::string prefix = "Tree_";
+    if (grid_type.rfind(prefix, 0) != 0) return 0;
+    const std::string value =
+        grid_type.substr(prefix.size(), grid_type.find('_', prefix.size()) - prefix.size());
+    for (const auto& [name, size] : {std::pair<const char*, std::uint64_t>{"float", 4},
+                                     {"double", 8},
+                                     {"int32", 4},
+                                     {"int64", 8},
+                                     {"vec3s", 12},
+                                     {"vec3d", 24},
+                                     {"vec3i", 12}}) {
+        if (value == name) return size;
+    }
+    return 0;
+}
+
+/// Walks grid `name`'s transform and its root node's tiles. RootNode::readTopology reads each
+/// tile's active flag straight into a bool: a root claiming millions of tiles (found by the vdb
+/// fuzz target) made it read past the data and load garbage as a bool (undefined behaviour),
+/// and so would a flag byte other than 0 or 1. Stops, leaving the rest to OpenVDB, at a map
+/// type or value type whose size it does not know.
+void check_root_tiles(LayoutReader& in, const fs::path& path, const std::string& name,
+                      const std::string& grid_type, std::uint64_t block_start) {
+    const std::uint64_t value_size = tree_value_size(grid_type);
+    if (value_size == 0) return;
+    // Bytes of each map's fields (math/Maps.h, read()): Mat4d, or Vec3d each.
+    const std::string map = in.text("a grid's transform type");
+    std::uint64_t map_size = 0;
+    for (const auto& [type, size] : {std::pair<const char*, std::uint64_t>{"AffineMap", 128},
+                                     {"UnitaryMap", 128},
+                                     {"ScaleMap", 5 * 24},
+                                     {"UniformScaleMap", 5 * 24},
+                                     {"TranslationMap", 24},
+                                     {"ScaleTranslateMap", 6 * 24},
+                                     {"UniformScaleTranslateMap", 6 * 24}}) {
+        if (map == type) map_size = size;
+    }
+    if (map_size == 0) return;
+    in.skip(map_size, "a grid's transform");
+    in.skip(4 + value_size, "a grid's buffer count and background");
+    const auto tiles = in.value<std::uint32_t>("a root tile count");
+    in.value<std::uint32_t>("a root child count");
+    const std::uint64_t tile_size = 12 + value_size + 1;
+    if (in.offset() > block_start || tiles > (block_start - in.offset()) / tile_size) {
+        input_error(path,
+                    fmt::format("grid '{}' is corrupt: its root claims {} tiles, more than "
+                                "the {} bytes before its data block can hold",
+                                name, tiles, block_start - std::min(in.offset(), block_start)));
+    }
+    for (std::uint32_t n = 0; n < tiles; ++n) {
+        in.skip(12 + value_size, "a root tile");
+        const auto active = in.value<std::uint8_t>("a root tile's active flag");
+        if (active > 1) {
+            input_error(path, fmt::format("grid '{}' is corrupt: root tile {}'s active flag is {}, "
+                                          "expected 0 or 1",
+                                          name, n, active));
+        }
+    }
+}
+
 /// Walks the header, the file metadata and the grid descriptors of `path` (format 222 and
 /// later, with grid offsets, as every OpenVDB since 3.0 writes); other layouts are left to
 /// OpenVDB alone. InputError for anything that cannot fit the file.
@@ -199,8 +322,8 @@ void check_layout(const fs::path& path) {
     for (std::int32_t n = 0; n < grids; ++n) {
         std::string name = in.text("a grid name");
         name = name.substr(0, name.find('\x1e'));  // OpenVDB's suffix for repeated names
-        in.text("a grid type");
-        in.text("a grid's instance parent");
+        const std::string grid_type = in.text("a grid type");
+        const std::string parent = in.text("a grid's instance parent");
         const auto grid_start = in.value<std::int64_t>("a grid offset");
         const auto block_start = in.value<std::int64_t>("a grid offset");
         const auto grid_end = in.value<std::int64_t>("a grid offset");
@@ -215,6 +338,13 @@ void check_layout(const fs::path& path) {
                         fmt::format("grid '{}' is cut short: it ends at byte {}, but the file "
                                     "has {} bytes (truncated?)",
                                     name, grid_end, in.size()));
+        }
+        in.seek(std::uint64_t(grid_start));
+        check_grid_metadata(in, path, name, std::uint64_t(block_start), std::uint64_t(grid_end));
+        // Since grid instancing the transform precedes the topology; instances have none.
+        if (version >= openvdb::OPENVDB_FILE_VERSION_GRID_INSTANCING && parent.empty()) {
+            check_root_tiles(in, path, name, grid_type.substr(0, grid_type.find("_HalfFloat")),
+                             std::uint64_t(block_start));
         }
         in.seek(std::uint64_t(grid_end));
     }
