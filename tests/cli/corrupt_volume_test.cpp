@@ -16,6 +16,7 @@
 
 #include "common/vdb_io.h"
 #include "tests/support/cli.h"
+#include "tests/support/drop_scene_fixture.h"
 #include "tests/support/vdb_edit.h"
 
 namespace {
@@ -26,14 +27,9 @@ using lbmtrace::test::quoted;
 const fs::path corpus_dir =
     fs::path(LBMTRACE_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / "snapshot";
 
-class CorruptVolume : public ::testing::Test {
+class CorruptVolume : public lbmtrace::test::SmallDropSceneTest {
   protected:
-    void SetUp() override {
-        ASSERT_FALSE(temp.path().empty());
-        dir = temp.path();
-        scene = lbmtrace::test::write_small_drop_scene(dir);  // 16^3 cells
-        out = dir / "frame.png";
-    }
+    CorruptVolume() : SmallDropSceneTest("corrupt_volume", "frame.png") {}
 
     /// Runs `lbmtrace render SCENE --volume VOLUME --out frame.png`: exit 2, an error naming
     /// the volume file and every one of `parts`, and no new file in the folder.
@@ -58,9 +54,6 @@ class CorruptVolume : public ::testing::Test {
         EXPECT_EQ(files(), before) << "a file was left behind for " << volume;
         return r.output;
     }
-
-    lbmtrace::test::TempDir temp{"corrupt_volume"};
-    fs::path dir, scene, out;
 };
 
 // The two files that crashed `render --volume` with SIGSEGV (issue 14, part 5), and any input

@@ -20,22 +20,23 @@
 #include "common/render_settings.h"
 #include "common/scene.h"
 #include "tests/support/cli.h"
+#include "tests/support/drop_scene_fixture.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 using lbmtrace::test::quoted;
 
-class MemoryLimit : public ::testing::Test {
+class MemoryLimit : public lbmtrace::test::SmallDropSceneTest {
   protected:
+    MemoryLimit() : SmallDropSceneTest("memory_limit", "out") {}
+
     void SetUp() override {
-        ASSERT_FALSE(temp.path().empty());
-        dir = temp.path();
-        small = lbmtrace::test::write_small_drop_scene(dir);  // 16^3 cells
+        SmallDropSceneTest::SetUp();
+        small = scene;
         huge = dir / "huge.json";
         std::ofstream(huge) << R"({"name": "huge", "domain": {"cells": [1200, 1200, 1200]},
             "liquid": [{"box": {"min": [0, 0, 0], "max": [1200, 300, 1200]}}]})";
-        out = dir / "out";
     }
 
     /// Seconds `lbmtrace ARGUMENTS` takes, and its result.
@@ -67,8 +68,7 @@ class MemoryLimit : public ::testing::Test {
         EXPECT_FALSE(fs::exists(dir / "frame.png")) << arguments;
     }
 
-    lbmtrace::test::TempDir temp{"memory_limit"};
-    fs::path dir, small, huge, out;
+    fs::path small, huge;
 };
 
 TEST_F(MemoryLimit, A1200CubeIsRefusedAtOnceByEveryCommand) {

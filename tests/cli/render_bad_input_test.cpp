@@ -14,6 +14,7 @@
 
 #include "common/vdb_io.h"
 #include "tests/support/cli.h"
+#include "tests/support/drop_scene_fixture.h"
 #include "tests/support/vdb_edit.h"
 
 namespace {
@@ -21,14 +22,9 @@ namespace {
 namespace fs = std::filesystem;
 using lbmtrace::test::quoted;
 
-class RenderBadInput : public ::testing::Test {
+class RenderBadInput : public lbmtrace::test::SmallDropSceneTest {
   protected:
-    void SetUp() override {
-        ASSERT_FALSE(temp.path().empty());
-        dir = temp.path();
-        scene = lbmtrace::test::write_small_drop_scene(dir);  // 16^3 cells
-        out = dir / "frame.png";
-    }
+    RenderBadInput() : SmallDropSceneTest("render_bad_input", "frame.png") {}
 
     /// A scene like the small drop scene with `render` as its render section.
     fs::path scene_with_render(const std::string& name, const std::string& render) const {
@@ -60,9 +56,6 @@ class RenderBadInput : public ::testing::Test {
         EXPECT_FALSE(fs::exists(out)) << arguments;
         EXPECT_EQ(files(), before) << "a file was left behind by " << arguments;
     }
-
-    lbmtrace::test::TempDir temp{"render_bad_input"};
-    fs::path dir, scene, out;
 };
 
 TEST_F(RenderBadInput, VolumeWithANan) {
