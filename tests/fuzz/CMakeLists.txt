@@ -22,7 +22,7 @@ add_library(lbmtrace_fuzz_inputs STATIC
     ${PROJECT_SOURCE_DIR}/tools/lbmtrace/user_grid.cpp
     fuzz_inputs.cpp)
 target_include_directories(lbmtrace_fuzz_inputs PUBLIC ${PROJECT_SOURCE_DIR})
-# Frame pointers: ASan's fast unwinder then reaches the library frames that lsan.supp names.
+# Frame pointers: ASan's fast unwinder then reaches the library frames that tools/sanitizers/lsan.supp names.
 target_compile_options(lbmtrace_fuzz_inputs PUBLIC -O1 -g -fno-omit-frame-pointer
     ${fuzz_sanitizers} -fsanitize-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/ubsan_ignore.txt
     PRIVATE -fsanitize=fuzzer-no-link)
