@@ -519,4 +519,18 @@ RayLogComparison compare_ray_logs(const std::vector<RayEvent>& first,
     return out;
 }
 
+const char* hit_kind_name(HitKind kind) {
+    switch (kind) {
+        case HitKind::none:
+            return "none";
+        case HitKind::floor:
+            return "floor";
+        case HitKind::box:
+            return "box";
+        case HitKind::liquid:
+            return "liquid";
+    }
+    return "unknown";
+}
+
 }  // namespace lbmtrace

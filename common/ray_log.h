@@ -27,6 +27,10 @@
 
 namespace lbmtrace {
 
+/// What a ray met: the kinds both tracers name in `contact` and `hit` events.
+enum class HitKind { none, floor, box, liquid };
+const char* hit_kind_name(HitKind kind);
+
 enum class RayEventKind {
     camera_ray,  ///< pixel, sample, origin, direction, throughput (1)
     dual_cell,   ///< cell, t_in, t_out, corners, candidate (corner range holds the iso value)

@@ -237,4 +237,8 @@ const char* light_type_name(LightType type);
 const char* normal_mode_name(NormalMode mode);
 const char* surface_method_name(SurfaceMethod method);
 
+/// Origins after a hit leave the surface by this many cell sizes (both tracers; the rule is
+/// "Origins after a hit" in reference/render/tracer.h).
+inline constexpr double tracer_offset_cells = 1e-4;
+
 }  // namespace lbmtrace

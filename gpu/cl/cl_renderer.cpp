@@ -16,7 +16,6 @@
 #include "common/camera.h"
 #include "common/errors.h"
 #include "common/timing.h"
-#include "reference/render/embree_scene.h"  // hit_kind_name
 #include "reference/render/marching_cubes.h"
 #include "reference/render/volume.h"
 
@@ -274,7 +273,7 @@ std::string ClRenderer::Impl::defines(const glm::ivec3& cells, const glm::ivec3&
     d.real("IOR", s.liquid.ior);
     d.rgb("ABSORPTION_", s.liquid.absorption);
     d.integer("WITH_ABSORPTION", s.liquid.absorption != glm::dvec3(0.0));
-    d.real("OFFSET", render::tracer_offset_cells * s.volume.cell_size);
+    d.real("OFFSET", tracer_offset_cells * s.volume.cell_size);
 
     const Chessboard& board = s.chessboard;
     d.real("FLOOR_Y", board.origin.y);

@@ -28,12 +28,12 @@
 
 #include <glm/vec3.hpp>
 
+#include "common/caustic_map.h"
 #include "common/image_io.h"
 #include "common/ray_log.h"
 #include "common/render_settings.h"
+#include "common/render_stats.h"
 #include "gpu/cl/opencl_adapter.h"
-#include "reference/render/photon_map.h"
-#include "reference/render/tracer.h"  // RenderStats
 
 namespace lbmtrace::gpu {
 

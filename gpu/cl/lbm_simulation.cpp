@@ -11,14 +11,12 @@
 
 #include <fmt/format.h>
 
+#include "common/cell_flags.h"
 #include "common/checkpoint_file.h"
 #include "common/errors.h"
-#include "reference/lbm/bubbles.h"
-#include "reference/lbm/cell_flags.h"
-#include "reference/lbm/collision.h"
-#include "reference/lbm/free_surface.h"
-#include "reference/lbm/initial_state.h"
-#include "reference/lbm/lattice_state.h"
+#include "common/initial_state.h"
+#include "common/lattice.h"
+#include "reference/lbm/bubbles.h"  // TEMPORARY until the port's own gas regions land
 
 namespace lbmtrace::cl_sources {
 extern const char* const lbm_source;
@@ -63,6 +61,133 @@ bool is_liquid(std::uint8_t flags) {
     return type == lbm::cell_fluid || type == lbm::cell_interface;
 }
 
+/// The relaxation constants the kernels are compiled with, from the scene's physics (DESIGN.md,
+/// "Collision"), rounded to float once.
+struct Relaxation {
+    float tau = 1, omega_plus = 1, omega_minus = 1;
+    float smagorinsky_factor = 0;  ///< 18 sqrt(2) C_s^2
+    float gx = 0, gy = 0, gz = 0;
+    float clamp_u2 = 0;  ///< --clamp-velocity squared (0: off)
+};
+
+Relaxation relaxation(const Physics& physics, double clamp_velocity) {
+    Relaxation r;
+    r.tau = float(physics.tau);
+    r.omega_plus = float(1.0 / physics.tau);
+    // TRT: the antisymmetric rate from Ginzburg's magic parameter
+    // Lambda = (tau+ - 1/2)(tau- - 1/2); BGK and Smagorinsky relax both parts alike.
+    r.omega_minus = physics.collision == CollisionModel::trt
+                        ? float(1.0 / (0.5 + physics.trt_magic / (physics.tau - 0.5)))
+                        : r.omega_plus;
+    const double c = physics.smagorinsky_constant;
+    r.smagorinsky_factor = float(18.0 * std::sqrt(2.0) * c * c);
+    r.gx = float(physics.gravity.x);
+    r.gy = float(physics.gravity.y);
+    r.gz = float(physics.gravity.z);
+    if (clamp_velocity > 0) r.clamp_u2 = float(clamp_velocity * clamp_velocity);
+    return r;
+}
+
+/// The port's host copy of the lattice: the storage layout of the kernels (one ghost layer,
+/// 19 direction-major blocks of deviations f_i - w_i), filled from the rasterised initial state
+/// and then by fetch().
+struct HostState {
+    GridShape shape;
+    std::array<bool, 3> periodic{};
+    std::array<glm::dvec3, 6> wall_velocity{};
+    int atmosphere_face = -1;
+    std::vector<float> distributions;
+    std::vector<std::uint8_t> flags, wall_face;
+    // Free-surface fields (empty without gas).
+    std::vector<float> mass, rho, fill, excess, excess_weight;
+    // Gas regions, labelled on the host (bubble pressure model).
+    std::vector<std::int32_t> bubble;
+    std::vector<double> bubble_amount, bubble_volume;
+    std::vector<float> bubble_rho;
+
+    std::int64_t cells() const { return shape.storage_cells(); }
+    const float* f(int i) const { return distributions.data() + std::size_t(i) * cells(); }
+};
+
+/// The initial state's liquid at rest: equilibrium at its density with the post-collision
+/// momentum rho g / 2 that Guo's forcing stores, as deviations from w_i; the tracked mass of
+/// interface cells is fill times density.
+void start_host_state(HostState& h, const lbm::InitialState& init, const Relaxation& r) {
+    h.shape = init.shape;
+    h.periodic = init.periodic;
+    h.wall_velocity = init.wall_velocity;
+    h.atmosphere_face = init.atmosphere_face;
+    h.flags = init.flags;
+    h.wall_face = init.wall_face;
+    const std::int64_t n = h.cells();
+    h.distributions.assign(std::size_t(n) * d3q19::q, 0.0f);
+    const float ux = 0.5f * r.gx, uy = 0.5f * r.gy, uz = 0.5f * r.gz;
+    const float u2 = ux * ux + uy * uy + uz * uz;
+    for (std::int64_t cell = 0; cell < n; ++cell) {
+        if (!is_liquid(h.flags[cell])) continue;
+        const float rho = float(init.density[cell]);
+        for (int i = 0; i < d3q19::q; ++i) {
+            const float eu = float(d3q19::e[i][0]) * ux + float(d3q19::e[i][1]) * uy +
+                             float(d3q19::e[i][2]) * uz;
+            h.distributions[std::size_t(i * n + cell)] =
+                float(d3q19::w[i]) *
+                ((rho - 1.0f) + rho * (3.0f * eu + 4.5f * eu * eu - 1.5f * u2));
+        }
+    }
+    if (!init.free_surface()) return;
+    h.mass.assign(std::size_t(n), 0.0f);
+    h.rho.resize(std::size_t(n));
+    h.fill.resize(std::size_t(n));
+    for (std::int64_t cell = 0; cell < n; ++cell) {
+        h.rho[cell] = float(init.density[cell]);
+        h.fill[cell] = float(init.fill[cell]);
+        if ((h.flags[cell] & lbm::cell_type_mask) == lbm::cell_fluid) h.mass[cell] = h.rho[cell];
+    }
+    const GridShape& s = h.shape;
+    for (int z = 0; z < s.nz; ++z)  // ghost cells carry no tracked mass
+        for (int y = 0; y < s.ny; ++y)
+            for (int x = 0; x < s.nx; ++x) {
+                const std::int64_t cell = s.index(x, y, z);
+                if ((h.flags[cell] & lbm::cell_type_mask) == lbm::cell_interface)
+                    h.mass[cell] = h.fill[cell] * h.rho[cell];
+            }
+    h.excess.assign(std::size_t(n), 0.0f);
+    h.excess_weight.assign(std::size_t(n), 0.0f);
+    h.bubble = init.gas_region;
+}
+
+// TEMPORARY glue to the reference's bubble model, replaced by the port's own (cl_gas_regions).
+lbm::LatticeState<float> bubble_view(const HostState& h) {
+    lbm::LatticeState<float> v;
+    v.shape = h.shape;
+    v.periodic = h.periodic;
+    v.atmosphere_face = h.atmosphere_face;
+    v.flags = h.flags;
+    v.fill = h.fill;
+    v.rho = h.rho;
+    v.bubble = h.bubble;
+    v.bubble_amount = h.bubble_amount;
+    v.bubble_volume = h.bubble_volume;
+    v.bubble_rho = h.bubble_rho;
+    return v;
+}
+void take_bubbles(HostState& h, lbm::LatticeState<float>& v) {
+    h.bubble = std::move(v.bubble);
+    h.bubble_amount = std::move(v.bubble_amount);
+    h.bubble_volume = std::move(v.bubble_volume);
+    h.bubble_rho = std::move(v.bubble_rho);
+}
+void start_bubbles(HostState& h) {
+    lbm::LatticeState<float> v = bubble_view(h);
+    lbm::initialise_bubbles(v);
+    take_bubbles(h, v);
+}
+void update_host_bubbles(HostState& h) {
+    lbm::LatticeState<float> v = bubble_view(h);
+    lbm::update_bubbles(v);
+    take_bubbles(h, v);
+}
+
 }  // namespace
 
 struct ClSimulation::Impl {
@@ -89,8 +214,8 @@ struct ClSimulation::Impl {
     int current_fill = 0;
 
     /// Host copy: the initial state, then what fetch() last copied back.
-    lbm::LatticeState<float> host;
-    lbm::CollisionParams<float> params;
+    HostState host;
+    Relaxation params;
     bool host_fresh = true;
     bool flags_fresh = true;
 
@@ -162,9 +287,9 @@ std::string ClSimulation::Impl::defines() const {
     bool moving = false;
     std::array<float, 6> ux{}, uy{}, uz{};
     for (int face = 0; face < 6; ++face) {
-        ux[face] = host.wall_velocity[face][0];
-        uy[face] = host.wall_velocity[face][1];
-        uz[face] = host.wall_velocity[face][2];
+        ux[face] = float(host.wall_velocity[face].x);
+        uy[face] = float(host.wall_velocity[face].y);
+        uz[face] = float(host.wall_velocity[face].z);
         moving |= scene.faces[face].type == BoundaryType::moving_wall;
     }
     define("MOVING_WALLS", std::to_string(int(moving)));
@@ -189,7 +314,7 @@ void ClSimulation::Impl::upload() {
     const std::size_t n = cells();
     const std::size_t fbytes = n * 19 * sizeof(float);
     for (int b = 0; b < 2; ++b) f[b] = context.allocate(fbytes, fmt::format("distributions {}", b));
-    context.write(f[0], host.distributions[host.current].data(), fbytes);
+    context.write(f[0], host.distributions.data(), fbytes);
     current = 0;
     flags = context.allocate(n, "flags");
     context.write(flags, host.flags.data(), n);
@@ -238,8 +363,7 @@ void ClSimulation::Impl::fetch_flags() {
 void ClSimulation::Impl::fetch() {
     if (host_fresh) return;
     const std::size_t n = cells();
-    host.current = 0;
-    context.read(f[current], host.distributions[0].data(), n * 19 * sizeof(float));
+    context.read(f[current], host.distributions.data(), n * 19 * sizeof(float));
     fetch_flags();
     if (plan.free_surface) {
         context.read(mass, host.mass.data(), n * sizeof(float));
@@ -265,14 +389,14 @@ void ClSimulation::Impl::run_ghosts() {
 
 double ClSimulation::Impl::cell_rho(std::int64_t cell) const {
     double rho = 1.0;
-    for (int i = 0; i < 19; ++i) rho += double(host.f(0, i)[cell]);
+    for (int i = 0; i < 19; ++i) rho += double(host.f(i)[cell]);
     return rho;
 }
 
 glm::dvec3 ClSimulation::Impl::cell_velocity(std::int64_t cell, double rho) const {
     glm::dvec3 j(0.0);
     for (int i = 0; i < 19; ++i) {
-        const double v = double(host.f(0, i)[cell]);
+        const double v = double(host.f(i)[cell]);
         j += v * glm::dvec3(d3q19::e[i][0], d3q19::e[i][1], d3q19::e[i][2]);
     }
     glm::dvec3 u = j / rho;
@@ -309,11 +433,12 @@ ClSimulation::ClSimulation(const Scene& scene, const lbm::SimulationOptions& opt
                            const std::string& device)
     : impl_(std::make_unique<Impl>(scene, options, device)) {
     Impl& m = *impl_;
-    const DomainFacts facts = lbm::initialise(m.host, m.scene);
-    m.plan = plan_simulation(m.scene, facts);
-    m.has_liquid = facts.has_liquid;
-    if (m.plan.bubbles) lbm::initialise_bubbles(m.host);
-    m.params = lbm::make_collision_params<float>(m.scene.physics, options.clamp_velocity);
+    const lbm::InitialState init = lbm::rasterise_initial_state(m.scene);
+    m.plan = plan_simulation(m.scene, init.facts);
+    m.has_liquid = init.facts.has_liquid;
+    m.params = relaxation(m.scene.physics, options.clamp_velocity);
+    start_host_state(m.host, init, m.params);
+    if (m.plan.bubbles) start_bubbles(m.host);
     for (const int width : {8, 4, 2})
         if (m.host.shape.nx % width == 0) {
             m.vector_width = width;
@@ -349,9 +474,6 @@ ClSimulation::ClSimulation(const Scene& scene, const lbm::SimulationOptions& opt
     m.vector_local = work_group(GridShape{s.nx / m.vector_width, s.ny, s.nz});
     m.upload();
     m.run_ghosts();  // the initial state leaves the distributions' periodic ghosts unset
-    // The host keeps one buffer: fetch() copies the device's current one into it.
-    m.host.distributions[1].clear();
-    m.host.distributions[1].shrink_to_fit();
     m.host_fresh = true;
     m.flags_fresh = true;
     m.initial_mass = stats().mass;
@@ -450,7 +572,7 @@ void ClSimulation::step() {
         // the empty share of interface cells, so the fill levels come along.
         m.fetch_flags();
         m.context.read(m.fill[m.current_fill], m.host.fill.data(), m.cells() * sizeof(float));
-        lbm::update_bubbles(m.host);
+        update_host_bubbles(m.host);
         m.upload_bubbles();
     }
 }

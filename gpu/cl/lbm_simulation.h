@@ -12,16 +12,21 @@
 #include "common/grid.h"
 #include "common/planner.h"
 #include "common/scene.h"
+#include "common/simulation_types.h"
 #include "common/vdb_io.h"
 #include "gpu/cl/opencl_adapter.h"
-#include "reference/lbm/simulation.h"
+
+namespace lbmtrace {
+class CheckpointSections;
+}
 
 namespace lbmtrace::gpu {
 
-/// D3Q19 free-surface LBM on an OpenCL device. The initial state and the plan are the
-/// reference's (the contract of step 0); every sweep after that runs on the device, except the
-/// labelling of gas regions for the bubble pressure model, which runs on the host from the
-/// device's flags after each step.
+/// D3Q19 free-surface LBM on an OpenCL device. The rasterised initial state and the plan are
+/// shared with the reference (common/initial_state.h, common/planner.h: the contract of step 0);
+/// the distributions, the tracked mass and every sweep after that are the port's own, on the
+/// device except the labelling of gas regions for the bubble pressure model, which runs on the
+/// host from the device's flags after each step.
 class ClSimulation {
   public:
     /// `device` as for choose_opencl_device. Throws InputError when no device matches and

@@ -4,8 +4,7 @@
 #include <map>
 #include <utility>
 
-#include "reference/lbm/boundaries.h"
-#include "reference/lbm/cell_flags.h"
+#include "common/cell_flags.h"
 #include "reference/lbm/free_surface.h"
 
 namespace lbmtrace::lbm {
@@ -19,59 +18,13 @@ constexpr double small_bubble_volume = 16.0;
 
 template <class T>
 int label_gas_regions(const LatticeState<T>& state, std::vector<std::int32_t>& labels) {
-    const GridShape& s = state.shape;
-    labels.assign(std::size_t(state.cells()), -1);
-    std::vector<std::array<int, 3>> stack;
-    int regions = 0;
-    for (int z = 0; z < s.nz; ++z)
-        for (int y = 0; y < s.ny; ++y)
-            for (int x = 0; x < s.nx; ++x) {
-                const std::int64_t start = s.index(x, y, z);
-                if ((state.flags[start] & cell_type_mask) != cell_gas || labels[start] >= 0)
-                    continue;
-                labels[start] = regions;
-                stack.assign(1, {x, y, z});
-                while (!stack.empty()) {
-                    const auto c = stack.back();
-                    stack.pop_back();
-                    for (int i = 1; i <= 6; ++i) {  // the axis directions
-                        const std::int64_t n = wrapped_neighbour(state, c[0], c[1], c[2], i);
-                        if ((state.flags[n] & cell_type_mask) != cell_gas || labels[n] >= 0)
-                            continue;
-                        labels[n] = regions;
-                        stack.push_back(
-                            {c[0] + d3q19::e[i][0], c[1] + d3q19::e[i][1], c[2] + d3q19::e[i][2]});
-                        auto& pushed = stack.back();
-                        const int size[3] = {s.nx, s.ny, s.nz};
-                        for (int a = 0; a < 3; ++a)  // wrap, as wrapped_neighbour did
-                            pushed[a] = (pushed[a] + size[a]) % size[a];
-                    }
-                }
-                ++regions;
-            }
-    copy_periodic_ghosts(s, state.periodic, labels.data());
-    return regions;
+    return label_gas_regions(state.shape, state.periodic, state.flags, labels);
 }
 
 template <class T>
 std::vector<bool> atmosphere_regions(const LatticeState<T>& state,
                                      const std::vector<std::int32_t>& labels, int regions) {
-    std::vector<bool> open(regions, false);
-    const int face = state.atmosphere_face;
-    if (face < 0 || regions == 0) return open;
-    const GridShape& s = state.shape;
-    const int axis = face / 2;
-    const int n[3] = {s.nx, s.ny, s.nz};
-    const int layer = face % 2 ? n[axis] - 1 : 0;
-    const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
-    for (int j = 0; j < n[a2]; ++j)
-        for (int i = 0; i < n[a1]; ++i) {
-            int c[3];
-            c[axis] = layer, c[a1] = i, c[a2] = j;
-            const std::int32_t label = labels[s.index(c[0], c[1], c[2])];
-            if (label >= 0) open[label] = true;
-        }
-    return open;
+    return atmosphere_regions(state.shape, state.atmosphere_face, labels, regions);
 }
 
 namespace {

@@ -6,18 +6,16 @@
 #include <cstdint>
 #include <vector>
 
+#include "common/gas_regions.h"
 #include "reference/lbm/lattice_state.h"
 
 namespace lbmtrace::lbm {
 
-/// Labels the connected gas regions (6-neighbourhood, across periodic faces) in index order, so
-/// the labels do not depend on the thread count; returns how many there are. Non-gas cells get
-/// -1. Fills the ghost layer of periodic faces.
+/// The state's gas regions (common/gas_regions.h, on its flags and periodic axes).
 template <class T>
 int label_gas_regions(const LatticeState<T>& state, std::vector<std::int32_t>& labels);
 
-/// Per region: whether it is the atmosphere, i.e. touches the interior layer next to
-/// state.atmosphere_face (none is, without such a face).
+/// Per region: whether it is the atmosphere (common/gas_regions.h, state.atmosphere_face).
 template <class T>
 std::vector<bool> atmosphere_regions(const LatticeState<T>& state,
                                      const std::vector<std::int32_t>& labels, int regions);

@@ -8,8 +8,8 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include "reference/lbm/boundaries.h"
-#include "reference/lbm/cell_flags.h"
+#include "common/cell_flags.h"
+#include "common/periodic_ghosts.h"
 #include "reference/lbm/gas_exchange.h"
 #include "reference/lbm/initial_state.h"
 

@@ -1,7 +1,6 @@
 #pragma once
-// The state at step 0: walls from the faces and obstacles, fill levels from the liquid's signed
-// distance (fill = clamp(0.5 - d / ramp, 0, 1), ramp the shape's, 1 cell by default),
-// hydrostatic density under gravity, equilibrium distributions.
+// The reference's state at step 0: the rasterised initial state (common/initial_state.h) with
+// equilibrium distributions at its densities, and the tracked mass of its interface cells.
 #include "common/planner.h"
 #include "common/scene.h"
 #include "reference/lbm/lattice_state.h"

@@ -5,9 +5,9 @@
 #include <cstdint>
 #include <vector>
 
+#include "common/cell_flags.h"
 #include "common/grid.h"
 #include "common/lattice.h"
-#include "reference/lbm/cell_flags.h"
 
 namespace lbmtrace::lbm {
 

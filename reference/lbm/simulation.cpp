@@ -8,10 +8,10 @@
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
 
+#include "common/cell_flags.h"
 #include "common/errors.h"
 #include "common/plausibility.h"
 #include "reference/lbm/bubbles.h"
-#include "reference/lbm/cell_flags.h"
 #include "reference/lbm/free_surface.h"
 #include "reference/lbm/initial_state.h"
 #include "reference/lbm/stream_collide.h"

@@ -3,7 +3,6 @@
 // A time step is the list of its sweeps (stream_collide, then on the free-surface path
 // convert_and_redistribute); the result is bitwise the same for any thread count.
 #include <cstdint>
-#include <functional>
 #include <string>
 #include <vector>
 
@@ -11,6 +10,7 @@
 
 #include "common/planner.h"
 #include "common/scene.h"
+#include "common/simulation_types.h"
 #include "common/vdb_io.h"
 #include "reference/lbm/collision.h"
 #include "reference/lbm/lattice_state.h"
@@ -20,26 +20,6 @@ class CheckpointSections;
 }
 
 namespace lbmtrace::lbm {
-
-struct SimulationOptions {
-    /// > 0: velocities above this are scaled down to it before the equilibrium is built, and
-    /// each such cell update is counted and reported (never silent). 0: off.
-    double clamp_velocity = 0.0;
-    /// A cell outside the scene's plausible range (common/plausibility.h) stops the run with
-    /// InstabilityError; otherwise the first such step is passed to `warn`, and counted.
-    bool strict = false;
-    std::function<void(const std::string&)> warn;
-};
-
-/// Figures of one moment of a run (the columns of stats.csv).
-struct SimulationStats {
-    std::int64_t step = 0;
-    double mass = 0;        ///< fluid rho + interface mass + excess held
-    double mass_drift = 0;  ///< (mass - mass at step 0) / mass at step 0; 0 when there is none
-    std::int64_t fluid = 0, interface = 0, gas = 0;
-    double max_velocity = 0;   ///< max |u| over liquid cells
-    std::int64_t clamped = 0;  ///< cell updates limited by --clamp-velocity so far
-};
 
 template <class T>
 class Simulation {

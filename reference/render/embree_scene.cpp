@@ -466,18 +466,4 @@ std::optional<MeshHit> EmbreeMeshScene::intersect(const SceneRay& ray) const {
                    static_cast<double>(rayhit.hit.u), static_cast<double>(rayhit.hit.v)};
 }
 
-const char* hit_kind_name(HitKind kind) {
-    switch (kind) {
-        case HitKind::none:
-            return "none";
-        case HitKind::floor:
-            return "floor";
-        case HitKind::box:
-            return "box";
-        case HitKind::liquid:
-            return "liquid";
-    }
-    return "unknown";
-}
-
 }  // namespace lbmtrace

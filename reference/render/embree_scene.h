@@ -18,6 +18,7 @@
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
+#include "common/ray_log.h"  // HitKind
 #include "common/render_settings.h"
 #include "reference/render/embree_device.h"
 
@@ -72,8 +73,6 @@ struct SceneGeometry {
 /// The geometry of a render section: the board over its extent, box i with id and colour index
 /// i, and the volume's box (when it has cells).
 SceneGeometry scene_geometry(const RenderSettings& settings);
-
-enum class HitKind { none, floor, box, liquid };
 
 /// The nearest surface a ray meets.
 struct Hit {
@@ -157,7 +156,5 @@ class EmbreeMeshScene {
     struct State;
     std::unique_ptr<State> state_;
 };
-
-const char* hit_kind_name(HitKind kind);
 
 }  // namespace lbmtrace

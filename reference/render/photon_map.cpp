@@ -240,51 +240,13 @@ class PhotonTracer {
 
 }  // namespace
 
-CausticMap::CausticMap(const glm::dvec2& origin, double texel_size, const glm::ivec2& texels)
-    : origin_(origin), texel_(texel_size), texels_(texels) {
-    if (!(texel_size > 0) || texels.x < 1 || texels.y < 1)
-        throw std::invalid_argument("CausticMap: texel size must be > 0 and texels >= 1");
-    values_.assign(std::size_t(texels.x) * std::size_t(texels.y), glm::dvec3(0.0));
-}
-
-CausticMap CausticMap::over_board(const RenderSettings& settings) {
-    const Chessboard& board = settings.chessboard;
-    const glm::ivec2 texels = glm::max(settings.caustics.texels, glm::ivec2(1));
-    const double texel =
-        std::max(board.extent.x, board.extent.y) / std::max(1, settings.caustics.resolution);
-    return CausticMap({board.origin.x, board.origin.z}, texel, texels);
-}
-
-glm::dvec2 CausticMap::texel_centre(int i, int j) const {
-    return origin_ + texel_ * (glm::dvec2(i, j) + 0.5);
-}
-
-glm::dvec3 CausticMap::irradiance(double x, double z) const {
-    if (values_.empty()) return glm::dvec3(0.0);
-    const double u = (x - origin_.x) / texel_, v = (z - origin_.y) / texel_;
-    if (!(u >= 0 && v >= 0 && u < texels_.x && v < texels_.y)) return glm::dvec3(0.0);
-    const double fu = u - 0.5, fv = v - 0.5;
-    const double iu = std::floor(fu), iv = std::floor(fv);
-    const double au = fu - iu, av = fv - iv;
-    const auto clamp_x = [&](int i) { return std::clamp(i, 0, texels_.x - 1); };
-    const auto clamp_z = [&](int j) { return std::clamp(j, 0, texels_.y - 1); };
-    const int i0 = clamp_x(int(iu)), i1 = clamp_x(int(iu) + 1);
-    const int j0 = clamp_z(int(iv)), j1 = clamp_z(int(iv) + 1);
-    const glm::dvec3 bottom = (1 - au) * at(i0, j0) + au * at(i1, j0);
-    const glm::dvec3 top = (1 - au) * at(i0, j1) + au * at(i1, j1);
-    return (1 - av) * bottom + av * top;
-}
-
-glm::dvec3 CausticMap::total_power() const {
-    glm::dvec3 sum(0.0);
-    for (const glm::dvec3& value : values_) sum += value;
-    return sum * (texel_ * texel_);
-}
-
-void CausticMap::splat(double x, double z, const glm::dvec3& power, double radius) {
-    if (values_.empty()) return;
-    const double u = (x - origin_.x) / texel_, v = (z - origin_.y) / texel_;
-    const double r = radius / texel_;  // in texels
+void splat(CausticMap& map, double x, double z, const glm::dvec3& power, double radius) {
+    if (map.values().empty()) return;
+    const glm::dvec2 origin = map.origin();
+    const double texel = map.texel_size();
+    const glm::ivec2 texels = map.texels();
+    const double u = (x - origin.x) / texel, v = (z - origin.y) / texel;
+    const double r = radius / texel;  // in texels
     const int i_lo = int(std::ceil(u - 0.5 - r)), i_hi = int(std::floor(u - 0.5 + r));
     const int j_lo = int(std::ceil(v - 0.5 - r)), j_hi = int(std::floor(v - 0.5 + r));
     const double inv_r2 = 1.0 / (r * r);
@@ -295,18 +257,17 @@ void CausticMap::splat(double x, double z, const glm::dvec3& power, double radiu
     double sum = 0.0;
     for (int j = j_lo; j <= j_hi; ++j)
         for (int i = i_lo; i <= i_hi; ++i) sum += weight(i, j);
-    const double area = texel_ * texel_;
+    const double area = texel * texel;
     if (!(sum > 0)) {
         const int i = int(std::floor(u)), j = int(std::floor(v));
-        if (i >= 0 && j >= 0 && i < texels_.x && j < texels_.y)
-            values_[index(i, j)] += power / area;
+        if (i >= 0 && j >= 0 && i < texels.x && j < texels.y) map.add(i, j, power / area);
         return;
     }
     const glm::dvec3 scale = power / (sum * area);
-    for (int j = std::max(j_lo, 0); j <= std::min(j_hi, texels_.y - 1); ++j) {
-        for (int i = std::max(i_lo, 0); i <= std::min(i_hi, texels_.x - 1); ++i) {
+    for (int j = std::max(j_lo, 0); j <= std::min(j_hi, texels.y - 1); ++j) {
+        for (int i = std::max(i_lo, 0); i <= std::min(i_hi, texels.x - 1); ++i) {
             const double w = weight(i, j);
-            if (w > 0) values_[index(i, j)] += w * scale;
+            if (w > 0) map.add(i, j, w * scale);
         }
     }
 }
@@ -360,7 +321,7 @@ CausticMap build_photon_map(const RenderSettings& settings, const LiquidSurface&
             for (const Deposit& deposit : result.deposits) {
                 ++counted.on_floor;
                 counted.floor_power += deposit.power;
-                map.splat(deposit.x, deposit.z, deposit.power, settings.caustics.kernel_radius);
+                splat(map, deposit.x, deposit.z, deposit.power, settings.caustics.kernel_radius);
             }
         }
     }

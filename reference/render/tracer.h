@@ -79,6 +79,7 @@
 #include "common/image_io.h"
 #include "common/ray_log.h"
 #include "common/render_settings.h"
+#include "common/render_stats.h"
 #include "reference/render/embree_device.h"
 #include "reference/render/embree_scene.h"
 #include "reference/render/liquid_intersector.h"
@@ -88,33 +89,6 @@
 #include "reference/render/volume.h"
 
 namespace lbmtrace::render {
-
-/// Rays a frame traced, every kind counted.
-struct RayCounts {
-    std::int64_t camera = 0;     ///< level-1 rays
-    std::int64_t secondary = 0;  ///< reflected and refracted rays
-    std::int64_t shadow = 0;     ///< shadow rays towards the light
-    std::int64_t contact = 0;    ///< opaque-only queries at liquid exits (see "Contact")
-
-    std::int64_t total() const { return camera + secondary + shadow + contact; }
-    RayCounts& operator+=(const RayCounts& other) {
-        camera += other.camera;
-        secondary += other.secondary;
-        shadow += other.shadow;
-        contact += other.contact;
-        return *this;
-    }
-};
-
-/// What render() measured.
-struct RenderStats {
-    RayCounts rays;
-    double seconds = 0.0;   ///< wall time of the frame's tracing (scene and photon map excluded)
-    bool caustics = false;  ///< the tracer has a photon map (then `photons` holds its build)
-    /// The photon map's build: photons emitted, photons on the floor, seconds (build time,
-    /// once per Tracer, not per frame), powers.
-    PhotonStats photons;
-};
 
 /// What preparing the liquid's surface took (once per Tracer, not per frame).
 struct SurfaceStats {
@@ -138,8 +112,6 @@ struct SurfaceStats {
 
 /// The tile edge, in pixels.
 inline constexpr int tracer_tile_size = 16;
-/// Origins after a hit leave the surface by this many cell sizes.
-inline constexpr double tracer_offset_cells = 1e-4;
 
 template <class T>
 class Tracer {

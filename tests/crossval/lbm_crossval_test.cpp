@@ -11,7 +11,7 @@
 
 #include "common/scene.h"
 #include "gpu/cl/lbm_simulation.h"
-#include "reference/lbm/cell_flags.h"
+#include "common/cell_flags.h"
 #include "reference/lbm/simulation.h"
 #include "tests/support/scenes.h"
 

@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "common/lattice.h"
-#include "reference/lbm/cell_flags.h"
+#include "common/cell_flags.h"
 #include "reference/lbm/simulation.h"
 #include "tests/support/scenes.h"
 

@@ -22,7 +22,7 @@
 #include <gtest/gtest.h>
 
 #include "common/scene.h"
-#include "reference/lbm/cell_flags.h"
+#include "common/cell_flags.h"
 #include "reference/lbm/simulation.h"
 
 namespace lbmtrace {

@@ -1,5 +1,6 @@
 #pragma once
-// Cell types and per-cell flag bits of the free-surface lattice.
+// Cell types and per-cell flag bits of the free-surface lattice: a contract of both backends
+// (the snapshots' flags grid, the OpenCL kernels' CELL_* defines).
 #include <cstdint>
 
 namespace lbmtrace::lbm {
