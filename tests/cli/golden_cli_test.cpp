@@ -1,5 +1,7 @@
-// `lbmtrace golden --check`: every committed golden frame re-renders within its tolerance; a
-// changed frame fails with exit 1; missing goldens and bad arguments exit 2.
+// `lbmtrace golden --check`: every stored volume re-simulates to identical values and every
+// committed golden frame re-renders within its tolerance; a changed volume or frame fails with
+// exit 1; missing goldens and bad arguments exit 2.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -7,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "common/image_io.h"
+#include "common/vdb_io.h"
 #include "tests/support/cli.h"
 
 namespace {
@@ -25,7 +28,42 @@ TEST(GoldenCli, EveryGoldenFramePasses) {
     const auto r = run_command(golden("--check --dir " + quoted(golden_dir)));
     std::printf("%s", r.output.c_str());
     EXPECT_EQ(r.status, 0);
-    EXPECT_NE(r.output.find("all frames pass"), std::string::npos);
+    EXPECT_NE(r.output.find("all volumes and frames pass"), std::string::npos);
+    // Every stored volume of every golden scene was simulated again, and matched.
+    std::size_t volumes = 0;
+    for (std::size_t at = 0;
+         (at = r.output.find("every value identical: pass", at)) != std::string::npos; ++at)
+        ++volumes;
+    std::size_t stored = 0;
+    for (const auto& scene : fs::directory_iterator(golden_dir))
+        if (scene.is_directory())
+            for (const auto& file : fs::directory_iterator(scene.path()))
+                stored += file.path().extension() == ".vdb";
+    EXPECT_EQ(volumes, stored);
+}
+
+TEST(GoldenCli, AChangedStoredVolumeFails) {
+    lbmtrace::test::TempDir temp{"golden_cli"};
+    fs::copy(golden_dir / "dam_break", temp.path() / "dam_break", fs::copy_options::recursive);
+    const fs::path volume = temp.path() / "dam_break" / "volume_600.vdb";
+    lbmtrace::Snapshot snapshot = lbmtrace::read_snapshot(volume);
+    // The smallest change there is: one interface cell's fill one float step lower, as a changed
+    // LBM would leave it. The frames rendered from the volume may not show it; the check must.
+    std::size_t changed = 0;
+    for (std::size_t i = 0; i < snapshot.fill.size() && !changed; ++i)
+        if (snapshot.fill[i] > 0.1f && snapshot.fill[i] < 0.9f) {
+            snapshot.fill[i] = std::nextafter(snapshot.fill[i], 0.0f);
+            changed = 1;
+        }
+    ASSERT_EQ(changed, 1u);
+    lbmtrace::write_snapshot(volume, snapshot);
+    const auto r = run_command(golden("--check dam_break --dir " + quoted(temp.path())));
+    std::printf("%s", r.output.c_str());
+    EXPECT_EQ(r.status, 1);
+    EXPECT_NE(r.output.find("volume_600.vdb: re-simulated in double to step 600"),
+              std::string::npos);
+    EXPECT_NE(r.output.find("1 cells differ, 0 in type"), std::string::npos);
+    EXPECT_NE(r.output.find("FAIL (the simulation changed"), std::string::npos);
 }
 
 TEST(GoldenCli, AChangedFrameFails) {

@@ -8,10 +8,12 @@
 // frame is also rendered in float; the float-versus-double difference is the frame's noise
 // floor, recorded in meta.json with the command, the settings and the check's tolerance.
 //
-// --check re-renders every frame meta.json lists from its stored volume in double and compares
-// it with the stored EXR: RMSE within a tenth of the frame's noise floor (at least 1e-6), and at
-// most 0.1% of pixels off by more than 0.05. Exit 0 when all pass, 1 when one fails, 2 when a
-// file is missing or unreadable (then `--update` makes it).
+// --check first simulates each stored volume again from the scene, in its stored precision, and
+// requires every value to be identical (tools/lbmtrace/golden_volumes.h; the reference backend
+// only). It then re-renders every frame meta.json lists from its stored volume in double and
+// compares it with the stored EXR: RMSE within a tenth of the frame's noise floor (at least 1e-6),
+// and at most 0.1% of pixels off by more than 0.05. Exit 0 when all pass, 1 when one fails, 2 when
+// a file is missing or unreadable (then `--update` makes it).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -37,6 +39,7 @@
 #include "tools/lbmtrace/commands.h"
 #include "tools/lbmtrace/frame_render.h"
 #include "tools/lbmtrace/golden_frames.h"
+#include "tools/lbmtrace/golden_volumes.h"
 #include "tools/lbmtrace/render_backend.h"
 #include "tools/lbmtrace/render_input.h"
 
@@ -210,7 +213,10 @@ bool check_scene(const GoldenScene& golden, const fs::path& dir, const GoldenOpt
     const Scene scene = load_scene(dir / "scene.json");
     const fs::path meta_file = dir / "meta.json";
     const json meta = read_meta(meta_file);
-    bool all = true;
+    // The stored volumes first: the frames below are rendered from them, so a change in the
+    // simulation would otherwise never show.
+    bool all = o.backend != "reference" ||
+               check_golden_volumes(scene, dir, meta, meta_file.string(), g.quiet);
     std::map<std::string, Snapshot> volumes;
     try {
         for (const json& frame : meta.at("frames")) {
@@ -312,8 +318,10 @@ int run_golden(const GoldenOptions& o, const GlobalOptions& g) {
         }
     }
     if (o.check) {
-        fmt::print("golden --check: {} scenes in {:.1f} s: {}\n", scenes.size(), total.seconds(),
-                   all ? "all frames pass" : "FAILED");
+        fmt::print(
+            "golden --check: {} scenes in {:.1f} s: {}\n", scenes.size(), total.seconds(),
+            all ? (o.backend == "reference" ? "all volumes and frames pass" : "all frames pass")
+                : "FAILED");
     }
     return all ? 0 : 1;
 }
@@ -325,7 +333,8 @@ void register_golden(CLI::App& app, const GlobalOptions& global, CommandAction& 
     CLI::App* sub = app.add_subcommand("golden", "update or check the golden frames");
     sub->add_flag("--update", o->update, "simulate, store the volumes, render every golden frame");
     sub->add_flag("--check", o->check,
-                  "re-render every golden frame and compare (exit 1 on failure)");
+                  "re-simulate every stored volume (reference backend) and re-render every "
+                  "golden frame, and compare (exit 1 on failure)");
     sub->add_option("scenes", o->scenes, "golden scenes (default: all)");
     sub->add_option("--dir", o->dir, "the golden folder (default: golden)");
     sub->add_option("--backend", o->backend,
