@@ -1,7 +1,6 @@
 #include "gpu/cl/cl_renderer.h"
 
 #include <algorithm>
-#include <bit>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
@@ -16,9 +15,8 @@
 #include "common/camera.h"
 #include "common/errors.h"
 #include "common/timing.h"
+#include "gpu/cl/cl_mesh.h"
 #include "reference/render/embree_scene.h"  // hit_kind_name
-#include "reference/render/marching_cubes.h"
-#include "reference/render/volume.h"
 
 namespace lbmtrace {
 namespace cl_sources {
@@ -156,60 +154,6 @@ const char* root_detail(int code) {
     return "none";
 }
 
-/// The mesh baseline's data for the device (trace.cl, METHOD_MESH): the reference's marching
-/// cubes of the volume, each triangle binned in the dual cell that holds its centroid. Appended
-/// to `out`; returns (offset, triangles, vertices).
-glm::ivec3 append_mesh(const RenderSettings& s, std::span<const float> values,
-                       std::vector<float>& out) {
-    const glm::ivec3 cells = s.volume.cells;
-    const render::Volume<float> volume(cells, values);
-    render::MarchingCubesSettings settings;
-    settings.iso = s.tracer.iso;
-    settings.refine = s.tracer.mesh_refine;
-    settings.normals = s.tracer.normals;
-    const render::TriangleMesh mesh = render::marching_cubes(volume, settings);
-    if (mesh.triangles.size() * 3 + mesh.positions.size() * 6 + out.size() >
-        std::size_t(std::numeric_limits<std::int32_t>::max()))
-        throw InputError(
-            fmt::format("the OpenCL mesh of {} triangles is too large for 32-bit "
-                        "offsets",
-                        mesh.triangles.size()));
-    const glm::ivec3 dual = cells + 1;
-    const auto dual_index = [&](const glm::vec3& centroid) {
-        const glm::ivec3 c =
-            glm::clamp(glm::ivec3(glm::floor(centroid - 0.5f)), glm::ivec3(-1), cells - 1);
-        return std::size_t(c.x + 1) +
-               std::size_t(dual.x) * (std::size_t(c.y + 1) + std::size_t(dual.y) * (c.z + 1));
-    };
-    const std::size_t dual_cells = std::size_t(dual.x) * dual.y * dual.z;
-    std::vector<std::int32_t> first(dual_cells + 1, 0);
-    std::vector<std::size_t> bin(mesh.triangles.size());
-    for (std::size_t k = 0; k < mesh.triangles.size(); ++k) {
-        const glm::uvec3 t = mesh.triangles[k];
-        bin[k] =
-            dual_index((mesh.positions[t.x] + mesh.positions[t.y] + mesh.positions[t.z]) / 3.0f);
-        ++first[bin[k] + 1];
-    }
-    for (std::size_t c = 0; c < dual_cells; ++c) first[c + 1] += first[c];
-    std::vector<std::int32_t> fill(first.begin(), first.end() - 1);
-    std::vector<glm::uvec3> sorted(mesh.triangles.size());
-    for (std::size_t k = 0; k < mesh.triangles.size(); ++k)
-        sorted[std::size_t(fill[bin[k]]++)] = mesh.triangles[k];
-    const int offset = int(out.size());
-    const auto bits = [](auto x) { return std::bit_cast<float>(x); };
-    for (std::size_t c = 0; c < dual_cells; ++c) {
-        out.push_back(bits(first[c]));
-        out.push_back(bits(first[c + 1] - first[c]));
-    }
-    for (const glm::uvec3& t : sorted)
-        for (int i = 0; i < 3; ++i) out.push_back(bits(std::uint32_t(t[i])));
-    for (const glm::vec3& p : mesh.positions)
-        for (int i = 0; i < 3; ++i) out.push_back(p[i]);
-    for (const glm::vec3& n : mesh.normals)
-        for (int i = 0; i < 3; ++i) out.push_back(n[i]);
-    return {offset, int(mesh.triangles.size()), int(mesh.positions.size())};
-}
-
 }  // namespace
 
 struct ClRenderer::Impl {
@@ -226,7 +170,7 @@ struct ClRenderer::Impl {
     render::PhotonStats photons;
     Emission emitted;  ///< caustics: how photons leave the light
     double fixed_scale = 1.0, fixed_power_scale = 1.0;
-    glm::ivec3 mesh_counts{0};  ///< mesh method: offset, triangles, vertices (else zero)
+    std::int64_t mesh_at = 0, mesh_triangles = 0;  ///< mesh method: its data's offset, triangles
 
     Impl(const RenderSettings& s, const std::string& device)
         : settings(s), camera(s.camera), context(device) {}
@@ -265,9 +209,8 @@ std::string ClRenderer::Impl::defines(const glm::ivec3& cells, const glm::ivec3&
     d.integer("NORMALS_SMOOTH", s.tracer.normals == NormalMode::smooth);
     d.integer("METHOD_CAST", s.tracer.method == SurfaceMethod::cast);
     d.integer("METHOD_MESH", s.tracer.method == SurfaceMethod::mesh && liquid);
-    d.integer("MESH_AT", mesh_counts.x);
-    d.integer("MESH_TRIANGLES", mesh_counts.y);
-    d.integer("MESH_VERTICES", mesh_counts.z);
+    d.integer("MESH_AT", mesh_at);
+    d.integer("MESH_TRIANGLES", mesh_triangles);
     d.real("CAST_STEP", s.tracer.cast_step);
     d.integer("CAST_BISECTION", s.tracer.cast_bisection);
     d.integer("MAX_DEPTH", s.tracer.max_depth);
@@ -438,11 +381,29 @@ ClRenderer::ClRenderer(const RenderSettings& settings, std::span<const float> va
         m.fixed_scale = total > 0 ? std::ldexp(1.0, 62) / (total / area) : 1.0;
         m.fixed_power_scale = total > 0 ? std::ldexp(1.0, 62) / total : 1.0;
     }
-    // The liquid's buffer: the fill levels, then for the mesh method its triangles binned by
-    // dual cell (trace.cl, METHOD_MESH).
-    std::vector<float> liquid_data(values.begin(), values.end());
-    if (m.liquid && s.tracer.method == SurfaceMethod::mesh)
-        m.mesh_counts = append_mesh(s, values, liquid_data);
+    // The liquid's buffer: the fill levels, then for the mesh method its triangles by dual cell
+    // (trace.cl, METHOD_MESH), extracted on the device into it (cl_mesh.h).
+    if (m.liquid && s.tracer.method == SurfaceMethod::mesh) {
+        ClBuffer fill =
+            m.upload(std::vector<float>(values.begin(), values.end()), "the fill levels");
+        ClMesh mesh(m.context, cells, fill, s.tracer.iso, s.tracer.mesh_refine, s.tracer.normals);
+        const std::int64_t cells_at = std::int64_t(values.size());
+        const std::int64_t triangles_at = cells_at + 2 * mesh.dual_cells();
+        const std::int64_t floats = triangles_at + mesh_triangle_floats * mesh.triangles();
+        if (floats > std::numeric_limits<std::int32_t>::max())
+            throw InputError(
+                fmt::format("the OpenCL mesh of {} triangles is too large for 32-bit "
+                            "offsets",
+                            mesh.triangles()));
+        m.volume =
+            m.context.allocate(std::size_t(floats) * sizeof(float), "the fill levels and the mesh");
+        m.context.write(m.volume, values.data(), values.size() * sizeof(float));
+        mesh.write(m.volume, cells_at, triangles_at);
+        m.mesh_at = cells_at;
+        m.mesh_triangles = mesh.triangles();
+    } else {
+        m.volume = m.upload(std::vector<float>(values.begin(), values.end()), "the fill levels");
+    }
     const char* float_only = std::getenv("LBMTRACE_CL_FLOAT_ONLY");
     const bool force_float = float_only && *float_only && std::string(float_only) != "0";
     const std::string source = (force_float ? "#define LBMTRACE_FLOAT_ONLY 1\n" : "") +
@@ -451,7 +412,6 @@ ClRenderer::ClRenderer(const RenderSettings& settings, std::span<const float> va
     m.program =
         m.context.build("trace.cl", source, "-cl-std=CL1.2 -cl-fp32-correctly-rounded-divide-sqrt");
 
-    m.volume = m.upload(liquid_data, "the fill levels");
     m.ranges = m.context.allocate(std::size_t(blocks.x) * blocks.y * blocks.z * 2 * sizeof(float),
                                   "the min/max grid");
     if (m.liquid) {

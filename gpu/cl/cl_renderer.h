@@ -4,8 +4,8 @@
 // one work-item per pixel; the photon map traced and splatted on the device; and one sample's
 // path as ray_log.h events, recorded by the tracer kernel itself.
 //
-// What it covers: methods trace, cast and mesh (the mesh is the reference's marching cubes,
-// extracted on the host, binned by dual cell and traced on the device), gradient and smooth
+// What it covers: methods trace, cast and mesh (the mesh is the port's own marching cubes,
+// cl_mesh.h, extracted on the device by dual cell and traced there), gradient and smooth
 // normals, point and directional lights, boxes, absorption, the environment map and
 // the caustic map. The scene geometry is analytic on the device (no Embree). The photon map is
 // built once, in the constructor, as the reference's Tracer does.

@@ -63,8 +63,12 @@ float dot3(float3 a, float3 b) {
     const float x = a.x * b.x, y = a.y * b.y, z = a.z * b.z;
     return x + y + z;
 }
-float length3(float3 v) { return sqrt(dot3(v, v)); }
-float3 normalize3(float3 v) { return v * (1.0f / sqrt(dot3(v, v))); }
+float length3(float3 v) {
+    return sqrt(dot3(v, v));
+}
+float3 normalize3(float3 v) {
+    return v * (1.0f / sqrt(dot3(v, v)));
+}
 
 // ---- the volume ---------------------------------------------------------------------------
 
@@ -91,7 +95,9 @@ int3 dual_cell_at(float3 p) {
     return (int3)((int)floor(p.x - 0.5f), (int)floor(p.y - 0.5f), (int)floor(p.z - 0.5f));
 }
 
-float3 dual_origin(int3 c) { return convert_float3(c) + 0.5f; }
+float3 dual_origin(int3 c) {
+    return convert_float3(c) + 0.5f;
+}
 
 // The interpolant at p (cells), 0 outside the dual grid's box.
 float sample_volume(__global const float* v, float3 p) {
@@ -244,7 +250,9 @@ void walk_advance(Walk* w) {
 #define ROOT_CROSSING 2
 #define ROOT_TANGENT 3
 
-float cubic_at(const float c[4], float s) { return ((c[3] * s + c[2]) * s + c[1]) * s + c[0]; }
+float cubic_at(const float c[4], float s) {
+    return ((c[3] * s + c[2]) * s + c[1]) * s + c[0];
+}
 float cubic_slope(const float c[4], float s) {
     return (3.0f * c[3] * s + 2.0f * c[2]) * s + c[1];
 }
@@ -543,19 +551,20 @@ bool cast_cells(__global const float* v, float3 o, float3 d, float t_min, float 
 #endif
 
 #if METHOD_MESH
-// The `mesh` baseline: the reference's marching-cubes mesh (extracted on the host,
-// marching_cubes.h), traced here. Its data follow the fill levels in the volume buffer, from
-// MESH_AT on: per dual cell (x fastest, from -1) the first triangle and the count of those whose
-// centroid lies in it (2 ints), then the triangles (3 vertex indices each), the positions and
-// the unit vertex normals (3 floats each), all in cells. The walk over dual cells is the mesh's
-// acceleration structure: the first cell with a triangle hit in its t range holds the nearest.
+// The `mesh` baseline: the port's marching-cubes mesh (mesh.cl, extracted on the device before
+// this program runs), traced here. Its data follow the fill levels in the volume buffer, from
+// MESH_AT on: per dual cell (x fastest, from -1) the first triangle and the count of those it
+// made (2 ints), then the triangles in that order, 18 floats each (3 positions, then the 3 unit
+// vertex normals, in cells). A triangle lies in the dual cell that made it, so the walk over dual
+// cells is the mesh's acceleration structure: the first cell with a triangle hit in its t range
+// holds the nearest.
 #define MESH_CELLS(c) (MESH_AT + 2 * ((c.x + 1) + (NX + 1) * ((c.y + 1) + (NY + 1) * (c.z + 1))))
 #define MESH_TRIS (MESH_AT + 2 * (NX + 1) * (NY + 1) * (NZ + 1))
-#define MESH_POS (MESH_TRIS + 3 * MESH_TRIANGLES)
-#define MESH_NRM (MESH_POS + 3 * MESH_VERTICES)
+#define MESH_TRIANGLE_FLOATS 18
 
-real3 mesh_vertex(__global const float* v, int base, uint i) {
-    return convert_real3(vload3(0, v + base + 3 * (size_t)i));
+// Slot r (0..2 positions, 3..5 normals) of triangle k.
+real3 mesh_vertex(__global const float* v, int k, int r) {
+    return convert_real3(vload3(0, v + MESH_TRIS + MESH_TRIANGLE_FLOATS * (size_t)k + 3 * r));
 }
 
 // The ray o + t d (cells) against the triangles of dual cell c over [lo, hi]: the nearest hit's
@@ -567,10 +576,7 @@ bool mesh_cell_hit(__global const float* v, int3 c, real3 o, real3 d, real lo, r
     const int first = as_int(v[at]), count = as_int(v[at + 1]);
     bool found = false;
     for (int k = first; k < first + count; ++k) {
-        const uint i0 = as_uint(v[MESH_TRIS + 3 * k]), i1 = as_uint(v[MESH_TRIS + 3 * k + 1]),
-                   i2 = as_uint(v[MESH_TRIS + 3 * k + 2]);
-        const real3 p0 = mesh_vertex(v, MESH_POS, i0), p1 = mesh_vertex(v, MESH_POS, i1),
-                    p2 = mesh_vertex(v, MESH_POS, i2);
+        const real3 p0 = mesh_vertex(v, k, 0), p1 = mesh_vertex(v, k, 1), p2 = mesh_vertex(v, k, 2);
         // Moller-Trumbore for the barycentrics, with a rounding margin on the edges so that
         // rays through a shared edge do not slip between its two triangles.
         const real3 e1 = p1 - p0, e2 = p2 - p0;
@@ -591,8 +597,8 @@ bool mesh_cell_hit(__global const float* v, int3 c, real3 o, real3 d, real lo, r
         found = true;
         *t = th;
         *inside = along > 0;
-        const real3 blend = (1 - u - w) * mesh_vertex(v, MESH_NRM, i0) +
-                            u * mesh_vertex(v, MESH_NRM, i1) + w * mesh_vertex(v, MESH_NRM, i2);
+        const real3 blend = (1 - u - w) * mesh_vertex(v, k, 3) + u * mesh_vertex(v, k, 4) +
+                            w * mesh_vertex(v, k, 5);
         const real len = sqrt(dot(blend, blend));
         const real area2 = sqrt(dot(outward, outward));
         *normal = len > 1e-12 ? convert_float3(blend / len)
@@ -606,8 +612,7 @@ bool mesh_cell_hit(__global const float* v, int3 c, real3 o, real3 d, real lo, r
 // The first hit of the world ray over [t_min, t_max] with the liquid; logs each dual cell and
 // the root. The normal is the outward one (against the ray on entry where it vanishes).
 bool intersect_liquid(__global const float* v, __global const float2* ranges, real3 origin,
-                      real3 direction, float t_min, float t_max, Hit* hit, Log* log,
-                      int level) {
+                      real3 direction, float t_min, float t_max, Hit* hit, Log* log, int level) {
     const float3 o = to_cells(origin);
     const float3 d = convert_float3(direction / (real)CELL_SIZE);
     float t;
@@ -618,8 +623,8 @@ bool intersect_liquid(__global const float* v, __global const float2* ranges, re
     t = clamp(t, t_min, t_max);
 #elif METHOD_MESH
     {
-        const real3 od = (origin - (real3)(VOLUME_ORIGIN_X, VOLUME_ORIGIN_Y, VOLUME_ORIGIN_Z)) /
-                         (real)CELL_SIZE;
+        const real3 od =
+            (origin - (real3)(VOLUME_ORIGIN_X, VOLUME_ORIGIN_Y, VOLUME_ORIGIN_Z)) / (real)CELL_SIZE;
         const real3 dd = direction / (real)CELL_SIZE;
         const float of[3] = {o.x, o.y, o.z}, df[3] = {d.x, d.y, d.z};
         const Lattice grid = {{0, 0, 0}, 1, {-1, -1, -1}, {NX, NY, NZ}};
@@ -645,8 +650,8 @@ bool intersect_liquid(__global const float* v, __global const float2* ranges, re
                 real tn;
                 float3 nn;
                 int in;
-                if (mesh_cell_hit(v, cn, od, dd, fmax((real)t_min, next.t_in - slack), th, &tn,
-                                  &nn, &in) &&
+                if (mesh_cell_hit(v, cn, od, dd, fmax((real)t_min, next.t_in - slack), th, &tn, &nn,
+                                  &in) &&
                     tn < th) {
                     th = tn;
                     normal = nn;
@@ -841,8 +846,7 @@ void intersect_opaque(__global const float* boxes, real3 o, real3 d, float t_min
             continue;
         }
         if (!(t <= hit->t) || (hit->kind != HIT_NONE && (float)t == hit->t)) continue;
-        const float plane =
-            (df[axis] > 0.0f) == (t == t_enter) ? box[axis] : box[3 + axis];
+        const float plane = (df[axis] > 0.0f) == (t == t_enter) ? box[axis] : box[3 + axis];
         real3 p = o + t * d;
         float3 n = (float3)(0.0f);
         if (axis == 0) {
@@ -866,8 +870,8 @@ void intersect_opaque(__global const float* boxes, real3 o, real3 d, float t_min
 // The nearest surface (the tracer's scene query with the contact rule, tracer.h): a liquid hit
 // from inside with an opaque surface within 2 OFFSET past it is that surface.
 void intersect_scene(__global const float* v, __global const float2* ranges,
-                     __global const float* boxes, real3 o, real3 d, Hit* hit, Log* log,
-                     int level, float3 throughput, int* contacts) {
+                     __global const float* boxes, real3 o, real3 d, Hit* hit, Log* log, int level,
+                     float3 throughput, int* contacts) {
     intersect_opaque(boxes, o, d, 0.0f, INF_F, hit);
 #if WITH_LIQUID
     const float t_far = hit->kind == HIT_NONE ? INF_F : hit->t;
@@ -901,8 +905,8 @@ void intersect_scene(__global const float* v, __global const float2* ranges,
 }
 
 // Whether anything blocks origin + t d over [0, t_stop]; the liquid counts only with caustics.
-bool occluded(__global const float* v, __global const float2* ranges,
-              __global const float* boxes, real3 o, real3 d, float t_stop) {
+bool occluded(__global const float* v, __global const float2* ranges, __global const float* boxes,
+              real3 o, real3 d, float t_stop) {
     Hit hit;
     intersect_opaque(boxes, o, d, 0.0f, t_stop, &hit);
     if (hit.kind != HIT_NONE) return true;
@@ -1077,7 +1081,7 @@ typedef struct {
     float weight;       // R or T: the factor from the parent's radiance to this one
     int level;
     int type;
-    int spawn;  // ray: the event kind that spawned it
+    int spawn;   // ray: the event kind that spawned it
     int medium;  // ray: 1 in the liquid, 0 outside (from its path, tracer.h), -1 not known
 } Entry;
 
@@ -1090,9 +1094,8 @@ typedef struct {
 // The radiance of one camera ray (Tracer::radiance, iteratively). With a log, records the
 // reference's events in its order and the per-ray radiance events.
 float3 trace_ray(__global const float* v, __global const float2* ranges,
-                 __global const float* boxes, __global const float* env,
-                 __global const float* map, real3 origin, real3 direction, Counts* counts,
-                 Log* log) {
+                 __global const float* boxes, __global const float* env, __global const float* map,
+                 real3 origin, real3 direction, Counts* counts, Log* log) {
     Entry stack[STACK_SIZE];
     float3 acc[MAX_DEPTH + 2];  // logging: the radiance summed into each level's parent
     int top = 0;
@@ -1162,8 +1165,8 @@ float3 trace_ray(__global const float* v, __global const float2* ranges,
 #if WITH_LIQUID && WITH_ABSORPTION
         {
             const bool inside = hit.kind == HIT_LIQUID ? hit.inside
-                                : entry.medium >= 0   ? entry.medium
-                                                      : liquid_contains(v, o);
+                                : entry.medium >= 0    ? entry.medium
+                                                       : liquid_contains(v, o);
             if (inside) {
                 absorbed = true;
                 if (hit.kind == HIT_NONE) {
@@ -1344,8 +1347,7 @@ float3 camera_direction(int px, int py, float2 offset) {
 // One work-item per pixel; counts: camera, secondary, shadow and contact rays per pixel.
 __kernel void render_frame(__global const float* v, __global const float2* ranges,
                            __global const float* boxes, __global const float* env,
-                           __global const float* map, __global float* image,
-                           __global int* counts) {
+                           __global const float* map, __global float* image, __global int* counts) {
     const int px = get_global_id(0), py = get_global_id(1);
     if (px >= WIDTH || py >= HEIGHT) return;
     Counts c = {0, 0, 0, 0};
@@ -1366,9 +1368,8 @@ __kernel void render_frame(__global const float* v, __global const float2* range
 // capacity: the host reports the overflow); result: the sample's radiance.
 __kernel void record_ray(__global const float* v, __global const float2* ranges,
                          __global const float* boxes, __global const float* env,
-                         __global const float* map, int px, int py, int s,
-                         __global float* events, int capacity, __global int* log_count,
-                         __global float* result) {
+                         __global const float* map, int px, int py, int s, __global float* events,
+                         int capacity, __global int* log_count, __global float* result) {
     Counts c = {0, 0, 0, 0};
     Log log = {events, 0, capacity};
     const float2 offset = sample_offset(px, py, s);
