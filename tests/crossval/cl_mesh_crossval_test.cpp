@@ -28,9 +28,11 @@ using render::Volume;
 
 /// Vertices of matched triangles: within this of each other (cells), as the brief sets it.
 constexpr double vertex_bound = 1e-5;
-/// Vertex normals: unit vectors that both sides compute in float from the same formulas at
-/// positions equal to rounding; the noise floor is a few float ulps of 1 (2^-24 = 6e-8), and
-/// 16 ulps (1e-6) is the bound. See the printed figures for the margin.
+/// Vertex normals: unit vectors that both sides compute in float from the same formulas at the
+/// same positions, so they agree to float rounding. The noise floor of that rounding, measured:
+/// the smooth normal of a vertex on a dual-cell face, evaluated in the cell on the other side
+/// (the same blend by other operations), differs by up to 2.6e-7; 1e-6 is about 4x that (and 16
+/// float ulps of 1). Measured here: 0 (the same bits).
 constexpr double normal_bound = 1e-6;
 
 Volume<float> field_volume(const glm::ivec3& cells, auto&& fill) {
@@ -124,8 +126,12 @@ Comparison compare(ClContext& context, const Volume<float>& volume, int refine,
     std::int64_t next_first = 0;
     const glm::ivec3 dual = cells + 1;
     for (std::size_t d = 0; d < duals; ++d) {
-        if (soup.first[d] != next_first) ++out.bad_ranges;
-        next_first = soup.first[d] + soup.count[d];
+        // The non-empty cells' ranges tile the soup in dual-cell order (an empty cell's first
+        // is never read).
+        if (soup.count[d] > 0) {
+            if (soup.first[d] != next_first) ++out.bad_ranges;
+            next_first = soup.first[d] + soup.count[d];
+        }
         const glm::ivec3 c(int(d % dual.x), int(d / dual.x % dual.y), int(d / (dual.x * dual.y)));
         for (std::int32_t t = soup.first[d]; t < soup.first[d] + soup.count[d]; ++t) {
             const auto port_vertex = [&](int i) {

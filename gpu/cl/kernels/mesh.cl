@@ -273,7 +273,7 @@ uint level_entry(__global const uchar* base, __global const uint* sums,
 
 // One work-item per dual cell: its first triangle and its count, as two ints at out[at + 2 d].
 // The count is the entry of the level whose entries are whole dual cells (8^CELL_LEVEL = SUB);
-// the first is the sum of everything before it, gathered on the way up.
+// the first is the sum of everything before it, gathered on the way up (0 for an empty cell).
 __kernel void dual_cell_ranges(__global const uchar* base, __global const uint* sums,
                                __global const long* level_at, __global const long* level_size,
                                int levels, __global float* out, long at) {
@@ -282,6 +282,11 @@ __kernel void dual_cell_ranges(__global const uchar* base, __global const uint* 
     const int cell_level = REFINE == 1 ? 0 : REFINE == 2 ? 1 : 2;
     const uint count = level_entry(base, sums, level_at, cell_level, d);
     uint first = 0;
+    if (count == 0) {  // most cells: the tracer reads no triangle of theirs, the first is moot
+        out[at + 2 * (long)d] = as_float(first);
+        out[at + 2 * (long)d + 1] = as_float(count);
+        return;
+    }
     long i = d;
     for (int l = cell_level; l < levels; ++l) {
         for (long j = i & ~7L; j < i; ++j) first += level_entry(base, sums, level_at, l, j);
