@@ -171,6 +171,7 @@ struct ClRenderer::Impl {
     Emission emitted;  ///< caustics: how photons leave the light
     double fixed_scale = 1.0, fixed_power_scale = 1.0;
     std::int64_t mesh_at = 0, mesh_triangles = 0;  ///< mesh method: its data's offset, triangles
+    double mesh_compile_seconds = 0;               ///< mesh method: mesh.cl's build
 
     Impl(const RenderSettings& s, const std::string& device)
         : settings(s), camera(s.camera), context(device) {}
@@ -401,6 +402,7 @@ ClRenderer::ClRenderer(const RenderSettings& settings, std::span<const float> va
         mesh.write(m.volume, cells_at, triangles_at);
         m.mesh_at = cells_at;
         m.mesh_triangles = mesh.triangles();
+        m.mesh_compile_seconds = mesh.compile_seconds();
     } else {
         m.volume = m.upload(std::vector<float>(values.begin(), values.end()), "the fill levels");
     }
@@ -570,7 +572,7 @@ const render::PhotonStats& ClRenderer::photon_stats() const {
 }
 
 double ClRenderer::compile_seconds() const {
-    return impl_->program.build_seconds();
+    return impl_->program.build_seconds() + impl_->mesh_compile_seconds;
 }
 
 const ClDeviceInfo& ClRenderer::device() const {

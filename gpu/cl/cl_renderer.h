@@ -59,7 +59,8 @@ class ClRenderer {
     /// The caustic map the device built, or null without one.
     const render::CausticMap* caustic_map() const;
     const render::PhotonStats& photon_stats() const;
-    /// Seconds the OpenCL compiler took for this scene's program.
+    /// Seconds the OpenCL compiler took for this scene's programs (the tracer; mesh.cl too for
+    /// the mesh method).
     double compile_seconds() const;
     const ClDeviceInfo& device() const;
 
