@@ -65,7 +65,9 @@ ClMesh::ClMesh(ClContext& context, const glm::ivec3& cells, const ClBuffer& valu
     ClKernel count = context_.kernel(program_, "count_triangles");
     count.set_arg(0, values_);
     count.set_arg(1, base_);
-    context_.run(count, {round_up(dual_cells()), 1, 1}, {group, 1, 1});
+    context_.run(count,
+                 {std::size_t(cells.x + 1), std::size_t(cells.y + 1), std::size_t(cells.z + 1)},
+                 {0, 0, 0});
     ClKernel sum_base = context_.kernel(program_, "sum_base");
     sum_base.set_arg(0, base_);
     sum_base.set_arg(1, std::int64_t(size[0]));

@@ -53,6 +53,19 @@ float cell_value(__global const float* v, int i, int j, int k) {
 }
 
 void dual_corners(__global const float* v, int3 c, float corners[8]) {
+    if (c.x >= 0 && c.y >= 0 && c.z >= 0 && c.x + 1 < NX && c.y + 1 < NY && c.z + 1 < NZ) {
+        // Inside the domain: no bounds tests.
+        __global const float* p = v + c.x + NX * (c.y + NY * c.z);
+        corners[0] = p[0];
+        corners[1] = p[1];
+        corners[2] = p[NX];
+        corners[3] = p[NX + 1];
+        corners[4] = p[NX * NY];
+        corners[5] = p[NX * NY + 1];
+        corners[6] = p[NX * NY + NX];
+        corners[7] = p[NX * NY + NX + 1];
+        return;
+    }
     for (int n = 0; n < 8; ++n)
         corners[n] = cell_value(v, c.x + (n & 1), c.y + ((n >> 1) & 1), c.z + (n >> 2));
 }
@@ -231,12 +244,12 @@ bool crosses(const float c[8]) {
     return hi > ISO && lo <= ISO;
 }
 
-// One work-item per dual cell: the triangle counts of its sub-cells.
+// One work-item per dual cell, over (DX, DY, DZ): the triangle counts of its sub-cells.
 __kernel void count_triangles(__global const float* v, __global uchar* base) {
-    const int d = get_global_id(0);
-    if (d >= DUAL_CELLS) return;
+    const int3 cell = (int3)(get_global_id(0), get_global_id(1), get_global_id(2));
+    const int d = cell.x + DX * (cell.y + DY * cell.z);
     float c[8];
-    dual_corners(v, dual_cell_of(d), c);
+    dual_corners(v, cell - 1, c);
     __global uchar* out = base + (size_t)d * SUB;
     if (!crosses(c)) {
         for (int s = 0; s < SUB; ++s) out[s] = 0;
