@@ -1,8 +1,13 @@
 # GPU port: OpenCL (cl/) and EGL/GL (gl/). Each external API is touched by one adapter file.
 add_library(lbmtrace_gpu STATIC)
 target_link_libraries(lbmtrace_gpu PUBLIC lbmtrace_common)
+# The port's gas regions are plain C++ (labelled on the host): built without OpenCL too, so their
+# unit test runs everywhere.
+set(cl_host_sources ${CMAKE_CURRENT_SOURCE_DIR}/cl/cl_gas_regions.cpp)
+target_sources(lbmtrace_gpu PRIVATE ${cl_host_sources})
 if(LBMTRACE_OPENCL)
     file(GLOB cl_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cl/*.cpp)
+    list(REMOVE_ITEM cl_sources ${cl_host_sources})
     target_sources(lbmtrace_gpu PRIVATE ${cl_sources})
     target_compile_definitions(lbmtrace_gpu PUBLIC LBMTRACE_WITH_OPENCL=1
                                CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120

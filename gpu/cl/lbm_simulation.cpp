@@ -13,7 +13,7 @@
 
 #include "common/checkpoint_file.h"
 #include "common/errors.h"
-#include "reference/lbm/bubbles.h"
+#include "gpu/cl/cl_gas_regions.h"
 #include "reference/lbm/cell_flags.h"
 #include "reference/lbm/collision.h"
 #include "reference/lbm/free_surface.h"
@@ -93,6 +93,8 @@ struct ClSimulation::Impl {
     lbm::CollisionParams<float> params;
     bool host_fresh = true;
     bool flags_fresh = true;
+    /// Gas regions of the bubble pressure model, labelled on the host (cl_gas_regions.h).
+    ClGasRegions gas;
 
     Impl(const Scene& s, const lbm::SimulationOptions& o, const std::string& device)
         : scene(s), options(o), context(device) {}
@@ -221,12 +223,11 @@ void ClSimulation::Impl::upload_bubbles() {
     const std::size_t n = cells();
     if (bubble.bytes() != n * sizeof(std::int32_t))
         bubble = context.allocate(n * sizeof(std::int32_t), "bubble labels");
-    context.write(bubble, host.bubble.data(), n * sizeof(std::int32_t));
-    const std::size_t regions = std::max<std::size_t>(host.bubble_rho.size(), 1);
+    context.write(bubble, gas.label.data(), n * sizeof(std::int32_t));
+    const std::size_t regions = std::max<std::size_t>(gas.rho.size(), 1);
     if (bubble_rho.bytes() < regions * sizeof(float))
         bubble_rho = context.allocate(2 * regions * sizeof(float), "bubble densities");
-    if (!host.bubble_rho.empty())
-        context.write(bubble_rho, host.bubble_rho.data(), host.bubble_rho.size() * sizeof(float));
+    if (!gas.rho.empty()) context.write(bubble_rho, gas.rho.data(), gas.rho.size() * sizeof(float));
 }
 
 void ClSimulation::Impl::fetch_flags() {
@@ -312,7 +313,9 @@ ClSimulation::ClSimulation(const Scene& scene, const lbm::SimulationOptions& opt
     const DomainFacts facts = lbm::initialise(m.host, m.scene);
     m.plan = plan_simulation(m.scene, facts);
     m.has_liquid = facts.has_liquid;
-    if (m.plan.bubbles) lbm::initialise_bubbles(m.host);
+    if (m.plan.bubbles)
+        m.gas = start_gas_regions(m.host.shape, m.host.flags, m.host.fill, m.host.periodic,
+                                  m.host.atmosphere_face, m.host.rho);
     m.params = lbm::make_collision_params<float>(m.scene.physics, options.clamp_velocity);
     for (const int width : {8, 4, 2})
         if (m.host.shape.nx % width == 0) {
@@ -446,11 +449,12 @@ void ClSimulation::step() {
     }
     m.run_ghosts();
     if (m.plan.bubbles) {
-        // Region labelling on the host (a flood fill; see the class comment). The volumes count
-        // the empty share of interface cells, so the fill levels come along.
+        // Region labelling on the host (cl_gas_regions.h; see the class comment). The volumes
+        // count the empty share of interface cells, so the fill levels come along.
         m.fetch_flags();
         m.context.read(m.fill[m.current_fill], m.host.fill.data(), m.cells() * sizeof(float));
-        lbm::update_bubbles(m.host);
+        update_gas_regions(m.gas, m.host.shape, m.host.flags, m.host.fill, m.host.periodic,
+                           m.host.atmosphere_face);
         m.upload_bubbles();
     }
 }
@@ -467,10 +471,10 @@ void ClSimulation::save_state(CheckpointSections& out) const {
         out.put_bytes(std::string("device.") + name, std::move(bytes));
     }
     // The gas regions are labelled on the host, from the previous step's labels and amounts.
-    out.put_vector("host.bubble", m.host.bubble);
-    out.put_vector("host.bubble_amount", m.host.bubble_amount);
-    out.put_vector("host.bubble_volume", m.host.bubble_volume);
-    out.put_vector("host.bubble_rho", m.host.bubble_rho);
+    out.put_vector("host.bubble", m.gas.label);
+    out.put_vector("host.bubble_amount", m.gas.amount);
+    out.put_vector("host.bubble_volume", m.gas.volume);
+    out.put_vector("host.bubble_rho", m.gas.rho);
     out.put_value<std::int32_t>("device.current", m.current);
     out.put_value<std::int32_t>("device.current_fill", m.current_fill);
     out.put_value<std::int64_t>("simulation.step", m.step);
@@ -494,10 +498,13 @@ void ClSimulation::restore_state(const CheckpointSections& in) {
                             in.source, section, bytes.size(), buffer->bytes()));
         m.context.write(*buffer, bytes.data(), bytes.size());
     }
-    m.host.bubble = in.get_vector<std::int32_t>("host.bubble", std::int64_t(m.host.bubble.size()));
-    m.host.bubble_amount = in.get_vector<double>("host.bubble_amount");
-    m.host.bubble_volume = in.get_vector<double>("host.bubble_volume");
-    m.host.bubble_rho = in.get_vector<float>("host.bubble_rho");
+    if (m.plan.bubbles) {  // without the bubble model this run has no gas regions to restore
+        m.gas.label = in.get_vector<std::int32_t>("host.bubble", m.host.shape.storage_cells());
+        m.gas.amount = in.get_vector<double>("host.bubble_amount");
+        m.gas.volume =
+            in.get_vector<double>("host.bubble_volume", std::int64_t(m.gas.amount.size()));
+        m.gas.rho = in.get_vector<float>("host.bubble_rho", std::int64_t(m.gas.amount.size()));
+    }
     const auto current = in.get_value<std::int32_t>("device.current");
     const auto current_fill = in.get_value<std::int32_t>("device.current_fill");
     if ((current != 0 && current != 1) || (current_fill != 0 && current_fill != 1))
@@ -511,6 +518,10 @@ void ClSimulation::restore_state(const CheckpointSections& in) {
     m.initial_mass = in.get_value<double>("simulation.initial_mass");
     m.host_fresh = false;  // the host copy is fetched again when asked for
     m.flags_fresh = false;
+}
+
+const ClGasRegions& ClSimulation::gas_regions() const {
+    return impl_->gas;
 }
 
 std::int64_t ClSimulation::steps_done() const {

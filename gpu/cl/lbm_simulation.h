@@ -13,6 +13,7 @@
 #include "common/planner.h"
 #include "common/scene.h"
 #include "common/vdb_io.h"
+#include "gpu/cl/cl_gas_regions.h"
 #include "gpu/cl/opencl_adapter.h"
 #include "reference/lbm/simulation.h"
 
@@ -65,6 +66,8 @@ class ClSimulation {
     double mass(int x, int y, int z) const;
     /// Cell types of the interior, x fastest (copies only the flags).
     std::vector<std::uint8_t> cell_types() const;
+    /// The gas regions of the bubble pressure model after the last step (empty without it).
+    const ClGasRegions& gas_regions() const;
 
     /// As lbm::Simulation<T>: every device buffer, the host's gas regions and the counters as
     /// checkpoint sections, and back into a simulation of the same scene on the same device,
