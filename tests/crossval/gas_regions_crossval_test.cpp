@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/checkpoint_file.h"
 #include "common/scene.h"
 #include "gpu/cl/lbm_simulation.h"
 #include "reference/lbm/simulation.h"
@@ -83,6 +84,33 @@ TEST(GasRegionsCrossval, GasBubbleDensityAndVolumePerRegion) {
     EXPECT_GE(equal_steps, min_equal_steps);
     EXPECT_LE(worst_rho, rho_bound);
     EXPECT_LE(worst_volume, volume_bound);
+}
+
+/// The port's gas regions travel in its checkpoint (host.bubble*): a run restored half-way goes
+/// on with the same regions and gas as the uninterrupted one, bit for bit.
+TEST(GasRegionsCrossval, CheckpointCarriesTheGasRegions) {
+    const Scene scene =
+        rescale(load_scene(LBMTRACE_SOURCE_DIR "/golden/gas_bubble/scene.json"), 32);
+    gpu::ClSimulation whole(scene, lbm::SimulationOptions{});
+    whole.advance(40);
+    CheckpointSections sections;
+    whole.save_state(sections);
+    gpu::ClSimulation resumed(scene, lbm::SimulationOptions{});
+    resumed.restore_state(sections);
+    const auto same = [](const gpu::ClGasRegions& a, const gpu::ClGasRegions& b) {
+        return a.label == b.label && a.volume == b.volume && a.amount == b.amount && a.rho == b.rho;
+    };
+    EXPECT_TRUE(same(whole.gas_regions(), resumed.gas_regions())) << "right after the restore";
+    whole.advance(40);
+    resumed.advance(40);
+    const gpu::ClGasRegions& a = whole.gas_regions();
+    const gpu::ClGasRegions& b = resumed.gas_regions();
+    std::printf("after 40 + 40 steps: %d regions, bubble rho_G %.7f (resumed %.7f)\n", a.regions(),
+                a.rho.empty() ? 0.0 : double(a.rho.back()),
+                b.rho.empty() ? 0.0 : double(b.rho.back()));
+    EXPECT_GE(a.regions(), 2);
+    EXPECT_TRUE(same(a, b)) << "40 steps after the restore";
+    EXPECT_EQ(whole.cell_types(), resumed.cell_types());
 }
 
 }  // namespace
