@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <numeric>
 #include <stdexcept>
+#include <string>
 #include <unordered_map>
 
 #include "common/lattice.h"
@@ -36,13 +37,13 @@ void check_sizes(const GridShape& shape, std::size_t flags, std::size_t field, c
 }
 
 /// Disjoint sets over the interior cells (x fastest); a set's root is its lowest cell, so the
-/// roots come in index order.
+/// roots come in index order. 32-bit: the port's grids have fewer than 2^31 cells.
 class CellSets {
   public:
     explicit CellSets(std::size_t cells) : parent_(cells) {
-        std::iota(parent_.begin(), parent_.end(), std::int64_t(0));
+        std::iota(parent_.begin(), parent_.end(), std::int32_t(0));
     }
-    std::int64_t root(std::int64_t cell) {
+    std::int32_t root(std::int32_t cell) {
         while (parent_[std::size_t(cell)] != cell) {
             // Path halving: every other cell on the way points to its grandparent.
             parent_[std::size_t(cell)] = parent_[std::size_t(parent_[std::size_t(cell)])];
@@ -50,7 +51,7 @@ class CellSets {
         }
         return cell;
     }
-    void join(std::int64_t a, std::int64_t b) {
+    void join(std::int32_t a, std::int32_t b) {
         a = root(a), b = root(b);
         if (a == b) return;
         if (a < b)
@@ -60,7 +61,7 @@ class CellSets {
     }
 
   private:
-    std::vector<std::int64_t> parent_;
+    std::vector<std::int32_t> parent_;
 };
 
 /// Storage offsets of the 18 neighbours; the labels' ghost layer holds the wrapped labels, so
@@ -153,9 +154,11 @@ int label_gas_cells(const GridShape& s, std::span<const std::uint8_t> flags,
                     std::array<bool, 3> periodic, std::vector<std::int32_t>& label) {
     if (flags.size() != std::size_t(s.storage_cells()))
         throw std::invalid_argument("gas regions: flags must hold the grid's storage cells");
+    if (s.interior_cells() >= std::int64_t(1) << 31)
+        throw std::invalid_argument("gas regions: more than 2^31 cells");
     // Scanline union-find: each gas cell joins its gas neighbours at -x, -y and -z (wrapping on
     // periodic axes), which covers every face between two cells once.
-    const std::int64_t nx = s.nx, nxy = std::int64_t(s.nx) * s.ny;
+    const std::int32_t nx = s.nx, nxy = s.nx * s.ny;
     CellSets sets(std::size_t(s.interior_cells()));
     const auto gas_at = [&](int x, int y, int z) {
         return is_gas(flags[std::size_t(s.index(x, y, z))]);
@@ -164,7 +167,7 @@ int label_gas_cells(const GridShape& s, std::span<const std::uint8_t> flags,
         for (int y = 0; y < s.ny; ++y)
             for (int x = 0; x < s.nx; ++x) {
                 if (!gas_at(x, y, z)) continue;
-                const std::int64_t k = x + nx * y + nxy * z;
+                const std::int32_t k = x + nx * y + nxy * z;
                 if (x > 0 ? gas_at(x - 1, y, z) : periodic[0] && gas_at(s.nx - 1, y, z))
                     sets.join(k, x > 0 ? k - 1 : k + nx - 1);
                 if (y > 0 ? gas_at(x, y - 1, z) : periodic[1] && gas_at(x, s.ny - 1, z))
@@ -172,18 +175,19 @@ int label_gas_cells(const GridShape& s, std::span<const std::uint8_t> flags,
                 if (z > 0 ? gas_at(x, y, z - 1) : periodic[2] && gas_at(x, y, s.nz - 1))
                     sets.join(k, z > 0 ? k - nxy : k + nxy * (s.nz - 1));
             }
-    // Numbering: a root is its set's lowest cell, met before the rest of its set.
+    // Numbering: a root is its set's lowest cell, met (and numbered) before the rest of its set.
     label.assign(std::size_t(s.storage_cells()), -1);
-    std::vector<std::int32_t> number_of_root(std::size_t(s.interior_cells()), -1);
     int regions = 0;
     for (int z = 0; z < s.nz; ++z)
         for (int y = 0; y < s.ny; ++y)
             for (int x = 0; x < s.nx; ++x) {
                 if (!gas_at(x, y, z)) continue;
-                const std::int64_t k = x + nx * y + nxy * z;
-                const std::int64_t root = sets.root(k);
-                if (root == k) number_of_root[std::size_t(k)] = regions++;
-                label[std::size_t(s.index(x, y, z))] = number_of_root[std::size_t(root)];
+                const std::int32_t k = x + nx * y + nxy * z;
+                const std::int32_t root = sets.root(k);
+                label[std::size_t(s.index(x, y, z))] =
+                    root == k
+                        ? regions++
+                        : label[std::size_t(s.index(root % nx, root / nx % s.ny, root / nxy))];
             }
     label_ghosts(s, periodic, label);
     return regions;

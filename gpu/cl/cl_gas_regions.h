@@ -2,8 +2,8 @@
 // The OpenCL port's gas regions for the bubble pressure model (Thuerey 2007's bubble model in
 // its simplest form): connected gas cells form a region, each an ideal gas at constant
 // temperature, rho_G = amount / volume. Labelled on the host from the device's flags after
-// each step; written from the specification (DESIGN.md, the model's contract), not from the
-// reference's code, so the crossval tests compare two implementations.
+// each step. Written from the model's specification (the contract in reference/lbm/bubbles.h's
+// comments), not from the reference's code, so the tests compare two implementations.
 #include <array>
 #include <cstdint>
 #include <span>
