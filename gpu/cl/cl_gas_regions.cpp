@@ -240,13 +240,18 @@ void update_gas_regions(ClGasRegions& gas, const GridShape& s, std::span<const s
     const int old_regions = gas.regions();
 
     // Cells that stayed gas, per (old region, new region): the overlap of the two labellings.
+    // Neighbouring cells mostly share their pair, so the last pair's count is kept at hand.
     std::unordered_map<std::int64_t, std::int64_t> overlap;
+    std::int64_t last_key = -1, *last_count = nullptr;
     for (int z = 0; z < s.nz; ++z)
         for (int y = 0; y < s.ny; ++y)
             for (int x = 0; x < s.nx; ++x) {
                 const auto cell = std::size_t(s.index(x, y, z));
                 const std::int32_t before = gas.label[cell], after = label[cell];
-                if (before >= 0 && after >= 0) ++overlap[std::int64_t(before) * regions + after];
+                if (before < 0 || after < 0) continue;
+                const std::int64_t key = std::int64_t(before) * regions + after;
+                if (key != last_key) last_key = key, last_count = &overlap[key];
+                ++*last_count;
             }
     struct Share {
         std::int32_t before, after;
