@@ -5,6 +5,21 @@ target_link_libraries(lbmtrace_gpu PUBLIC lbmtrace_common)
 # unit test runs everywhere.
 set(cl_host_sources ${CMAKE_CURRENT_SOURCE_DIR}/cl/cl_gas_regions.cpp)
 target_sources(lbmtrace_gpu PRIVATE ${cl_host_sources})
+
+# The port shares only common/ with the reference: it neither links lbmtrace_reference nor may
+# any file under gpu/ include from reference/ (checked before the library compiles).
+file(GLOB_RECURSE gpu_port_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.h
+     ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/*.cl
+     ${CMAKE_CURRENT_SOURCE_DIR}/*.glsl ${CMAKE_CURRENT_SOURCE_DIR}/*.comp
+     ${CMAKE_CURRENT_SOURCE_DIR}/*.vert ${CMAKE_CURRENT_SOURCE_DIR}/*.frag)
+set(include_check ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_includes.cmake)
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/include_check.stamp
+    COMMAND ${CMAKE_COMMAND} -DROOT=${CMAKE_CURRENT_SOURCE_DIR}
+            -DSTAMP=${CMAKE_CURRENT_BINARY_DIR}/include_check.stamp -P ${include_check}
+    DEPENDS ${gpu_port_files} ${include_check}
+    COMMENT "Checking that gpu/ includes nothing from reference/")
+add_custom_target(gpu_include_check DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/include_check.stamp)
+add_dependencies(lbmtrace_gpu gpu_include_check)
 if(LBMTRACE_OPENCL)
     file(GLOB cl_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cl/*.cpp)
     list(REMOVE_ITEM cl_sources ${cl_host_sources})
@@ -13,8 +28,6 @@ if(LBMTRACE_OPENCL)
                                CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
                                CL_TARGET_OPENCL_VERSION=120)
     target_link_libraries(lbmtrace_gpu PRIVATE OpenCL::OpenCL)
-    # The simulation class starts from the reference's initial state and plan (shared contracts).
-    target_link_libraries(lbmtrace_gpu PUBLIC lbmtrace_reference)
 
     # Kernels: the lattice tables come from common/lattice.h through a generated header, and
     # every cl/kernels/*.cl plus that header is embedded as a C++ string at build time.

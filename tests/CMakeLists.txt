@@ -10,7 +10,8 @@ foreach(label unit validation stability cli crossval)
     target_link_libraries(${label}_tests PRIVATE lbmtrace_reference lbmtrace_gpu GTest::gtest_main)
     target_compile_definitions(${label}_tests PRIVATE
         LBMTRACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-        LBMTRACE_BINARY="$<TARGET_FILE:lbmtrace>")
+        LBMTRACE_BINARY="$<TARGET_FILE:lbmtrace>"
+        LBMTRACE_CMAKE="${CMAKE_COMMAND}")
     add_dependencies(${label}_tests lbmtrace)
     gtest_discover_tests(${label}_tests
         WORKING_DIRECTORY ${PROJECT_BINARY_DIR}

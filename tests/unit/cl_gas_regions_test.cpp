@@ -18,9 +18,9 @@
 
 #include "common/grid.h"
 #include "gpu/cl/cl_gas_regions.h"
-#include "reference/lbm/boundaries.h"
+#include "common/periodic_ghosts.h"
 #include "reference/lbm/bubbles.h"
-#include "reference/lbm/cell_flags.h"
+#include "common/cell_flags.h"
 #include "reference/lbm/lattice_state.h"
 
 namespace lbmtrace {

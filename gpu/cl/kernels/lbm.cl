@@ -12,7 +12,7 @@
 //   WITH_CLAMP CLAMP_U2          --clamp-velocity
 //   MOVING_WALLS WALL_UX/UY/UZ   per face (x-, x+, y-, y+, z-, z+) wall velocities
 //   FREE_SURFACE KAPPA EXCESS_NORMAL BUBBLES
-//   CELL_FLUID CELL_INTERFACE CELL_GAS CELL_WALL CELL_TYPE_MASK  (reference/lbm/cell_flags.h)
+//   CELL_FLUID CELL_INTERFACE CELL_GAS CELL_WALL CELL_TYPE_MASK  (common/cell_flags.h)
 //
 // The distributions are stored as deviations f_i - w_i from the rest state at rho = 1, the
 // reference's convention: float keeps its precision on the small part.
