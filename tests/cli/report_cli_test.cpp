@@ -75,6 +75,28 @@ TEST(ReportCli, SmallReportHasEveryCurveAndFiniteFigures) {
     }
 }
 
+TEST(ReportCli, AFailedPlotKeepsThePreviousPngAndLeavesNoTemporary) {
+    if (!fs::exists("/usr/bin/python3")) GTEST_SKIP() << "no /usr/bin/python3";
+    lbmtrace::test::TempDir temp{"report_cli"};
+    const fs::path png = temp.path() / "report.png";
+    std::ofstream(png) << "the previous plot";
+    // An unknown backend makes matplotlib refuse to start: the plot fails after the CSV and the
+    // table are written, as an interrupted or broken plot would.
+    const auto r =
+        run_command("MPLBACKEND=nosuch " +
+                    report("--cells 24 --size 32 --runs 1 --out " + quoted(temp.path())));
+    std::printf("%s", r.output.c_str());
+    EXPECT_EQ(r.status, 0);  // CSV and table are the report; the plot is optional
+    EXPECT_NE(r.output.find("the plot needs python3-matplotlib"), std::string::npos);
+    std::ifstream in(png);
+    std::string contents;
+    std::getline(in, contents);
+    EXPECT_EQ(contents, "the previous plot");
+    for (const auto& entry : fs::directory_iterator(temp.path()))
+        EXPECT_EQ(entry.path().filename().string().find(".report.png.tmp"), std::string::npos)
+            << entry.path();
+}
+
 TEST(ReportCli, BadOptionsExitTwo) {
     lbmtrace::test::TempDir temp{"report_cli"};
     for (const std::string& arguments :

@@ -129,20 +129,33 @@ Measured measure(const Scene& scene, const RenderSettings& settings, const Snaps
     return m;
 }
 
-/// Runs tools/plot_report.py with Debian's python3 (matplotlib); false when it cannot.
+/// Runs tools/plot_report.py with Debian's python3 (matplotlib); false when it cannot. The
+/// script writes a temporary beside `png`, renamed over it only when the script succeeded, so an
+/// interrupted or failed plot never leaves a half-written report.png.
 bool plot(const fs::path& csv, const fs::path& png, const GlobalOptions& g) {
     const fs::path script = fs::path(LBMTRACE_SOURCE_DIR) / "tools" / "plot_report.py";
     const char* python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-    const std::string command =
-        fmt::format("{} '{}' '{}' '{}'", python, script.string(), csv.string(), png.string());
-    const int status = std::system(command.c_str());
-    if (status != 0 && !g.quiet) {
-        fmt::print(stderr,
-                   "report: the plot needs python3-matplotlib (`{}` exited {}); CSV and table "
-                   "are written\n",
-                   command, status);
+    struct PlotFailed {
+        std::string command;
+        int status;
+    };
+    try {
+        write_atomically(png, [&](const fs::path& temporary) {
+            const std::string command = fmt::format("{} '{}' '{}' '{}'", python, script.string(),
+                                                    csv.string(), temporary.string());
+            const int status = std::system(command.c_str());
+            if (status != 0) throw PlotFailed{command, status};
+        });
+    } catch (const PlotFailed& failed) {
+        if (!g.quiet) {
+            fmt::print(stderr,
+                       "report: the plot needs python3-matplotlib (`{}` exited {}); CSV and "
+                       "table are written\n",
+                       failed.command, failed.status);
+        }
+        return false;
     }
-    return status == 0;
+    return true;
 }
 
 int run_report(const ReportOptions& o, const GlobalOptions& g) {
