@@ -32,7 +32,7 @@ TEST(GoldenCli, EveryGoldenFramePasses) {
     // Every stored volume of every golden scene was simulated again, and matched.
     std::size_t volumes = 0;
     for (std::size_t at = 0;
-         (at = r.output.find("every value identical: pass", at)) != std::string::npos; ++at)
+         (at = r.output.find("every value identical (", at)) != std::string::npos; ++at)
         ++volumes;
     std::size_t stored = 0;
     for (const auto& scene : fs::directory_iterator(golden_dir))
