@@ -24,6 +24,21 @@ struct PhotonStats {
     double seconds = 0.0;         ///< wall time of the build (scene build included)
 };
 
+/// One photon's path as both photon tracers can record it, for comparing them photon by photon
+/// (the same index draws the same random numbers on both).
+struct PhotonRecord {
+    enum Outcome : int {
+        missed_box = 0,  ///< the emitted ray does not meet the volume's box
+        lost = 1,        ///< escaped, absorbed by a box, unlit floor hit, or past max_depth
+        deposited = 2,   ///< reached the floor after a specular event (splatted)
+    };
+    int outcome = missed_box;
+    int liquid_hits = 0;               ///< liquid surfaces met (reflections and refractions)
+    glm::dvec3 first_liquid_hit{0.0};  ///< where it first met the liquid (liquid_hits > 0)
+    double x = 0, z = 0;               ///< deposited: the floor point
+    glm::dvec3 power{0.0};             ///< deposited: its power there
+};
+
 /// Irradiance on the floor (RGB, power per area) over a grid of square texels; texel (i, j)
 /// covers [origin.x + i h, origin.x + (i + 1) h) x [origin.y + j h, origin.y + (j + 1) h) in
 /// world x and z.

@@ -172,8 +172,10 @@ struct ClRenderer::Impl {
     std::int64_t mesh_at = 0, mesh_triangles = 0;  ///< mesh method: its data's offset, triangles
     double mesh_compile_seconds = 0;               ///< mesh method: mesh.cl's build
 
-    Impl(const RenderSettings& s, const std::string& device)
-        : settings(s), camera(s.camera), context(device) {}
+    ClPhotonOrder photon_order = ClPhotonOrder::by_index;
+
+    Impl(const RenderSettings& s, const std::string& device, ClPhotonOrder order)
+        : settings(s), camera(s.camera), context(device), photon_order(order) {}
 
     std::string defines(const glm::ivec3& cells, const glm::ivec3& blocks, const Image* env) const;
     void build_photon_map();
@@ -310,6 +312,8 @@ void ClRenderer::Impl::build_photon_map() {
         const std::int64_t count = std::min(photons_per_launch, photon_count - first);
         kernel.set_arg(5, std::int64_t(first));
         kernel.set_arg(6, std::int64_t(count));
+        kernel.set_arg(7, std::int64_t(photon_count));
+        kernel.set_arg(8, std::int32_t(photon_order == ClPhotonOrder::reversed));
         const std::size_t group = 64;
         context.run(kernel, {std::size_t((count + group - 1) / group * group), 1, 1},
                     {group, 1, 1});
@@ -347,8 +351,8 @@ void ClRenderer::Impl::build_photon_map() {
 }
 
 ClRenderer::ClRenderer(const RenderSettings& settings, std::span<const float> values,
-                       const std::string& device)
-    : impl_(std::make_unique<Impl>(settings, device)) {
+                       const std::string& device, ClPhotonOrder photon_order)
+    : impl_(std::make_unique<Impl>(settings, device, photon_order)) {
     Impl& m = *impl_;
     const RenderSettings& s = m.settings;
     const glm::ivec3 cells = s.volume.cells;
@@ -558,6 +562,42 @@ RayRecording ClRenderer::record(int px, int py, int sample) {
         note.detail =
             fmt::format("the device's log holds {} events; this path had {}", log_capacity, n);
         out.events.push_back(note);
+    }
+    return out;
+}
+
+std::vector<render::PhotonRecord> ClRenderer::record_photons(
+    std::span<const std::int64_t> photons) {
+    Impl& m = *impl_;
+    if (!m.caustics)
+        throw std::logic_error("ClRenderer::record_photons: this renderer traces no photons");
+    std::vector<render::PhotonRecord> out(photons.size());
+    if (photons.empty()) return out;
+    constexpr std::size_t fields = 10;  // record_photons in trace.cl
+    ClBuffer list = m.context.allocate(photons.size() * sizeof(std::int64_t), "photon indices");
+    m.context.write(list, photons.data(), photons.size() * sizeof(std::int64_t));
+    ClBuffer records =
+        m.context.allocate(photons.size() * fields * sizeof(float), "photon records");
+    ClKernel kernel = m.context.kernel(m.program, "record_photons");
+    kernel.set_arg(0, m.volume);
+    kernel.set_arg(1, m.ranges);
+    kernel.set_arg(2, m.boxes);
+    kernel.set_arg(3, list);
+    kernel.set_arg(4, records);
+    kernel.set_arg(5, std::int64_t(photons.size()));
+    const std::size_t group = 64;
+    m.context.run(kernel, {(photons.size() + group - 1) / group * group, 1, 1}, {group, 1, 1});
+    std::vector<float> values(photons.size() * fields);
+    m.context.read(records, values.data(), values.size() * sizeof(float));
+    for (std::size_t k = 0; k < photons.size(); ++k) {
+        const float* v = values.data() + fields * k;
+        render::PhotonRecord& r = out[k];
+        r.outcome = int(v[0]);
+        r.liquid_hits = int(v[1]);
+        r.first_liquid_hit = glm::dvec3(v[2], v[3], v[4]);
+        r.x = v[5];
+        r.z = v[6];
+        r.power = glm::dvec3(v[7], v[8], v[9]);
     }
     return out;
 }

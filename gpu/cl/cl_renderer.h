@@ -21,6 +21,7 @@
 // surface, so the reference may list a few more dual cells past it). Neither writes `note`
 // events about its walk (the reference records the walk it renders with, not a second one);
 // the device writes one when its log buffer overflows.
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
@@ -37,6 +38,10 @@
 
 namespace lbmtrace::gpu {
 
+/// The order in which the photon kernel's work-items take the photons: by index, or reversed
+/// (work-item k traces photon N - 1 - k), for the test that the map does not depend on it.
+enum class ClPhotonOrder { by_index, reversed };
+
 class ClRenderer {
   public:
     /// `volume`: the fill levels of settings.volume.cells, x fastest (empty: no liquid).
@@ -44,7 +49,8 @@ class ClRenderer {
     /// or no matching device, std::runtime_error with the build log when the
     /// kernels do not compile.
     ClRenderer(const RenderSettings& settings, std::span<const float> volume,
-               const std::string& device = "");
+               const std::string& device = "",
+               ClPhotonOrder photon_order = ClPhotonOrder::by_index);
     ~ClRenderer();
     ClRenderer(const ClRenderer&) = delete;
     ClRenderer& operator=(const ClRenderer&) = delete;
@@ -56,6 +62,9 @@ class ClRenderer {
     /// with more events than the log buffer holds ends in a `note` saying so.
     RayRecording record(int px, int py, int sample = 0);
 
+    /// The paths of the photons with these indices, as the device traces them for the map
+    /// (PhotonRecord); std::logic_error when this renderer traces no photons.
+    std::vector<render::PhotonRecord> record_photons(std::span<const std::int64_t> photons);
     /// The caustic map the device built, or null without one.
     const render::CausticMap* caustic_map() const;
     const render::PhotonStats& photon_stats() const;

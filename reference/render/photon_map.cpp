@@ -153,6 +153,17 @@ struct Deposit {
     glm::dvec3 power{0.0};
 };
 
+/// The photon tracer's event sinks: none for the map, a PhotonRecord for record_photons.
+struct NoPhotonEvents {
+    void liquid_hit(const glm::dvec3&) {}
+};
+struct PhotonRecorder {
+    PhotonRecord& record;
+    void liquid_hit(const glm::dvec3& position) {
+        if (record.liquid_hits++ == 0) record.first_liquid_hit = position;
+    }
+};
+
 struct BlockResult {
     std::vector<Deposit> deposits;
     std::int64_t through_box = 0;
@@ -171,9 +182,11 @@ class PhotonTracer {
           scene_(scene),
           offset_(tracer_offset_cells * settings.volume.cell_size) {}
 
-    /// Follows one photon; the floor hit it leaves, if any.
+    /// Follows one photon; the floor hit it leaves, if any. `events` hears of every liquid
+    /// surface it meets (NoPhotonEvents: nothing, compiled away; PhotonRecorder: a record).
+    template <class Events>
     std::optional<Deposit> trace(glm::dvec3 origin, glm::dvec3 direction, glm::dvec3 power,
-                                 PhotonRng& rng) const {
+                                 PhotonRng& rng, Events& events) const {
         const glm::dvec3& absorption = settings_.liquid.absorption;
         const T ior = T(settings_.liquid.ior);
         bool specular = false;
@@ -201,6 +214,7 @@ class PhotonTracer {
                 return Deposit{hit.position.x, hit.position.z, power};
             }
             if (hit.kind != HitKind::liquid) return std::nullopt;  // a box absorbs it
+            events.liquid_hit(hit.position);
             const bool inside = hit.starts_inside;
             const T n1 = inside ? ior : T(1), n2 = inside ? T(1) : ior;
             const Vec3 d(direction);
@@ -308,8 +322,9 @@ CausticMap build_photon_map(const RenderSettings& settings, const LiquidSurface&
                         if (!emitter.meets_box(e)) continue;
                         ++result.through_box;
                         result.box_power += emitter.power();
+                        NoPhotonEvents none;
                         if (const auto deposit =
-                                tracer.trace(e.origin, e.direction, emitter.power(), rng)) {
+                                tracer.trace(e.origin, e.direction, emitter.power(), rng, none)) {
                             result.deposits.push_back(*deposit);
                         }
                     }
@@ -330,9 +345,45 @@ CausticMap build_photon_map(const RenderSettings& settings, const LiquidSurface&
     return map;
 }
 
+template <class T>
+std::vector<PhotonRecord> record_photons(const RenderSettings& settings,
+                                         const LiquidSurface& liquid,
+                                         std::span<const std::int64_t> photons) {
+    std::vector<PhotonRecord> records(photons.size());
+    if (settings.light.type == LightType::none || photons.empty()) return records;
+    SceneGeometry geometry = scene_geometry(settings);
+    geometry.liquid_box = std::pair{settings.volume.box_min(), settings.volume.box_max()};
+    const EmbreeDevice device;
+    const EmbreeScene scene(device, geometry, liquid.callback());
+    const Emitter emitter(settings);
+    const PhotonTracer<T> tracer(settings, liquid, scene);
+    tbb::parallel_for(std::size_t(0), photons.size(), [&](std::size_t k) {
+        PhotonRecord& record = records[k];
+        PhotonRng rng{std::uint64_t(photons[k])};
+        const Emitted e = emitter.emit(rng);
+        if (!emitter.meets_box(e)) return;
+        record.outcome = PhotonRecord::lost;
+        PhotonRecorder recorder{record};
+        if (const auto deposit =
+                tracer.trace(e.origin, e.direction, emitter.power(), rng, recorder)) {
+            record.outcome = PhotonRecord::deposited;
+            record.x = deposit->x;
+            record.z = deposit->z;
+            record.power = deposit->power;
+        }
+    });
+    return records;
+}
+
 template CausticMap build_photon_map<float>(const RenderSettings&, const LiquidSurface&,
                                             PhotonStats*);
 template CausticMap build_photon_map<double>(const RenderSettings&, const LiquidSurface&,
                                              PhotonStats*);
+template std::vector<PhotonRecord> record_photons<float>(const RenderSettings&,
+                                                         const LiquidSurface&,
+                                                         std::span<const std::int64_t>);
+template std::vector<PhotonRecord> record_photons<double>(const RenderSettings&,
+                                                          const LiquidSurface&,
+                                                          std::span<const std::int64_t>);
 
 }  // namespace lbmtrace::render

@@ -28,6 +28,7 @@
 // (splitmix64). Photons run on TBB in fixed blocks; each block lists its floor hits, and the
 // lists are splatted in block order, so the map is bitwise the same for any thread count.
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include <glm/vec2.hpp>
@@ -59,6 +60,22 @@ extern template CausticMap build_photon_map<float>(const RenderSettings&, const 
                                                    PhotonStats*);
 extern template CausticMap build_photon_map<double>(const RenderSettings&, const LiquidSurface&,
                                                     PhotonStats*);
+
+/// Follows the photons with the given indices (each draws the random numbers it draws in
+/// build_photon_map) and records each one's path: whether it met the box, its first liquid hit,
+/// and where and with what power it reached the floor. For comparing another photon tracer
+/// photon by photon; runs on the current TBB arena.
+template <class T>
+std::vector<PhotonRecord> record_photons(const RenderSettings& settings,
+                                         const LiquidSurface& liquid,
+                                         std::span<const std::int64_t> photons);
+
+extern template std::vector<PhotonRecord> record_photons<float>(const RenderSettings&,
+                                                                const LiquidSurface&,
+                                                                std::span<const std::int64_t>);
+extern template std::vector<PhotonRecord> record_photons<double>(const RenderSettings&,
+                                                                 const LiquidSurface&,
+                                                                 std::span<const std::int64_t>);
 
 /// The same through the exact tracer's surface, T taken from it.
 template <class T>

@@ -3,7 +3,9 @@
 //   rendered by OpenCL from the golden's stored volume, against the golden EXR: RMSE within
 //   2x the recorded float/double noise floor (at least 1e-3), at most 0.5% of pixels over 0.05
 //   (`lbmtrace golden --check --backend opencl`, one test per golden scene);
-// - the device's caustic map against the reference's, within the bound the photon count sets;
+// - the device's photons against the reference's in float, path by path for a sample (the same
+//   random numbers on both sides), and the two caustic maps texel by texel; the device's map
+//   the same when its work-items take the photons in reverse;
 // - ray logs of 100 pixels spread over each golden trace frame: the same events (kinds, levels,
 //   dual cells, roots, hits) on both sides, t within 1e-4 cells.
 #include <algorithm>
@@ -15,6 +17,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 
 #include "common/ray_log.h"
 #include "common/render_settings.h"
@@ -81,13 +84,18 @@ GoldenStep golden_step(const std::string& name, int step) {
     return out;
 }
 
-TEST(CausticMapOnOpenCl, MatchesTheReferenceWithinItsPhotonNoise) {
+TEST(CausticMapOnOpenCl, MatchesTheReferencePhotonByPhoton) {
+    // Photon i draws the same random numbers on both sides (splitmix64 seeded with i; the
+    // device's uniforms are the reference's truncated to 24 bits), so the port and the reference
+    // in float follow the same paths but where a float rounding decides otherwise (a Russian
+    // roulette draw within 2^-24 of R, a grazing hit). A sample of photons is compared path by
+    // path, and the maps texel by texel.
     const GoldenStep g = golden_step("drop_splash", 500);
     ASSERT_TRUE(g.settings.with_caustics());
-    Stopwatch reference_watch;
     const render::LiquidVolumeIntersector<float> liquid(
         render::Volume<float>(g.volume), g.settings.volume, float(g.settings.tracer.iso),
         g.settings.tracer.normals);
+    Stopwatch reference_watch;
     render::PhotonStats ref_stats;
     const render::CausticMap ref = render::build_photon_map(g.settings, liquid, &ref_stats);
     const double reference_seconds = reference_watch.seconds();
@@ -97,16 +105,36 @@ TEST(CausticMapOnOpenCl, MatchesTheReferenceWithinItsPhotonNoise) {
     const render::PhotonStats& cl_stats = renderer.photon_stats();
     ASSERT_EQ(cl.texels(), ref.texels());
 
-    // The bound. Each photon carries at most p (the emitted power per photon) and spreads it
-    // over its kernel's disc, area a = pi R^2, so a texel of irradiance E holds at least
-    // n = E a / p photons, and a photon-map estimate of it has a relative standard deviation of
-    // at most 1 / sqrt(n): sigma = sqrt(E p / a). Two independent maps of N photons would differ
-    // by sqrt(2) sigma per texel in RMS; the two here share every photon's random numbers, so
-    // they must differ by less. The bound is that independent-estimate RMS over the lit texels.
-    const double p = ref_stats.emitted_power.x / double(ref_stats.emitted);
-    const double radius = g.settings.caustics.kernel_radius;
-    const double a = M_PI * radius * radius;
-    double diff2 = 0, sigma2 = 0, signal2 = 0;
+    const std::int64_t total = g.settings.caustics.photons, sample = 16384;
+    std::vector<std::int64_t> indices;
+    for (std::int64_t k = 0; k < sample; ++k) indices.push_back(k * (total / sample) + k % 7);
+    const std::vector<render::PhotonRecord> r =
+        render::record_photons<float>(g.settings, liquid, indices);
+    const std::vector<render::PhotonRecord> c = renderer.record_photons(indices);
+    std::int64_t parted = 0, deposited = 0, hit = 0;
+    double hit_error = 0, deposit_error = 0, power_error = 0;
+    const double scale = g.settings.volume.cell_size;  // positions in cells
+    for (std::size_t k = 0; k < indices.size(); ++k) {
+        if (r[k].outcome != c[k].outcome || r[k].liquid_hits != c[k].liquid_hits) {
+            ++parted;
+            continue;
+        }
+        if (r[k].liquid_hits > 0) {
+            ++hit;
+            const glm::dvec3 d = r[k].first_liquid_hit - c[k].first_liquid_hit;
+            hit_error = std::max(hit_error, glm::length(d) / scale);
+        }
+        if (r[k].outcome == render::PhotonRecord::deposited) {
+            ++deposited;
+            deposit_error =
+                std::max(deposit_error, std::hypot(r[k].x - c[k].x, r[k].z - c[k].z) / scale);
+            for (int ch = 0; ch < 3; ++ch)
+                if (r[k].power[ch] > 0)
+                    power_error = std::max(
+                        power_error, std::abs(c[k].power[ch] - r[k].power[ch]) / r[k].power[ch]);
+        }
+    }
+    double diff2 = 0, signal2 = 0;
     int lit = 0;
     for (int j = 0; j < ref.texels().y; ++j)
         for (int i = 0; i < ref.texels().x; ++i) {
@@ -114,46 +142,59 @@ TEST(CausticMapOnOpenCl, MatchesTheReferenceWithinItsPhotonNoise) {
             if (!(e_ref > 0 || e_cl > 0)) continue;
             ++lit;
             diff2 += (e_ref - e_cl) * (e_ref - e_cl);
-            sigma2 += 2.0 * std::max(e_ref, e_cl) * p / a;
             signal2 += e_ref * e_ref;
         }
     ASSERT_GT(lit, 0);
-    const double rms = std::sqrt(diff2 / lit), bound = std::sqrt(sigma2 / lit);
-    const double total_ref = ref.total_power().x, total_cl = cl.total_power().x;
-    const double power_bound = 3.0 / std::sqrt(double(ref_stats.on_floor));
+    const double relative_rms = std::sqrt(diff2 / signal2);
+    const double parted_share = double(parted) / double(sample);
+    // Bounds: 10x what this comparison measured on PoCL (2026-12-16, 16384 photons): first
+    // hit within 0.0281 cells, deposit within 0.0634 cells (both the worst photon: a grazing
+    // hit moves the float root along the ray), power within 1.15e-3 relative, map 7.26e-4
+    // relative RMS. No path parted (0 of 16384); the bound allows 16 (1e-3), a margin for
+    // devices whose float rounding decides a grazing hit or a roulette draw the other way.
+    const double parted_bound = 1e-3, hit_bound = 0.28, deposit_bound = 0.63, power_bound = 1.2e-2,
+                 map_bound = 7.3e-3;
     std::printf(
-        "caustic map, drop_splash step 500, %lld photons on %dx%d texels (red channel):\n"
-        "  photons through the box %lld (reference) / %lld (OpenCL), on the floor %lld / %lld\n"
-        "  texel RMS difference %.4g over %d lit texels (RMS irradiance %.4g); bound %.4g "
-        "(independent maps' photon noise)\n"
-        "  map power %.6g / %.6g: relative difference %.3g (bound 3 / sqrt(floor photons) = "
-        "%.3g)\n"
+        "caustic map, drop_splash step 500, %lld photons (reference float against OpenCL):\n"
+        "  through the box %lld / %lld, on the floor %lld / %lld\n"
+        "  %lld sampled photons: paths parted %lld (share %.3g, bound %.3g); of the rest %lld "
+        "met the liquid, first hit within %.3g cells (bound %.3g); %lld deposited, within %.3g "
+        "cells (bound %.3g), power within %.3g relative (bound %.3g)\n"
+        "  maps: relative texel RMS difference %.3g over %d lit texels (bound %.3g)\n"
         "  build: reference %.0f ms, OpenCL %.0f ms\n",
-        (long long)ref_stats.emitted, ref.texels().x, ref.texels().y,
-        (long long)ref_stats.through_box, (long long)cl_stats.through_box,
-        (long long)ref_stats.on_floor, (long long)cl_stats.on_floor, rms, lit,
-        std::sqrt(signal2 / lit), bound, total_ref, total_cl,
-        std::abs(total_cl - total_ref) / total_ref, power_bound, reference_seconds * 1e3,
-        cl_stats.seconds * 1e3);
-    EXPECT_LE(rms, bound);
-    EXPECT_LE(std::abs(total_cl - total_ref) / total_ref, power_bound);
-    EXPECT_LE(std::abs(double(cl_stats.on_floor - ref_stats.on_floor)),
-              3.0 * std::sqrt(double(ref_stats.on_floor)));
+        (long long)total, (long long)ref_stats.through_box, (long long)cl_stats.through_box,
+        (long long)ref_stats.on_floor, (long long)cl_stats.on_floor, (long long)sample,
+        (long long)parted, parted_share, parted_bound, (long long)hit, hit_error, hit_bound,
+        (long long)deposited, deposit_error, deposit_bound, power_error, power_bound, relative_rms,
+        lit, map_bound, reference_seconds * 1e3, cl_stats.seconds * 1e3);
+    EXPECT_GT(hit, sample / 10);
+    EXPECT_GT(deposited, sample / 20);
+    EXPECT_LE(parted_share, parted_bound);
+    EXPECT_LE(hit_error, hit_bound);
+    EXPECT_LE(deposit_error, deposit_bound);
+    EXPECT_LE(power_error, power_bound);
+    EXPECT_LE(relative_rms, map_bound);
 }
 
 TEST(CausticMapOnOpenCl, IsTheSameWhateverTheOrderOfArrival) {
-    // Two builds run the photons in whatever order the device schedules them; fixed-point sums
-    // make the maps bitwise equal anyway.
+    // The device's work-items take the photons by index in one build and in reverse in the
+    // other, so every texel's sum meets its photons in another order; fixed-point sums make the
+    // maps bitwise equal anyway.
     const GoldenStep g = golden_step("gas_bubble", 600);
-    gpu::ClRenderer first(g.settings, g.volume.values());
-    gpu::ClRenderer second(g.settings, g.volume.values());
+    gpu::ClRenderer first(g.settings, g.volume.values(), "", gpu::ClPhotonOrder::by_index);
+    gpu::ClRenderer second(g.settings, g.volume.values(), "", gpu::ClPhotonOrder::reversed);
     ASSERT_NE(first.caustic_map(), nullptr);
-    std::size_t differ = 0;
-    for (std::size_t t = 0; t < first.caustic_map()->values().size(); ++t)
+    ASSERT_NE(second.caustic_map(), nullptr);
+    std::size_t differ = 0, lit = 0;
+    for (std::size_t t = 0; t < first.caustic_map()->values().size(); ++t) {
         differ += first.caustic_map()->values()[t] != second.caustic_map()->values()[t];
-    std::printf("%zu of %zu texels differ between two builds\n", differ,
-                first.caustic_map()->values().size());
+        lit += first.caustic_map()->values()[t] != glm::dvec3(0.0);
+    }
+    std::printf("photons by index and reversed: %zu of %zu texels differ (%zu lit)\n", differ,
+                first.caustic_map()->values().size(), lit);
+    EXPECT_GT(lit, 0u);
     EXPECT_EQ(differ, 0u);
+    EXPECT_EQ(first.photon_stats().on_floor, second.photon_stats().on_floor);
 }
 
 class RayLogsOnOpenCl : public ::testing::TestWithParam<std::pair<std::string, int>> {};

@@ -1444,14 +1444,20 @@ void splat(volatile __global uint* map, float x, float z, float3 power) {
         }
 }
 
-// Photons first .. first + count - 1. stats: [0] through the box, [1] on the floor, then the
-// floor power as three 64-bit fixed-point words (scale FIXED_POWER_SCALE).
-__kernel void trace_photons(__global const float* v, __global const float2* ranges,
-                            __global const float* boxes, volatile __global uint* map,
-                            volatile __global uint* stats, long first, long count) {
-    const long id = get_global_id(0);
-    if (id >= count) return;
-    const ulong photon = (ulong)(first + id);
+// What one photon did (PhotonRecord in common/caustic_map.h): the photon tracer's event sink.
+// trace_photons keeps only the deposit; record_photons writes the whole record.
+typedef struct {
+    int outcome;  // 0 missed the box, 1 lost, 2 deposited
+    int liquid_hits;
+    real3 first_liquid_hit;
+    real3 deposit;
+    float3 power;
+} PhotonPath;
+
+void follow_photon(__global const float* v, __global const float2* ranges,
+                   __global const float* boxes, ulong photon, PhotonPath* path) {
+    path->outcome = 0;
+    path->liquid_hits = 0;
     Rng rng = {photon * 0xD1B54A32D192ED03ul};
     const float r1 = rng_uniform(&rng), r2 = rng_uniform(&rng);
     const float3 axis = (float3)(EMIT_AX, EMIT_AY, EMIT_AZ);
@@ -1472,7 +1478,7 @@ __kernel void trace_photons(__global const float* v, __global const float2* rang
     const float3 lo = (float3)(VOLUME_ORIGIN_X, VOLUME_ORIGIN_Y, VOLUME_ORIGIN_Z);
     const float3 hi = lo + CELL_SIZE * (float3)(NX, NY, NZ);
     if (!ray_meets_box(convert_float3(origin), direction, lo, hi, 0.0f, INF_F)) return;
-    atomic_inc(&stats[0]);
+    path->outcome = 1;
     float3 power = (float3)(EMIT_POWER_R, EMIT_POWER_G, EMIT_POWER_B);
     bool specular = false;
     int medium = -1;  // from the path once it has met the liquid (tracer.h)
@@ -1497,14 +1503,13 @@ __kernel void trace_photons(__global const float* v, __global const float2* rang
 #endif
         if (hit.kind == HIT_FLOOR) {
             if (!specular) return;
-            splat(map, (float)hit.position.x, (float)hit.position.z, power);
-            atomic_inc(&stats[1]);
-            const float pw[3] = {power.x, power.y, power.z};
-            for (int c = 0; c < 3; ++c)
-                add_fixed(stats + 2 + 2 * c, (ulong)(pw[c] * FIXED_POWER_SCALE + 0.5f));
+            path->outcome = 2;
+            path->deposit = hit.position;
+            path->power = power;
             return;
         }
         if (hit.kind != HIT_LIQUID) return;  // a box absorbs it
+        if (path->liquid_hits++ == 0) path->first_liquid_hit = hit.position;
         const bool inside = hit.inside;
         const float n1 = inside ? IOR : 1.0f, n2 = inside ? 1.0f : IOR;
         const float3 facing = dot3(direction, hit.normal) < 0.0f ? hit.normal : -hit.normal;
@@ -1522,5 +1527,51 @@ __kernel void trace_photons(__global const float* v, __global const float2* rang
             origin = leave(hit.position, facing, direction);
         }
     }
+}
+
+// Work-items first .. first + count - 1 of `total`: photon index = work-item, or, with
+// `reversed`, total - 1 - work-item (the order-of-arrival test: the sums are fixed point, so the
+// map is the same either way). stats: [0] through the box, [1] on the floor, then the floor
+// power as three 64-bit fixed-point words (scale FIXED_POWER_SCALE).
+__kernel void trace_photons(__global const float* v, __global const float2* ranges,
+                            __global const float* boxes, volatile __global uint* map,
+                            volatile __global uint* stats, long first, long count, long total,
+                            int reversed) {
+    const long id = get_global_id(0);
+    if (id >= count) return;
+    const ulong photon = (ulong)(reversed ? total - 1 - (first + id) : first + id);
+    PhotonPath path;
+    follow_photon(v, ranges, boxes, photon, &path);
+    if (path.outcome == 0) return;
+    atomic_inc(&stats[0]);
+    if (path.outcome != 2) return;
+    splat(map, (float)path.deposit.x, (float)path.deposit.z, path.power);
+    atomic_inc(&stats[1]);
+    const float pw[3] = {path.power.x, path.power.y, path.power.z};
+    for (int c = 0; c < 3; ++c)
+        add_fixed(stats + 2 + 2 * c, (ulong)(pw[c] * FIXED_POWER_SCALE + 0.5f));
+}
+
+// The paths of the listed photons, 10 floats each: outcome, liquid hits, the first liquid hit
+// (x, y, z), the deposit (x, z) and its power (r, g, b).
+__kernel void record_photons(__global const float* v, __global const float2* ranges,
+                             __global const float* boxes, __global const long* photons,
+                             __global float* out, long count) {
+    const long id = get_global_id(0);
+    if (id >= count) return;
+    PhotonPath path;
+    follow_photon(v, ranges, boxes, (ulong)photons[id], &path);
+    __global float* o = out + 10 * id;
+    o[0] = (float)path.outcome;
+    o[1] = (float)path.liquid_hits;
+    const bool hit = path.liquid_hits > 0, deposited = path.outcome == 2;
+    o[2] = hit ? (float)path.first_liquid_hit.x : 0.0f;
+    o[3] = hit ? (float)path.first_liquid_hit.y : 0.0f;
+    o[4] = hit ? (float)path.first_liquid_hit.z : 0.0f;
+    o[5] = deposited ? (float)path.deposit.x : 0.0f;
+    o[6] = deposited ? (float)path.deposit.z : 0.0f;
+    o[7] = deposited ? path.power.x : 0.0f;
+    o[8] = deposited ? path.power.y : 0.0f;
+    o[9] = deposited ? path.power.z : 0.0f;
 }
 #endif
