@@ -5,7 +5,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <vector>
+
+#include <fmt/format.h>
 
 #include <gtest/gtest.h>
 
@@ -19,8 +22,15 @@ namespace lbmtrace {
 namespace {
 
 constexpr int splash_cells = 48;
-constexpr double field_bound = 1e-5;
-constexpr double float_mass_bound = 1e-5;  ///< tests/validation/mass_conservation_test.cpp
+/// The free-surface scenes' fields after 10 steps, port against reference, both float (PoCL,
+/// pthread device, 2026-12-16): drop_splash 48^3 |drho| 1.27e-8, |du| 4.2e-9, |dfill| 6.0e-8
+/// (half an ulp of 1); gas_bubble 24x32x24 2.3e-8, 5.4e-9, 1.2e-7; drop_splash 32^3 (normal
+/// excess) 8.7e-9, 5.5e-9, 6.0e-8. The bounds are 10x the smallest of the three (rounded
+/// down), so within 10x of each scene's figure; the largest figure is 2.6x to 3.4x under them.
+struct FieldBounds {
+    double rho, u, fill;
+};
+constexpr FieldBounds free_surface_bounds = {8.6e-8, 4.1e-8, 5.9e-7};
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -45,8 +55,8 @@ struct FieldDifference {
 };
 
 /// Largest differences over the cells that are liquid on both sides.
-FieldDifference compare_fields(const lbm::Simulation<float>& reference,
-                               const gpu::ClSimulation& port) {
+template <class Reference, class Port>
+FieldDifference compare_fields(const Reference& reference, const Port& port) {
     FieldDifference d;
     const GridShape& s = reference.shape();
     for (int z = 0; z < s.nz; ++z)
@@ -87,11 +97,11 @@ TEST(LbmCrossval, DropSplashFlagsAndFieldsAgree) {
     ASSERT_TRUE(port->free_surface());
     const GridShape& s = reference.shape();
 
-    constexpr int flag_steps = 100, field_steps = 10;
-    // Beyond the 100 asserted steps the run goes on, unasserted, to say where the flags part.
-    constexpr int watch_steps = 400;
+    // Every step run is asserted: the flags are equal for all 400 (measured on PoCL
+    // 2026-12-16; the run stops at the first step where they part and says where).
+    constexpr int flag_steps = 400, field_steps = 10;
     int parted_at = -1;
-    for (int step = 1; step <= watch_steps && parted_at < 0; ++step) {
+    for (int step = 1; step <= flag_steps && parted_at < 0; ++step) {
         reference.step();
         const auto step_start = std::chrono::steady_clock::now();
         port->step();
@@ -112,48 +122,64 @@ TEST(LbmCrossval, DropSplashFlagsAndFieldsAgree) {
         }
         if (step == field_steps) {
             const FieldDifference d = compare_fields(reference, *port);
+            const FieldBounds& b = free_surface_bounds;
             std::printf(
-                "drop_splash %d^3 after %d steps: max |drho| %.3e, max |du| %.3e (bound %.0e "
-                "each), max |dfill| %.3e, over %lld liquid cells\n",
-                splash_cells, field_steps, d.rho, d.u, field_bound, d.fill,
+                "drop_splash %d^3 after %d steps: max |drho| %.3e (bound %.1e), max |du| %.3e "
+                "(bound %.1e), max |dfill| %.3e (bound %.1e), over %lld liquid cells\n",
+                splash_cells, field_steps, d.rho, b.rho, d.u, b.u, d.fill, b.fill,
                 static_cast<long long>(d.compared));
-            EXPECT_LE(d.rho, field_bound);
-            EXPECT_LE(d.u, field_bound);
+            EXPECT_LE(d.rho, b.rho);
+            EXPECT_LE(d.u, b.u);
+            EXPECT_LE(d.fill, b.fill);
         }
     }
     if (parted_at < 0)
-        std::printf("drop_splash %d^3: flags identical for all %d steps run (asserted: %d)\n",
-                    splash_cells, watch_steps, flag_steps);
-    EXPECT_TRUE(parted_at < 0 || parted_at > flag_steps)
-        << "cell flags part at step " << parted_at << ", within the first " << flag_steps;
+        std::printf("drop_splash %d^3: flags identical for all %d steps run (bound: all)\n",
+                    splash_cells, flag_steps);
+    EXPECT_LT(parted_at, 0) << "cell flags part at step " << parted_at << " of " << flag_steps;
     std::printf("  (%.2f s)\n", seconds_since(start));
 }
 
-TEST(LbmCrossval, DropSplashMassWithinTheReferenceBound) {
+/// The port's mass against the reference's, both float, at every 10th of 2000 steps of
+/// drop_splash 48^3 (the flags part somewhere after step 400, so the two runs are different
+/// splashes by the end; the masses must still agree to float rounding), and the port's drift.
+TEST(LbmCrossval, DropSplashMassFollowsTheReferenceStepByStep) {
+    // Measured on PoCL 2026-12-16: |m_port - m_ref| / m_0 at most 8.6e-9 (at step 1990; it
+    // grows as the runs go apart); the port's drift at most 2.51e-7 (the float reference's
+    // 2.43e-7 at step 2000, tests/validation/mass_conservation_test.cpp). Bounds 10x those.
+    constexpr double step_difference_bound = 8.6e-8;
+    constexpr double drift_bound = 2.5e-6;
     const auto start = std::chrono::steady_clock::now();
     const Scene scene = drop_splash();
+    lbm::Simulation<float> reference(scene);
     auto port = open_device(scene);
-    constexpr int steps = 2000;
-    const double mass0 = port->stats().mass;
-    double worst = 0;
-    lbm::SimulationStats st;
-    const auto run_start = std::chrono::steady_clock::now();
-    for (int done = 0; done < steps; done += 100) {
-        port->advance(100);
+    // Every 10th step: the port's stats() reads the whole lattice back from the device, which
+    // at every step made the test three times as long.
+    constexpr int steps = 2000, compare_every = 10;
+    const double mass0 = reference.stats().mass, port_mass0 = port->stats().mass;
+    double worst_difference = 0, worst_drift = 0;
+    int worst_step = 0;
+    lbm::SimulationStats st, ref_st;
+    for (int step = compare_every; step <= steps; step += compare_every) {
+        reference.advance(compare_every);
+        port->advance(compare_every);
         st = port->stats();
-        worst = std::max(worst, std::abs(st.mass_drift));
+        ref_st = reference.stats();
+        const double difference = std::abs(st.mass - ref_st.mass) / mass0;
+        if (difference > worst_difference) worst_difference = difference, worst_step = step;
+        worst_drift = std::max(worst_drift, std::abs(st.mass_drift));
     }
-    const double seconds = seconds_since(run_start);
     std::printf(
-        "mass drop_splash %d^3 OpenCL float %d steps: mass %.12g -> %.12g, relative drift %.3e "
-        "(bound %.0e, the reference's), worst |drift| at a sampled step %.3e; fluid %lld, "
-        "interface %lld, gas %lld; %.1f MLUPs with stats every 100 steps\n",
-        splash_cells, steps, mass0, st.mass, st.mass_drift, float_mass_bound, worst,
+        "mass drop_splash %d^3 OpenCL float against the reference float, every %d steps of %d: "
+        "largest |m_port - m_ref| / m_0 %.3e at step %d (bound %.1e); port mass %.12g -> %.12g, "
+        "largest |drift| %.3e (bound %.1e; the reference's at step %d %.3e); fluid %lld, "
+        "interface %lld, gas %lld\n",
+        splash_cells, compare_every, steps, worst_difference, worst_step, step_difference_bound,
+        port_mass0, st.mass, worst_drift, drift_bound, steps, ref_st.mass_drift,
         static_cast<long long>(st.fluid), static_cast<long long>(st.interface),
-        static_cast<long long>(st.gas),
-        double(port->shape().interior_cells()) * steps / seconds / 1e6);
-    EXPECT_LE(std::abs(st.mass_drift), float_mass_bound);
-    EXPECT_LE(worst, float_mass_bound);
+        static_cast<long long>(st.gas));
+    EXPECT_LE(worst_difference, step_difference_bound);
+    EXPECT_LE(worst_drift, drift_bound);
     std::printf("  (%.2f s)\n", seconds_since(start));
 }
 
@@ -178,12 +204,14 @@ void check_free_surface(const Scene& scene, int flag_steps, int field_steps, con
         }
         if (step == field_steps) {
             const FieldDifference d = compare_fields(reference, *port);
+            const FieldBounds& b = free_surface_bounds;
             std::printf(
-                "%s after %d steps: max |drho| %.3e, max |du| %.3e (bound %.0e each), max "
-                "|dfill| %.3e\n",
-                what, field_steps, d.rho, d.u, field_bound, d.fill);
-            EXPECT_LE(d.rho, field_bound);
-            EXPECT_LE(d.u, field_bound);
+                "%s after %d steps: max |drho| %.3e (bound %.1e), max |du| %.3e (bound %.1e), "
+                "max |dfill| %.3e (bound %.1e)\n",
+                what, field_steps, d.rho, b.rho, d.u, b.u, d.fill, b.fill);
+            EXPECT_LE(d.rho, b.rho);
+            EXPECT_LE(d.u, b.u);
+            EXPECT_LE(d.fill, b.fill);
         }
     }
     if (parted_at < 0) std::printf("%s: flags identical for %d steps\n", what, flag_steps);
@@ -219,25 +247,43 @@ Scene poiseuille_channel(CollisionModel model, int nx = 8) {
     return scene;
 }
 
+/// The plain-path fields of the port against the float reference, bounded by the float noise
+/// floor of the same fields: the float reference's own difference from the double reference
+/// (run here beside it), times 2, since two float implementations that round differently
+/// (another device's fused multiply-adds) each part from the exact sum by about that floor.
+/// On PoCL the port is bitwise equal to the float reference here (measured 2026-12-16).
+void check_plain_fields(const lbm::Simulation<float>& reference,
+                        const lbm::Simulation<double>& exact, const gpu::ClSimulation& port,
+                        const std::string& what) {
+    const FieldDifference d = compare_fields(reference, port);
+    const FieldDifference floor = compare_fields(reference, exact);
+    const double rho_bound = 2.0 * floor.rho, u_bound = 2.0 * floor.u;
+    std::printf(
+        "%s: max |drho| %.3e (bound %.2e), max |du| %.3e (bound %.2e) over %lld cells; bounds "
+        "2x the float reference's difference from the double one (|drho| %.2e, |du| %.2e)\n",
+        what.c_str(), d.rho, rho_bound, d.u, u_bound, static_cast<long long>(d.compared), floor.rho,
+        floor.u);
+    EXPECT_GT(floor.u, 0.0) << "the float and double references cannot be equal";
+    EXPECT_LE(d.rho, rho_bound);
+    EXPECT_LE(d.u, u_bound);
+}
+
 void check_poiseuille(CollisionModel model, const char* name, int nx = 8) {
     const auto start = std::chrono::steady_clock::now();
     const Scene scene = poiseuille_channel(model, nx);
     lbm::Simulation<float> reference(scene);
+    lbm::Simulation<double> exact(scene);
     auto port = open_device(scene);
     ASSERT_FALSE(port->free_surface());
     constexpr int steps = 3000;
     reference.advance(steps);
+    exact.advance(steps);
     port->advance(steps);
-    const FieldDifference d = compare_fields(reference, *port);
     double u_max = 0;
     for (int y = 0; y < scene.cells.y; ++y) u_max = std::max(u_max, reference.velocity(0, y, 0).x);
-    std::printf(
-        "Poiseuille %s %dx%dx%d after %d steps (u_max %.4f): max |drho| %.3e, max |du| %.3e "
-        "(bound %.0e each) over %lld cells\n",
-        name, scene.cells.x, scene.cells.y, scene.cells.z, steps, u_max, d.rho, d.u, field_bound,
-        static_cast<long long>(d.compared));
-    EXPECT_LE(d.rho, field_bound);
-    EXPECT_LE(d.u, field_bound);
+    check_plain_fields(reference, exact, *port,
+                       fmt::format("Poiseuille {} {}x{}x{} after {} steps (u_max {:.4f})", name,
+                                   scene.cells.x, scene.cells.y, scene.cells.z, steps, u_max));
     std::printf("  (%.2f s)\n", seconds_since(start));
 }
 
@@ -263,16 +309,14 @@ TEST(LbmCrossval, LidCavityFieldsAgree) {
     scene.physics.collision = CollisionModel::bgk;
     scene.physics.tau = 0.6;
     lbm::Simulation<float> reference(scene);
+    lbm::Simulation<double> exact(scene);
     auto port = open_device(scene);
     constexpr int steps = 500;
     reference.advance(steps);
+    exact.advance(steps);
     port->advance(steps);
-    const FieldDifference d = compare_fields(reference, *port);
-    std::printf(
-        "lid cavity 16^3 BGK after %d steps: max |drho| %.3e, max |du| %.3e (bound %.0e each)\n",
-        steps, d.rho, d.u, field_bound);
-    EXPECT_LE(d.rho, field_bound);
-    EXPECT_LE(d.u, field_bound);
+    check_plain_fields(reference, exact, *port,
+                       fmt::format("lid cavity 16^3 BGK after {} steps", steps));
     std::printf("  (%.2f s)\n", seconds_since(start));
 }
 
