@@ -1,8 +1,9 @@
 // The OpenCL renderer against the CPU reference (issue 4, "Cross-validation tests"):
 // - every golden frame the port renders (trace, cast, look; mesh is the reference's alone),
 //   rendered by OpenCL from the golden's stored volume, against the golden EXR: RMSE within
-//   2x the recorded float/double noise floor (at least 1e-3), at most 0.5% of pixels over 0.05
-//   (`lbmtrace golden --check --backend opencl`, one test per golden scene);
+//   a margin times the recorded float/double noise floor (2, or 16 for caustic frames whose
+//   floor holds no flips; mesh frames 10x the RMSE measured on PoCL), at most 0.4% of pixels
+//   over 0.05 (`lbmtrace golden --check --backend opencl`, one test per golden scene);
 // - the device's caustic map against the reference's, within the bound the photon count sets;
 // - ray logs of 100 pixels spread over each golden trace frame: the same events (kinds, levels,
 //   dual cells, roots, hits) on both sides, t within 1e-4 cells.
@@ -40,7 +41,7 @@ fs::path golden_dir(const std::string& scene) {
 
 class GoldenOnOpenCl : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(GoldenOnOpenCl, FramesMatchTheGoldenWithinTwiceTheNoiseFloor) {
+TEST_P(GoldenOnOpenCl, FramesMatchTheGoldenWithinTheirNoiseFloor) {
     const test::CommandResult r = test::run_command(
         std::string(LBMTRACE_BINARY) + " golden --check --backend opencl " + GetParam() +
         " --dir " + test::quoted(fs::path(LBMTRACE_SOURCE_DIR) / "golden"));

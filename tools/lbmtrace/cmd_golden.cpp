@@ -55,10 +55,43 @@ using json = nlohmann::json;
 constexpr double check_floor_fraction = 0.1;
 constexpr double check_min_rmse = 1e-6;
 constexpr double check_max_visible_fraction = 1e-3;
-/// --check --backend opencl (issue 4): RMSE within this multiple of the noise floor, at least
-/// the minimum, and at most this fraction of pixels over 0.05.
-constexpr double opencl_floor_multiple = 2.0;
-constexpr double opencl_min_rmse = 1e-3;
+/// --check --backend opencl (issue 4): RMSE over the pixels within 0.05 of the golden, within a
+/// margin times the frame's recorded float/double noise floor (noise_floor.rmse in meta.json),
+/// and at most opencl_max_visible_fraction of pixels over 0.05. Margin 2 (for a float
+/// implementation that rounds differently from the reference's float build), except for
+/// frames with caustics (trace, look) whose floor holds no pixel over 0.05: margin 16. There
+/// the floor is the reference's float rounding alone, and the port's own caustic map (traced
+/// from the same seeds along float paths of its own) comes on top: measured on PoCL
+/// 2026-12-16 2.1x to 12.4x the floor (12.4x on the sphere's look frame; dam_break's trace frame
+/// 2.0e-6 against a floor of 3.9e-7, 5.1x). Every other frame's floor holds the reference's own
+/// silhouette flips, which dominate it: measured 0.04x to 1.0x the floor (0.78x with caustics).
+/// A floor under a float's rounding of values near 1 (2^-23) counts as that.
+constexpr double opencl_floor_margin = 2.0;
+/// Mesh frames on OpenCL: the reference's mesh is traced by Embree in float in both its
+/// builds, so their float/double floor leaves out Embree's own decisions (which an independent
+/// tracer makes differently: measured 0.24x to 1600x the floor). Leaving out the pixels whose
+/// reference path meets the mesh at a grazing angle does not isolate them: on PoCL the pixels
+/// that differ by more than 1e-5 meet it at every angle up to 45 degrees, the largest share of
+/// the RMSE at 5 to 20. So they are gated at 10x the RMSE (pixels within 0.05) measured on
+/// PoCL, 2026-12-16; `golden --update` makes new frames, whose figures go here.
+constexpr double mesh_measured_multiple = 10.0;
+struct MeasuredMeshFrame {
+    const char* scene;
+    const char* file;
+    double rmse;
+};
+constexpr MeasuredMeshFrame opencl_mesh_measured[] = {
+    {"drop_splash", "mesh_500.exr", 2.64e-4}, {"drop_splash", "mesh_700.exr", 7.24e-4},
+    {"dam_break", "mesh_600.exr", 1.08e-4},   {"gas_bubble", "mesh_600.exr", 2.88e-4},
+    {"sphere", "mesh_0.exr", 6.56e-6},
+};
+const double* measured_mesh_rmse(const std::string& scene, const std::string& file) {
+    for (const MeasuredMeshFrame& m : opencl_mesh_measured)
+        if (scene == m.scene && file == m.file) return &m.rmse;
+    return nullptr;
+}
+constexpr double opencl_caustics_floor_margin = 16.0;
+constexpr double float_rounding = 1.0 / (1 << 23);
 
 /// RMSE over the pixels whose largest channel difference is at most 0.05 (the others are
 /// counted as visible differences).
@@ -79,7 +112,9 @@ double rmse_without_visible(const Image& a, const Image& b) {
         }
     return values > 0 ? std::sqrt(sum / double(values)) : 0.0;
 }
-constexpr double opencl_max_visible_fraction = 5e-3;
+/// 10x the largest share measured on PoCL 2026-12-16 (0.041%, drop_splash cast_700; mesh_700
+/// 0.063%); it was 0.5%.
+constexpr double opencl_max_visible_fraction = 4e-3;
 
 std::string frame_file(const FrameKind& kind, int step, const char* extension) {
     return fmt::format("{}_{}.{}", kind.name, step, extension);
@@ -253,34 +288,43 @@ bool check_scene(const GoldenScene& golden, const fs::path& dir, const GoldenOpt
             options.max_visible_fraction = max_visible;
             const ImageComparison c =
                 compare_images(image, stored, options, opencl ? "opencl" : "render", file.string());
-            const double tolerance = opencl
-                                         ? std::max(opencl_min_rmse, opencl_floor_multiple * floor)
-                                         : frame.at("check_rmse").get<double>();
             // On OpenCL the RMSE is taken over the pixels that do not differ visibly: those are
             // silhouette flips (a near-tangent root decided the other way in float), bounded by
             // their count above, and one of them alone can carry a 256^2 frame's RMSE past 1e-3.
+            // (The floor counts the reference's own flips, so for cast frames it is well above
+            // the gated figure; see opencl_floor_margin.)
             const double gated_rmse = opencl ? rmse_without_visible(image, stored) : c.rms_error;
+            const std::string name = frame.at("file").get<std::string>();
+            double tolerance = frame.at("check_rmse").get<double>();
+            std::string basis = fmt::format("float noise floor {:.2e}", floor);
+            if (opencl && kind.method == SurfaceMethod::mesh) {
+                const double* measured = measured_mesh_rmse(golden.name, name);
+                tolerance = measured ? mesh_measured_multiple * *measured : 0.0;
+                basis = measured ? fmt::format(
+                                       "{:.0f}x the {:.2e} measured on PoCL; float noise "
+                                       "floor {:.2e}",
+                                       mesh_measured_multiple, *measured, floor)
+                                 : std::string("no measured figure in opencl_mesh_measured");
+            } else if (opencl) {
+                const bool floor_flips =
+                    frame.at("noise_floor").at("visible_fraction").get<double>() > 0.0;
+                const double margin = kind.caustics && !floor_flips ? opencl_caustics_floor_margin
+                                                                    : opencl_floor_margin;
+                tolerance = margin * std::max(float_rounding, floor);
+                basis = fmt::format("{:.0f}x the float noise floor {:.2e}", margin, floor);
+            }
             const bool pass = c.passed() && gated_rmse <= tolerance;
-            // Mesh frames on OpenCL are measured, not gated: the reference's mesh is traced by
-            // Embree in float in both its builds, so their float/double floor leaves out
-            // Embree's own decisions on grazing rays along the mesh (self-hits near t = 0 at the
-            // domain's walls), which an independent tracer makes differently.
-            const bool gated = !(opencl && kind.method == SurfaceMethod::mesh);
-            if (gated) all = all && pass;
-            if (!g.quiet || (gated && !pass)) {
+            all = all && pass;
+            if (!g.quiet || !pass) {
                 fmt::print(
-                    "{} {}{}: RMSE {:.2e}{} (tolerance {:.2e}; float noise floor {:.2e}), {:.3f}% "
-                    "of pixels over 0.05 (at most {:.1f}%), {:.0f} ms{}: {}\n",
-                    golden.name, frame.at("file").get<std::string>(), opencl ? " on OpenCL" : "",
-                    gated_rmse,
+                    "{} {}{}: RMSE {:.2e}{} (tolerance {:.2e}: {}), {:.3f}% of pixels over 0.05 "
+                    "(at most {:.1f}%), {:.0f} ms{}: {}\n",
+                    golden.name, name, opencl ? " on OpenCL" : "", gated_rmse,
                     opencl ? fmt::format(" without the pixels over 0.05 ({:.2e} with them)",
                                          c.rms_error)
                            : std::string(),
-                    tolerance, floor, 100 * c.visible_fraction, 100 * max_visible, seconds * 1e3,
-                    extra,
-                    !gated ? (pass ? "within, measured only" : "outside, measured only (mesh)")
-                    : pass ? "pass"
-                           : "FAIL");
+                    tolerance, basis, 100 * c.visible_fraction, 100 * max_visible, seconds * 1e3,
+                    extra, pass ? "pass" : "FAIL");
             }
         }
     } catch (const json::exception& e) {
@@ -329,8 +373,9 @@ void register_golden(CLI::App& app, const GlobalOptions& global, CommandAction& 
     sub->add_option("scenes", o->scenes, "golden scenes (default: all)");
     sub->add_option("--dir", o->dir, "the golden folder (default: golden)");
     sub->add_option("--backend", o->backend,
-                    "--check with opencl: compare the OpenCL renderer's frames (tolerance 2x the "
-                    "noise floor, at least 1e-3; 0.5% of pixels over 0.05)")
+                    "--check with opencl: compare the OpenCL renderer's frames (RMSE within 2x the "
+                    "frame's noise floor, 16x with caustics and no flips in the floor, mesh "
+                    "10x measured; 0.4% of pixels over 0.05)")
         ->check(CLI::IsMember({"reference", "opencl"}));
     sub->add_option("--device", o->device, "opencl: device index or name substring");
     sub->callback(
