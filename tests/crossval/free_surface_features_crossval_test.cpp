@@ -38,7 +38,8 @@ TEST(FreeSurfaceFeaturesCrossval, DropletsFallWithGravity) {
             agreement, agreement_bound);
         EXPECT_LE(error, drop.bound) << drop.name;
         EXPECT_LE(agreement, agreement_bound) << drop.name;
-        EXPECT_LE(fall.airborne_change, std::max(drop.spray_bound, 1e-5)) << drop.name;
+        // The float mass-drift floor of tests/validation/mass_conservation_test.cpp (2.4e-6).
+        EXPECT_LE(fall.airborne_change, std::max(drop.spray_bound, 2.4e-6)) << drop.name;
     }
 }
 

@@ -32,7 +32,11 @@ struct Point {
     double T, Z;
 };
 constexpr Point martin_moyce[] = {{0.832, 1.217}, {1.219, 1.474}, {1.997, 2.292}, {2.547, 2.995}};
+/// On |Z_lbm / Z_exp - 1|: measured 2026-12-16 (Release) up to 6.0% (bottom row) and 7.1%
+/// (leading edge); within 2x of those.
 constexpr double bound = 0.10;
+/// On |mass drift| at T = 3, in double: 10x the -5.9e-16 measured 2026-12-16 (it was 1e-10).
+constexpr double drift_bound = 5.8e-15;
 constexpr double T_end = 3.0;
 
 /// The 0.5 crossing of fill along x in row (y, z), from the last cell with fill >= 0.5; 0 when
@@ -141,11 +145,11 @@ TEST(DamBreak, SurgeFrontFollowsMartinMoyce) {
     const lbm::SimulationStats st = sim.stats();
     std::printf(
         "dam break %s: %d x %d x %d cells, a = %g cells, |g| = %g, tau = %g, %s (C_s %g); %d "
-        "steps to T = %.2f, %.2f s, mass drift %.2e, max|u| %.3f, interface cells without a gas "
-        "neighbour: up to %lld\n",
+        "steps to T = %.2f, %.2f s, mass drift %.2e (bound %.1e), max|u| %.3f, interface cells "
+        "without a gas neighbour: up to %lld\n",
         scene.name.c_str(), scene.cells.x, scene.cells.y, scene.cells.z, a, g, scene.physics.tau,
         collision_name(scene.physics.collision), scene.physics.smagorinsky_constant, steps,
-        steps * T_per_step, seconds, st.mass_drift, st.max_velocity,
+        steps * T_per_step, seconds, st.mass_drift, drift_bound, st.max_velocity,
         static_cast<long long>(worst_stuck));
     std::printf("  %6s %6s %8s %8s %9s %10s %9s (bound %.0f%%)\n", "T", "step", "Z_exp", "Z_lbm",
                 "rel.err", "Z_edge", "rel.err", 100 * bound);
@@ -157,7 +161,7 @@ TEST(DamBreak, SurgeFrontFollowsMartinMoyce) {
         EXPECT_LE(std::abs(err), bound) << "T = " << p.T;
         EXPECT_LE(std::abs(err_edge), bound) << "leading edge, T = " << p.T;
     }
-    EXPECT_LE(std::abs(st.mass_drift), 1e-10);
+    EXPECT_LE(std::abs(st.mass_drift), drift_bound);
 
     // The film on the wall comes down. Before every liquid cell felt gravity, half-filled
     // interface cells stayed at the column's first height (2a). What stays now is the no-slip

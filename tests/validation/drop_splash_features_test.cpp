@@ -97,22 +97,30 @@ TEST(DropSplash, FormsACrownDropletsAndTrappedGas) {
             highest_rim = f.rim_height, rim_step = step;
     }
     const double crown = highest_rim - pool_height;
+    // Measured 2026-12-16 (Release): 15 droplets at step 850, 27 trapped gas bodies at step
+    // 900, a crown 12 cells high at step 1200, and 0.270 of the airborne liquid left at step
+    // 1400. The counts are bounded at two thirds of the measured (they were >= 1, >= 1, >= 3),
+    // the share at 0.35, 1.3x the measured (it was 0.5; a splash whose droplets hang in the
+    // air keeps all of it, 1).
+    constexpr int droplet_bound = 10, cavity_bound = 18;
+    constexpr double crown_bound = 8.0, share_bound = 0.35;
     std::printf(
-        "drop_splash 64^3, %d steps: most droplets (1-3 cells) %d at step %d (bound >= 1); "
-        "most trapped gas bodies %d at step %d (bound >= 1); crown rim %.0f cells above "
-        "the pool outside the drop's radius at step %d (bound >= 3)\n",
-        scene.steps, most_droplets, droplet_step, most_cavities, cavity_step, crown, rim_step);
+        "drop_splash 64^3, %d steps: most droplets (1-3 cells) %d at step %d (bound >= %d); "
+        "most trapped gas bodies %d at step %d (bound >= %d); crown rim %.0f cells above "
+        "the pool outside the drop's radius at step %d (bound >= %.0f)\n",
+        scene.steps, most_droplets, droplet_step, droplet_bound, most_cavities, cavity_step,
+        cavity_bound, crown, rim_step, crown_bound);
     // What the splash throws up comes down again: once every liquid cell feels gravity, the
     // crown's droplets fall back instead of hanging in the air.
     const double share = most_airborne > 0 ? airborne / most_airborne : 0.0;
     std::printf(
         "drop_splash: liquid more than 6 cells above the pool: most %.1f cells at step %d "
-        "(after the impact at about %d), %.1f at step %d: share %.3f (bound 0.5)\n",
-        most_airborne, airborne_step, impact_step, airborne, scene.steps, share);
-    EXPECT_LE(share, 0.5);
-    EXPECT_GE(most_droplets, 1);
-    EXPECT_GE(most_cavities, 1);
-    EXPECT_GE(crown, 3.0);
+        "(after the impact at about %d), %.1f at step %d: share %.3f (bound %.2f)\n",
+        most_airborne, airborne_step, impact_step, airborne, scene.steps, share, share_bound);
+    EXPECT_LE(share, share_bound);
+    EXPECT_GE(most_droplets, droplet_bound);
+    EXPECT_GE(most_cavities, cavity_bound);
+    EXPECT_GE(crown, crown_bound);
 }
 
 }  // namespace

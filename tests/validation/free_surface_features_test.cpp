@@ -20,10 +20,13 @@ const char* precision() {
     return sizeof(T) == 4 ? "float" : "double";
 }
 
-/// Mass drift bounds of tests/validation/mass_conservation_test.cpp.
+/// The noise floor of a free-surface run's mass drift in T: the bounds of
+/// tests/validation/mass_conservation_test.cpp, 10x what drop_splash 48^3 measured over 2000
+/// steps (they were 1e-5 and 1e-10). Measured here 2026-12-16: |drift| up to 2.4e-15 in double
+/// and 4.1e-7 in float (the enclosed bubble; the gas_bubble scene 6.5e-7).
 template <class T>
 double drift_bound() {
-    return sizeof(T) == 4 ? 1e-5 : 1e-10;
+    return sizeof(T) == 4 ? 2.4e-6 : 3.2e-14;
 }
 
 template <class T>
@@ -44,7 +47,7 @@ void check_droplets() {
         EXPECT_LE(error, drop.bound) << drop.name;
         EXPECT_LE(fall.airborne_change, airborne_bound) << drop.name;
         const double drift = sim.stats().mass_drift;
-        std::printf("%-8s %-6s mass drift %.2e, bound %.0e\n", drop.name, precision<T>(), drift,
+        std::printf("%-8s %-6s mass drift %.2e, bound %.1e\n", drop.name, precision<T>(), drift,
                     drift_bound<T>());
         EXPECT_LE(std::abs(drift), drift_bound<T>()) << drop.name;
     }
@@ -98,7 +101,7 @@ void check_bubble(const std::string& extra) {
     EXPECT_LE(r.worst_change, 0.05);
     sim.advance(400);
     const double drift = sim.stats().mass_drift;
-    std::printf("bubble %-6s mass drift after %d steps %.2e, bound %.0e\n", precision<T>(),
+    std::printf("bubble %-6s mass drift after %d steps %.2e, bound %.1e\n", precision<T>(),
                 r.steps + 400, drift, drift_bound<T>());
     EXPECT_LE(std::abs(drift), drift_bound<T>());
 }
@@ -131,11 +134,11 @@ TEST(FreeSurfaceFeatures, GasBubbleSceneRunsToItsEnd) {
     sim.advance(scene.steps);
     const lbm::SimulationStats stats = sim.stats();
     std::printf(
-        "gas_bubble %d steps: stable; max |u| %.4f, mass drift %.2e (bound 1e-05), %lld "
+        "gas_bubble %d steps: stable; max |u| %.4f, mass drift %.2e (bound %.1e), %lld "
         "steps outside the plausible range\n",
-        scene.steps, stats.max_velocity, stats.mass_drift,
+        scene.steps, stats.max_velocity, stats.mass_drift, drift_bound<float>(),
         static_cast<long long>(sim.implausible_steps()));
-    EXPECT_LE(std::abs(stats.mass_drift), 1e-5);
+    EXPECT_LE(std::abs(stats.mass_drift), drift_bound<float>());
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // An enclosed bubble under gravity: with the bubble pressure model it rises through the liquid,
 // growing a little as the pressure around it falls, and does not collapse.
+#include <cmath>
 #include <cstdio>
 
 #include <gtest/gtest.h>
@@ -41,15 +42,20 @@ TEST(GasBubble, RisesWithoutCollapsing) {
     const BubbleState later = measure(sim, surface - 4);
     const double rise = later.centroid_y - start.centroid_y;
     const double growth = later.cells / start.cells - 1.0;
+    const double drift = sim.stats().mass_drift;
+    // Measured 2026-12-16 (Release): rise 14.10 cells, gas cells 2176 -> 2216 (+1.8%), mass
+    // drift 2.69e-7. Bounds: the rise at least 90% of the measured (it was >= 8, printed as
+    // >= 5), |growth| within 10x the measured (it was -25%..+50%), |drift| within 10x the
+    // measured (it was 1e-5).
+    constexpr double rise_bound = 12.7, growth_bound = 0.18, drift_bound = 2.6e-6;
     std::printf(
-        "gas_bubble, %d steps: centroid %.2f -> %.2f (rise %.2f cells, bound "
-        ">= 5), gas cells %.0f -> %.0f (%+.1f%%, bound -25%%..+50%%), mass drift %.2e\n",
-        steps, start.centroid_y, later.centroid_y, rise, start.cells, later.cells, 100 * growth,
-        sim.stats().mass_drift);
-    EXPECT_GE(rise, 8.0);
-    EXPECT_GT(growth, -0.25);
-    EXPECT_LT(growth, 0.5);
-    EXPECT_LT(std::abs(sim.stats().mass_drift), 1e-5);
+        "gas_bubble, %d steps: centroid %.2f -> %.2f (rise %.2f cells, bound >= %.1f), gas "
+        "cells %.0f -> %.0f (%+.1f%%, bound +-%.0f%%), mass drift %.2e (bound %.1e)\n",
+        steps, start.centroid_y, later.centroid_y, rise, rise_bound, start.cells, later.cells,
+        100 * growth, 100 * growth_bound, drift, drift_bound);
+    EXPECT_GE(rise, rise_bound);
+    EXPECT_LE(std::abs(growth), growth_bound);
+    EXPECT_LE(std::abs(drift), drift_bound);
 }
 
 TEST(GasBubble, ConstantGasPressureLetsTheBubbleCollapse) {
@@ -63,9 +69,11 @@ TEST(GasBubble, ConstantGasPressureLetsTheBubbleCollapse) {
     const BubbleState start = measure(sim, surface - 4);
     sim.advance(scene.steps / 2);
     const BubbleState later = measure(sim, surface - 4);
-    std::printf("gas_bubble, constant gas pressure: gas cells %.0f -> %.0f\n", start.cells,
-                later.cells);
-    EXPECT_LT(later.cells, 0.75 * start.cells);
+    // Measured 2026-12-16: 912 -> 0, the bubble is gone by step 750; the bound was < 75% of
+    // the start.
+    std::printf("gas_bubble, constant gas pressure: gas cells %.0f -> %.0f (bound 0)\n",
+                start.cells, later.cells);
+    EXPECT_EQ(later.cells, 0.0);
 }
 
 }  // namespace

@@ -1,6 +1,10 @@
 // Mass conservation of the free-surface sweeps: drop_splash at 48^3 for 2000 steps (the drop
 // falls, splashes, forms a crown and droplets), total mass (fluid rho + interface mass + excess
-// held) against its value at step 0: relative drift <= 1e-10 in double, <= 1e-5 in float.
+// held) against its value at step 0: relative drift within 10x the measured, 3.2e-14 in double
+// and 2.4e-6 in float (measured 2026-12-16, Release: the largest |drift| at a sampled step
+// 3.2e-15 in double, 2.43e-7 in float; the bounds were 1e-10 and 1e-5). Other tests take these
+// as the noise floor of a free-surface run's mass
+// (tests/validation/free_surface_features_test.cpp).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -43,7 +47,7 @@ void check_mass(double bound) {
         double(scene.cells.x) * scene.cells.y * scene.cells.z * steps / seconds / 1e6;
     std::printf(
         "mass drop_splash %d^3 %-6s %d steps: mass %.12g -> %.12g, relative drift %.3e (bound "
-        "%.0e), worst |drift| at a sampled step %.3e; fluid %lld, interface %lld (max %lld), gas "
+        "%.1e), worst |drift| at a sampled step %.3e; fluid %lld, interface %lld (max %lld), gas "
         "%lld, max|u| %.3f; %.1f s, %.1f MLUPs\n",
         cells, sizeof(T) == 4 ? "float" : "double", steps, mass0, st.mass, st.mass_drift, bound,
         worst, static_cast<long long>(st.fluid), static_cast<long long>(st.interface),
@@ -54,11 +58,11 @@ void check_mass(double bound) {
 }
 
 TEST(MassConservation, DropSplashDouble) {
-    check_mass<double>(1e-10);
+    check_mass<double>(3.2e-14);
 }
 
 TEST(MassConservation, DropSplashFloat) {
-    check_mass<float>(1e-5);
+    check_mass<float>(2.4e-6);
 }
 
 }  // namespace

@@ -108,8 +108,9 @@ TEST(Poiseuille, ErrorConvergesAtSecondOrder) {
     const double order = -test::fit_line(log_h, log_e).second;
     const double order_coarse = std::log2(errors[0] / errors[1]);
     const double order_fine = std::log2(errors[1] / errors[2]);
-    // Measured 2026-12-16: order ORDER_MEASURED; the bound on |order - 2| is 10x that.
-    constexpr double order_bound = 1.0;
+    // Measured 2026-12-16: order 1.999923 (|order - 2| 7.65e-5); the bound on
+    // |order - 2| is 10x that (it was order >= 1.8).
+    constexpr double order_bound = 7.6e-4;
     std::printf(
         "Poiseuille observed order (TRT magic 1/4, H = 8, 16, 32): %.6f (pairwise %.6f, %.6f), "
         "|order - 2| %.2e (bound %.1e); measured at magic 1/4 because magic 3/16 is exact for "

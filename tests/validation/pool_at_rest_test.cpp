@@ -1,12 +1,14 @@
 // A pool at rest under gravity, started from the hydrostatic density profile: the liquid must
-// stay at rest (max |u| <= 1e-4 over steps 1801-2000) and its surface flat (the per-column
-// liquid height sum_y fill varies by <= 1e-3 cells, and no cell changes type). 32 x 32 x 4
-// cells, x and z periodic, walls at the bottom and top.
+// stay at rest (max |u| over steps 1801-2000 within 10x what each case measured) and its
+// surface flat (the per-column liquid height sum_y fill the same in every column to one ulp of
+// the height, and no cell changes type). 32 x 32 x 4 cells, x and z periodic, walls at the
+// bottom and top.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -24,8 +26,6 @@ namespace {
 constexpr int nx = 32, ny = 32, nz = 4;
 constexpr int steps = 2000;
 constexpr int window = 200;
-constexpr double max_speed_bound = 1e-4;
-constexpr double height_spread_bound = 1e-3;
 
 /// 32 x 32 x 4 cells, x and z periodic, walls at y = 0 and y = 32, liquid below `surface`.
 Scene pool_scene(double surface, double gravity, CollisionModel collision, double tau) {
@@ -66,6 +66,10 @@ struct PoolCase {
     double gravity;  ///< |g|
     CollisionModel collision;
     double tau;
+    /// On max |u| over the last `window` steps: 10x what this case measured (Release,
+    /// 2026-12-16; the residual sound of the initial state, not rounding: it is the same size in
+    /// double and float). The bound was 1e-4 for every case.
+    double max_speed_bound;
 };
 
 template <class T>
@@ -101,11 +105,15 @@ void run_pool(const PoolCase& c) {
     for (std::size_t i = 0; i < types.size(); ++i) changed += types[i] != types0[i];
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    // Every column holds the same liquid, so the heights are equal to rounding: the bound is
+    // one ulp of the height (16 cells) in T, 16 epsilon; measured 0 in every case.
+    const double height_spread_bound = 16.0 * std::numeric_limits<T>::epsilon();
+    const double max_speed_bound = c.max_speed_bound;
 
     std::printf(
-        "pool %-28s %-6s |g| %.1e tau %.3f: max|u| over steps %d-%d = %.3e (bound %.0e; "
+        "pool %-28s %-6s |g| %.1e tau %.3f: max|u| over steps %d-%d = %.3e (bound %.1e; "
         "at step %d %.3e, peak over the run %.3e), column height spread = %.3e cells (bound "
-        "%.0e), mean height %.6f -> %.6f, cells changed type = %lld (bound 0), mass drift %.2e, "
+        "%.1e), mean height %.6f -> %.6f, cells changed type = %lld (bound 0), mass drift %.2e, "
         "%.2f s\n  max|u| every 250 steps:%s\n",
         c.name, sizeof(T) == 4 ? "float" : "double", c.gravity, c.tau, steps - window + 1, steps,
         late_speed, max_speed_bound, steps, st.max_velocity, peak_speed, spread,
@@ -119,15 +127,18 @@ void run_pool(const PoolCase& c) {
 // Surface on a cell face (y = 16): cells y <= 15 are full, the top row y = 15 becomes interface
 // cells of fill 1 (they touch gas), row 16 is gas. This is the pool of the issue.
 TEST(PoolAtRest, SurfaceOnACellFaceStaysFlatAndAtRest) {
-    run_pool<double>({"surface on a face (y = 16)", 16.0, 3e-4, CollisionModel::trt, 0.6});
+    run_pool<double>(
+        {"surface on a face (y = 16)", 16.0, 3e-4, CollisionModel::trt, 0.6, 4.1e-7});  // 4.18e-8
 }
 
 TEST(PoolAtRest, SurfaceOnACellFaceStrongGravityBgkFloat) {
-    run_pool<float>({"surface on a face (y = 16)", 16.0, 5e-4, CollisionModel::bgk, 1.0});
+    run_pool<float>(
+        {"surface on a face (y = 16)", 16.0, 5e-4, CollisionModel::bgk, 1.0, 3.0e-7});  // 3.03e-8
 }
 
 TEST(PoolAtRest, SurfaceOnACellFaceWeakGravitySmagorinskyFloat) {
-    run_pool<float>({"surface on a face (y = 16)", 16.0, 1e-4, CollisionModel::smagorinsky, 0.55});
+    run_pool<float>({"surface on a face (y = 16)", 16.0, 1e-4, CollisionModel::smagorinsky, 0.55,
+                     8.0e-8});  // 8.01e-9
 }
 
 // Surface through the cell centres of row y = 16 (y = 16.5): that row is interface with fill 0.5.
@@ -138,7 +149,8 @@ TEST(PoolAtRest, SurfaceOnACellFaceWeakGravitySmagorinskyFloat) {
 // about c_s 3 |g| (1 - fill) that only bulk viscosity damps. (Measured: with the liquid set to
 // the solver's profile, max |u| stays below 1e-7 for fills 0.25, 0.5 and 0.9.)
 TEST(PoolAtRest, SurfaceThroughCellCentresStaysFlatAndAtRest) {
-    run_pool<double>({"surface at centres (y = 16.5)", 16.5, 3e-4, CollisionModel::trt, 0.6});
+    run_pool<double>({"surface at centres (y = 16.5)", 16.5, 3e-4, CollisionModel::trt, 0.6,
+                      4.4e-7});  // 4.47e-8
 }
 
 }  // namespace

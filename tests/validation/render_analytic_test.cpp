@@ -46,6 +46,9 @@ TEST(RenderAnalytic, SphereSceneFillFollowsItsRamp) {
     EXPECT_FALSE(scene.has_gravity());
     const Shape& sphere = scene.liquid.at(0);
     const Snapshot snapshot = cli::fill_snapshot(scene, "", 0);
+    // The snapshot stores fill in float: rounding a value in [0.5, 1] costs up to half an ulp,
+    // 2^-25 (measured 2.86e-8 of it, 2026-12-16); the bound is one ulp, 2^-24 (it was 1e-6).
+    const double fill_bound = std::ldexp(1.0, -24);
     double worst = 0.0;
     int partial = 0;
     for (int z = 0; z < snapshot.nz; ++z)
@@ -59,9 +62,9 @@ TEST(RenderAnalytic, SphereSceneFillFollowsItsRamp) {
             }
     std::printf(
         "sphere scene at step 0: fill against clamp(0.5 - d / %g, 0, 1): max |difference| %.2e "
-        "(bound 1e-6, float storage); %d partly filled cells\n",
-        sphere.ramp, worst, partial);
-    EXPECT_LE(worst, 1e-6);
+        "(bound %.2e, float storage); %d partly filled cells\n",
+        sphere.ramp, worst, fill_bound, partial);
+    EXPECT_LE(worst, fill_bound);
     EXPECT_GT(partial, 0);
 }
 
@@ -218,7 +221,12 @@ TEST(RenderAnalytic, SlabShiftsCheckerEdgesAsSnellSays) {
     const double z = 0.5 * slab_cells + 0.5 * square;  // the middle of a row of squares
     const double edge = 0.5 * slab_cells;              // the checker edge at x = 16
     double worst = 0.0;
-    for (const double theta_deg : {10.0, 30.0, 45.0, 60.0, 75.0}) {
+    // Per angle, 10x the error measured 2026-12-16 (Release: 5.46e-9, 4.11e-8, 8.51e-8,
+    // 5.49e-8, 1.43e-7 cells); the bound was 1e-3 for every angle.
+    const double angles[5] = {10.0, 30.0, 45.0, 60.0, 75.0};
+    const double bounds[5] = {5.4e-8, 4.1e-7, 8.5e-7, 5.4e-7, 1.4e-6};
+    for (int k = 0; k < 5; ++k) {
+        const double theta_deg = angles[k], bound = bounds[k];
         const double theta = theta_deg / degrees;
         const double theta_t = std::asin(std::sin(theta) / ior);
         // Analytic: down to the surface at the incident angle, then at the refracted one.
@@ -236,12 +244,12 @@ TEST(RenderAnalytic, SlabShiftsCheckerEdgesAsSnellSays) {
         worst = std::max(worst, error);
         std::printf(
             "slab depth %d, theta %4.1f deg (refracted %5.2f): edge seen from x = %.6f, "
-            "Snell %.6f; shift by the slab %.6f, Snell %.6f; error %.2e cells (bound 1e-3)\n",
+            "Snell %.6f; shift by the slab %.6f, Snell %.6f; error %.2e cells (bound %.1e)\n",
             slab_depth, theta_deg, theta_t * degrees, slab_found, slab_expected, shift,
-            shift_expected, error);
-        EXPECT_LE(error, 1e-3) << "theta " << theta_deg;
+            shift_expected, error, bound);
+        EXPECT_LE(error, bound) << "theta " << theta_deg;
     }
-    std::printf("slab: worst edge error %.2e cells (bound 1e-3)\n", worst);
+    std::printf("slab: worst edge error %.2e cells (bounds per angle above)\n", worst);
 }
 
 }  // namespace

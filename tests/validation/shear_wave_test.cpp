@@ -7,6 +7,7 @@
 // +5.1e-4 and -2.4e-3; the k^4 terms show most at tau = 1.5), far inside the 1% bound.
 // Replacing k^2 by the lattice's 2 (1 - cos k) moves the tau < 1 cases the wrong way (the 1/12 is
 // then doubled rather than removed), so the test compares against nu k^2 and prints both.
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -78,32 +79,39 @@ ShearWaveFit fit_shear_wave(CollisionModel model, double tau) {
     return fit;
 }
 
-void check_viscosities(CollisionModel model, const char* name) {
-    for (double tau : {0.55, 0.8, 1.5}) {
+/// On |nu_fit / nu - 1| at tau 0.55, 0.8 and 1.5: 10x what each measured (Release,
+/// 2026-12-16: BGK +7.95e-4, +5.14e-4, -2.43e-3, TRT -3.94e-4, -1.13e-4, +2.83e-3), or the
+/// 1% the test had, whichever is tighter.
+void check_viscosities(CollisionModel model, const char* name,
+                       const std::array<double, 3>& bounds) {
+    const double taus[3] = {0.55, 0.8, 1.5};
+    for (int k = 0; k < 3; ++k) {
+        const double tau = taus[k], bound = bounds[std::size_t(k)];
         const ShearWaveFit f = fit_shear_wave(model, tau);
         const double deviation = f.nu_fit / f.nu - 1.0;
         const double predicted =
             wave_number * wave_number * (1.0 / 12.0 - (tau - 0.5) * (tau - 0.5) / 3.0);
         std::printf(
             "shear wave %s L=%d tau=%.2f: nu %.6f, fitted %.6f over %d steps, relative "
-            "deviation %+.3e (bound 1e-2); with 2(1-cos k) instead of k^2: %+.3e",
-            name, length, tau, f.nu, f.nu_fit, f.window, deviation, f.nu_fit_cos / f.nu - 1.0);
+            "deviation %+.3e (bound %.1e); with 2(1-cos k) instead of k^2: %+.3e",
+            name, length, tau, f.nu, f.nu_fit, f.window, deviation, bound,
+            f.nu_fit_cos / f.nu - 1.0);
         if (model == CollisionModel::bgk)
             std::printf("; BGK k^2 correction k^2 (1/12 - (tau-1/2)^2/3) = %+.3e", predicted);
         std::printf("\n");
-        EXPECT_LE(std::abs(deviation), 1e-2) << name << " tau = " << tau;
+        EXPECT_LE(std::abs(deviation), bound) << name << " tau = " << tau;
     }
 }
 
-TEST(ShearWave, BgkViscosityFromDecayWithinOnePercent) {
+TEST(ShearWave, BgkViscosityFromDecayWithinTenTimesTheMeasured) {
     const test::Stopwatch clock;
-    check_viscosities(CollisionModel::bgk, "BGK");
+    check_viscosities(CollisionModel::bgk, "BGK", {7.9e-3, 5.1e-3, 1e-2});
     std::printf("  (%.2f s)\n", clock.seconds());
 }
 
-TEST(ShearWave, TrtViscosityFromDecayWithinOnePercent) {
+TEST(ShearWave, TrtViscosityFromDecayWithinTenTimesTheMeasured) {
     const test::Stopwatch clock;
-    check_viscosities(CollisionModel::trt, "TRT");
+    check_viscosities(CollisionModel::trt, "TRT", {3.9e-3, 1.1e-3, 1e-2});
     std::printf("  (%.2f s)\n", clock.seconds());
 }
 
