@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -21,8 +22,16 @@ gpu::ClSimulation open_port(const Scene& scene) {
 }
 
 TEST(FreeSurfaceFeaturesCrossval, DropletsFallWithGravity) {
-    constexpr double agreement_bound = 1.5e-6;  // on |a_port - a_reference| / g; 1.4e-7 measured
+    // On |a_port - a_reference| / g, per droplet: 10x what PoCL measured 2026-12-16 (cube 1
+    // 1.44e-7, cube 2 5.76e-8, cube 3 9.95e-9, sphere 4 3.16e-8); it was 1.5e-6 for all.
+    const auto agreement_bound_for = [](const std::string& name) {
+        if (name == "cube 1") return 1.4e-6;
+        if (name == "cube 2") return 5.7e-7;
+        if (name == "cube 3") return 9.9e-8;
+        return 3.1e-7;  // sphere 4
+    };
     for (const test::Droplet& drop : test::droplets()) {
+        const double agreement_bound = agreement_bound_for(drop.name);
         const Scene scene = test::pool_scene("droplet", drop.shape);
         lbm::Simulation<float> reference(scene);
         gpu::ClSimulation port = open_port(scene);
@@ -33,7 +42,7 @@ TEST(FreeSurfaceFeaturesCrossval, DropletsFallWithGravity) {
         const double agreement = std::abs(fall.acceleration - expected.acceleration) / g;
         std::printf(
             "%-8s OpenCL acceleration %.4f g (reference float %.4f g): |a/g - 1| = %.3f, "
-            "bound %.2f; |a - a_ref| / g = %.2e, bound %.0e\n",
+            "bound %.2f; |a - a_ref| / g = %.2e, bound %.1e\n",
             drop.name, fall.acceleration / g, expected.acceleration / g, error, drop.bound,
             agreement, agreement_bound);
         EXPECT_LE(error, drop.bound) << drop.name;

@@ -29,7 +29,13 @@ TEST(OpenClRenderCli, RendersTheFrameTheReferenceRenders) {
         EXPECT_EQ(r.status, 0);
         return out;
     };
-    for (const char* method : {"trace", "cast", "mesh"}) {
+    // Per method, RMSE within 10x what PoCL measured 2026-12-16 (trace 2.8e-8, cast 2.75e-8,
+    // mesh 6.61e-6; it was 1e-3 for all) and no pixel over 0.05 (measured none; it was 0.5%).
+    const struct {
+        const char* name;
+        double rmse_bound;
+    } methods[] = {{"trace", 2.8e-7}, {"cast", 2.7e-7}, {"mesh", 6.6e-5}};
+    for (const auto& [method, rmse_bound] : methods) {
         const std::string m = std::string("--method ") + method;
         const Image cl =
             read_image(frame(std::string("cl_") + method + ".exr", m + " --backend opencl"));
@@ -37,11 +43,11 @@ TEST(OpenClRenderCli, RendersTheFrameTheReferenceRenders) {
             read_image(frame(std::string("ref_") + method + ".exr", m + " --precision float"));
         const ImageComparison c = compare_images(cl, ref);
         std::printf(
-            "%s: OpenCL against the reference in float: RMSE %.3g (bound 1e-3), %.3f%% "
-            "of pixels over 0.05 (bound 0.5%%)\n",
-            method, c.rms_error, 100 * c.visible_fraction);
-        EXPECT_LE(c.rms_error, 1e-3);
-        EXPECT_LE(c.visible_fraction, 5e-3);
+            "%s: OpenCL against the reference in float: RMSE %.3g (bound %.2g), %.3f%% "
+            "of pixels over 0.05 (bound 0%%)\n",
+            method, c.rms_error, rmse_bound, 100 * c.visible_fraction);
+        EXPECT_LE(c.rms_error, rmse_bound) << method;
+        EXPECT_EQ(c.visible_fraction, 0.0) << method;
     }
 }
 
