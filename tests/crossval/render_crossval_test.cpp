@@ -6,7 +6,7 @@
 //   over 0.05 (`lbmtrace golden --check --backend opencl`, one test per golden scene);
 // - the device's caustic map against the reference's, within the bound the photon count sets;
 // - ray logs of 100 pixels spread over each golden trace frame: the same events (kinds, levels,
-//   dual cells, roots, hits) on both sides, t within 1e-4 cells.
+//   dual cells, roots, hits) on both sides, t within 10x the measured (at most 1e-4 cells).
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -166,7 +166,14 @@ class RayLogsOnOpenCl : public ::testing::TestWithParam<std::pair<std::string, i
 TEST_P(RayLogsOnOpenCl, HundredPixelsFollowTheSamePath) {
     const auto& [name, step] = GetParam();
     GoldenStep g = golden_step(name, step);
-    const double tolerance = 1e-4 * g.settings.volume.cell_size;
+    // t within 10x the largest difference PoCL measured on the frame, 2026-12-16 (drop_splash
+    // 500 7.63e-6, 700 3.86e-5, dam_break 6.61e-6, gas_bubble 6.07e-6, sphere 3.65e-6 cells), at
+    // most 1e-4 cells (the bound before, for every frame).
+    const double measured = name == "drop_splash"  ? (step == 500 ? 7.63e-6 : 3.86e-5)
+                            : name == "dam_break"  ? 6.61e-6
+                            : name == "gas_bubble" ? 6.07e-6
+                                                   : 3.65e-6;
+    const double tolerance = std::min(1e-4, 10.0 * measured) * g.settings.volume.cell_size;
     gpu::ClRenderer device(g.settings, g.volume.values());
     const render::Tracer<float> tracer(g.settings, render::Volume<float>(g.volume));
     const int w = g.settings.camera.width, h = g.settings.camera.height;
