@@ -71,8 +71,11 @@ constexpr double opencl_floor_margin = 2.0;
 /// builds, so their float/double floor leaves out Embree's own decisions (which an independent
 /// tracer makes differently: measured 0.24x to 1600x the floor). Leaving out the pixels whose
 /// reference path meets the mesh at a grazing angle does not isolate them: on PoCL the pixels
-/// that differ by more than 1e-5 meet it at every angle up to 45 degrees, the largest share of
-/// the RMSE at 5 to 20. So they are gated at 10x the RMSE (pixels within 0.05) measured on
+/// that differ by more than 1e-5 meet it at every angle up to 45 degrees, and leaving out those
+/// whose path grazes it within 5 degrees or hits anything again within 0.01 cells (self-hits)
+/// leaves RMSE (of the largest channel difference) 1.1e-3 of 2.4e-3 on drop_splash mesh_500,
+/// 1.6e-3 of 5.4e-3 on mesh_700, all 1.9e-4 on dam_break, 1.2e-4 of 1.6e-3 on gas_bubble, 6.5e-6
+/// of 6.8e-6 on the sphere. So they are gated at 10x the RMSE (pixels within 0.05) measured on
 /// PoCL, 2026-12-16; `golden --update` makes new frames, whose figures go here.
 constexpr double mesh_measured_multiple = 10.0;
 struct MeasuredMeshFrame {
