@@ -67,6 +67,8 @@ constexpr double check_max_visible_fraction = 1e-3;
 /// silhouette flips, which dominate it: measured 0.04x to 1.0x the floor (0.78x with caustics).
 /// A floor under a float's rounding of values near 1 (2^-23) counts as that.
 constexpr double opencl_floor_margin = 2.0;
+constexpr double opencl_caustics_floor_margin = 16.0;
+constexpr double float_rounding = 1.0 / (1 << 23);
 /// Mesh frames on OpenCL: the reference's mesh is traced by Embree in float in both its
 /// builds, so their float/double floor leaves out Embree's own decisions (which an independent
 /// tracer makes differently: measured 0.24x to 1600x the floor). Leaving out the pixels whose
@@ -93,8 +95,6 @@ const double* measured_mesh_rmse(const std::string& scene, const std::string& fi
         if (scene == m.scene && file == m.file) return &m.rmse;
     return nullptr;
 }
-constexpr double opencl_caustics_floor_margin = 16.0;
-constexpr double float_rounding = 1.0 / (1 << 23);
 
 /// RMSE over the pixels whose largest channel difference is at most 0.05 (the others are
 /// counted as visible differences).
