@@ -1,13 +1,14 @@
 // The OpenCL renderer against the CPU reference (issue 4, "Cross-validation tests"):
 // - every golden frame the port renders (trace, cast, look; mesh is the reference's alone),
 //   rendered by OpenCL from the golden's stored volume, against the golden EXR: RMSE within
-//   2x the recorded float/double noise floor (at least 1e-3), at most 0.5% of pixels over 0.05
-//   (`lbmtrace golden --check --backend opencl`, one test per golden scene);
+//   a margin times the recorded float/double noise floor (2, or 16 for caustic frames whose
+//   floor holds no flips; mesh frames 10x the RMSE measured on PoCL), at most 0.4% of pixels
+//   over 0.05 (`lbmtrace golden --check --backend opencl`, one test per golden scene);
 // - the device's photons against the reference's in float, path by path for a sample (the same
 //   random numbers on both sides), and the two caustic maps texel by texel; the device's map
 //   the same when its work-items take the photons in reverse;
 // - ray logs of 100 pixels spread over each golden trace frame: the same events (kinds, levels,
-//   dual cells, roots, hits) on both sides, t within 1e-4 cells.
+//   dual cells, roots, hits) on both sides, t within 10x the measured (at most 1e-4 cells).
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -43,7 +44,7 @@ fs::path golden_dir(const std::string& scene) {
 
 class GoldenOnOpenCl : public ::testing::TestWithParam<std::string> {};
 
-TEST_P(GoldenOnOpenCl, FramesMatchTheGoldenWithinTwiceTheNoiseFloor) {
+TEST_P(GoldenOnOpenCl, FramesMatchTheGoldenWithinTheirNoiseFloor) {
     const test::CommandResult r = test::run_command(
         std::string(LBMTRACE_BINARY) + " golden --check --backend opencl " + GetParam() +
         " --dir " + test::quoted(fs::path(LBMTRACE_SOURCE_DIR) / "golden"));
@@ -206,7 +207,14 @@ class RayLogsOnOpenCl : public ::testing::TestWithParam<std::pair<std::string, i
 TEST_P(RayLogsOnOpenCl, HundredPixelsFollowTheSamePath) {
     const auto& [name, step] = GetParam();
     GoldenStep g = golden_step(name, step);
-    const double tolerance = 1e-4 * g.settings.volume.cell_size;
+    // t within 10x the largest difference PoCL measured on the frame, 2026-12-16 (drop_splash
+    // 500 7.63e-6, 700 3.86e-5, dam_break 6.61e-6, gas_bubble 6.07e-6, sphere 3.65e-6 cells), at
+    // most 1e-4 cells (the bound before, for every frame).
+    const double measured = name == "drop_splash"  ? (step == 500 ? 7.63e-6 : 3.86e-5)
+                            : name == "dam_break"  ? 6.61e-6
+                            : name == "gas_bubble" ? 6.07e-6
+                                                   : 3.65e-6;
+    const double tolerance = std::min(1e-4, 10.0 * measured) * g.settings.volume.cell_size;
     gpu::ClRenderer device(g.settings, g.volume.values());
     const render::Tracer<float> tracer(g.settings, render::Volume<float>(g.volume));
     const int w = g.settings.camera.width, h = g.settings.camera.height;
