@@ -1,5 +1,5 @@
 // The OpenCL renderer against the CPU reference (issue 4, "Cross-validation tests"):
-// - every golden frame the port renders (trace, cast, look; mesh is the reference's alone),
+// - every golden frame (trace, cast, mesh, look),
 //   rendered by OpenCL from the golden's stored volume, against the golden EXR: RMSE within
 //   a margin times the recorded float/double noise floor (2, or 16 for caustic frames whose
 //   floor holds no flips; mesh frames 10x the RMSE measured on PoCL), at most 0.4% of pixels
