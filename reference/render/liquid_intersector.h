@@ -12,7 +12,7 @@
 
 #include "common/render_settings.h"
 #include "reference/render/dda.h"
-#include "reference/render/embree_scene.h"
+#include "reference/render/embree_adapter.h"
 #include "reference/render/iso_intersect.h"
 #include "reference/render/liquid_surface.h"
 #include "reference/render/min_max_grid.h"

@@ -9,7 +9,7 @@
 
 #include <glm/vec3.hpp>
 
-#include "reference/render/embree_scene.h"  // LiquidHit, LiquidIntersector
+#include "reference/render/embree_adapter.h"  // LiquidHit, LiquidIntersector
 
 namespace lbmtrace::render {
 

@@ -12,8 +12,7 @@
 #include <glm/geometric.hpp>
 
 #include "common/timing.h"
-#include "reference/render/embree_device.h"
-#include "reference/render/embree_scene.h"
+#include "reference/render/embree_adapter.h"
 #include "reference/render/optics.h"
 #include "reference/render/tracer.h"
 

@@ -17,8 +17,7 @@
 #include <memory>
 #include <optional>
 
-#include "reference/render/embree_device.h"
-#include "reference/render/embree_scene.h"
+#include "reference/render/embree_adapter.h"
 #include "reference/render/liquid_intersector.h"
 #include "reference/render/liquid_surface.h"
 #include "reference/render/marching_cubes.h"

@@ -16,7 +16,7 @@
 
 #include "common/image_io.h"
 #include "common/vdb_io.h"
-#include "reference/render/embree_device.h"
+#include "reference/render/embree_adapter.h"
 #include "tools/lbmtrace/commands.h"
 #ifdef LBMTRACE_WITH_OPENCL
 #include "gpu/cl/opencl_adapter.h"

@@ -10,7 +10,7 @@
 #include <tbb/parallel_for.h>
 #include <glm/geometric.hpp>
 
-#include "reference/render/embree_scene.h"
+#include "reference/render/embree_adapter.h"
 
 namespace lbmtrace {
 namespace {

@@ -1,9 +1,13 @@
 #pragma once
+// The one Embree adapter (Debian ships Embree 3.13): the device and its error record, the
+// renderer's scene, and the mesh BVH queries. No other file calls Embree or includes its
+// headers; the Embree 4 differences (rtcIntersect1 arguments) are in embree_adapter.cpp.
+//
 // The renderer's Embree scene: the chessboard floor, opaque boxes (table, tank walls,
 // obstacles) and the liquid volume's box as one user geometry, so one rtcIntersect1 returns the
 // nearest of floor, boxes and liquid, whether the ray starts inside the liquid or outside.
 // The liquid's intersection is the caller's (the DDA tracer): Embree only orders it against the
-// other surfaces. Part of the one Embree adapter (embree_device.h); no Embree header here.
+// other surfaces.
 //
 // Embree works in float. Queries take double rays; a floor or box hit's t is recomputed in double
 // from the face's own plane, and a liquid hit is returned exactly as the callback gave it.
@@ -12,6 +16,8 @@
 #include <limits>
 #include <memory>
 #include <optional>
+#include <stdexcept>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -20,9 +26,50 @@
 
 #include "common/ray_log.h"  // HitKind
 #include "common/render_settings.h"
-#include "reference/render/embree_device.h"
+
+struct RTCDeviceTy;  // Embree's opaque device type; RTCDevice is RTCDeviceTy*.
 
 namespace lbmtrace {
+
+// ---- The device ------------------------------------------------------------------------------
+
+/// An error Embree reported (invalid argument, out of memory, unsupported CPU, ...).
+class EmbreeError : public std::runtime_error {
+  public:
+    using std::runtime_error::runtime_error;
+};
+
+/// Owns an Embree device. Errors Embree reports through its callback are recorded (a callback
+/// must not throw through Embree's C frames) and thrown by check().
+class EmbreeDevice {
+  public:
+    /// `config` is Embree's device configuration string, e.g. "verbose=1". Leave out "threads=":
+    /// with TBB, Embree turns it into a process-wide tbb::global_control.
+    /// Throws EmbreeError if the device cannot be created.
+    explicit EmbreeDevice(const std::string& config = "");
+    ~EmbreeDevice();
+    EmbreeDevice(EmbreeDevice&&) noexcept;
+    EmbreeDevice& operator=(EmbreeDevice&&) noexcept;
+    EmbreeDevice(const EmbreeDevice&) = delete;
+    EmbreeDevice& operator=(const EmbreeDevice&) = delete;
+
+    /// The RTCDevice, for the adapter's other files.
+    RTCDeviceTy* handle() const;
+    /// Throws EmbreeError naming `what` and the first error recorded since the last check (and
+    /// how many followed), then clears the record. Does nothing if none was recorded.
+    void check(const std::string& what) const;
+    /// The first error recorded since the last check, or "" if none.
+    std::string pending_error() const;
+
+  private:
+    struct State;
+    std::unique_ptr<State> state_;
+};
+
+/// The Embree library version at run time, e.g. "3.13.5".
+std::string embree_version();
+
+// ---- The scene -------------------------------------------------------------------------------
 
 /// A ray origin + t * direction over [t_min, t_max]; the direction need not be a unit vector
 /// (t is the ray's own parameter). t_min >= 0 (Embree's tnear).
