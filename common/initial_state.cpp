@@ -88,8 +88,9 @@ void hydrostatic_density(InitialState& state, const glm::dvec3& g,
 
 }  // namespace
 
-InitialState rasterise_initial_state(const Scene& scene) {
+InitialState rasterise_initial_state(const Scene& scene, bool full_pipeline) {
     InitialState state;
+    state.full_pipeline = full_pipeline;
     GridShape& s = state.shape;
     s = GridShape{scene.cells.x, scene.cells.y, scene.cells.z};
     for (int a = 0; a < 3; ++a) state.periodic[a] = scene.periodic(a);
@@ -164,7 +165,7 @@ InitialState rasterise_initial_state(const Scene& scene) {
         state.facts.enclosed_gas = state.facts.enclosed_gas || !atmosphere[std::size_t(r)];
 
     state.density.assign(cells, 1.0);
-    if (scene.has_gravity() && any_liquid)
+    if (any_liquid && hydrostatic_start(scene, full_pipeline).run)
         hydrostatic_density(state, scene.physics.gravity, atmosphere);
 
     state.fill.assign(cells, 0.0);

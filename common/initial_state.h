@@ -33,10 +33,13 @@ struct InitialState {
     std::vector<std::int32_t> gas_region;
     int gas_regions = 0;
     DomainFacts facts;
+    bool full_pipeline = false;  ///< --full-pipeline: free-surface fields even without gas
 
-    bool free_surface() const { return facts.has_gas && facts.has_liquid; }
+    bool free_surface() const { return facts.has_liquid && (facts.has_gas || full_pipeline); }
 };
 
-InitialState rasterise_initial_state(const Scene& scene);
+/// `full_pipeline`: every stage the scene does not need runs anyway (common/planner.h): the
+/// free-surface fields and gas regions without gas, the hydrostatic pass without gravity.
+InitialState rasterise_initial_state(const Scene& scene, bool full_pipeline = false);
 
 }  // namespace lbmtrace::lbm

@@ -215,6 +215,9 @@ struct RenderSettings {
     LiquidOptics liquid;
     TracerSettings tracer;
     CausticSettings caustics;
+    /// --full-pipeline (not a scene key): the reference tracer runs every stage the frame does
+    /// not need (common/planner.h, plan_render); the frame is bitwise the lean one's.
+    bool full_pipeline = false;
 
     /// False when the liquid cannot change a ray (IOR 1, no absorption): the planner skips it.
     bool needs_liquid_tracing() const;

@@ -14,6 +14,10 @@ struct SimulationOptions {
     /// A cell outside the scene's plausible range (common/plausibility.h) stops the run with
     /// InstabilityError; otherwise the first such step is passed to `warn`, and counted.
     bool strict = false;
+    /// --full-pipeline: run every stage the scene does not need (common/planner.h); the
+    /// snapshots are bitwise those of the lean run. The reference honours it; the OpenCL port
+    /// runs its lean plan.
+    bool full_pipeline = false;
     std::function<void(const std::string&)> warn;
 };
 

@@ -19,8 +19,8 @@ void set_equilibrium(LatticeState<T>& state, int buffer, std::int64_t cell, T rh
 }
 
 template <class T>
-DomainFacts initialise(LatticeState<T>& state, const Scene& scene) {
-    const InitialState init = rasterise_initial_state(scene);
+DomainFacts initialise(LatticeState<T>& state, const Scene& scene, bool full_pipeline) {
+    const InitialState init = rasterise_initial_state(scene, full_pipeline);
     const GridShape& s = init.shape;
     state.shape = s;
     state.periodic = init.periodic;
@@ -71,8 +71,8 @@ DomainFacts initialise(LatticeState<T>& state, const Scene& scene) {
     return init.facts;
 }
 
-template DomainFacts initialise(LatticeState<float>&, const Scene&);
-template DomainFacts initialise(LatticeState<double>&, const Scene&);
+template DomainFacts initialise(LatticeState<float>&, const Scene&, bool);
+template DomainFacts initialise(LatticeState<double>&, const Scene&, bool);
 template void set_equilibrium(LatticeState<float>&, int, std::int64_t, float, float, float, float);
 template void set_equilibrium(LatticeState<double>&, int, std::int64_t, double, double, double,
                               double);

@@ -10,7 +10,7 @@ namespace lbmtrace::lbm {
 /// Fills `state` from the scene and says whether the domain holds gas and liquid. The
 /// free-surface fields are allocated when it holds both.
 template <class T>
-DomainFacts initialise(LatticeState<T>& state, const Scene& scene);
+DomainFacts initialise(LatticeState<T>& state, const Scene& scene, bool full_pipeline = false);
 
 /// Equilibrium distributions of one cell at density rho and physical velocity u under body
 /// acceleration g (Guo: the stored post-collision state carries momentum rho (u + g/2)).

@@ -51,8 +51,8 @@ bool is_liquid(std::uint8_t flags) {
 template <class T>
 Simulation<T>::Simulation(const Scene& scene, const SimulationOptions& options)
     : scene_(scene), options_(options) {
-    const DomainFacts facts = initialise(state_, scene_);
-    plan_ = plan_simulation(scene_, facts);
+    const DomainFacts facts = initialise(state_, scene_, options_.full_pipeline);
+    plan_ = plan_simulation(scene_, facts, options_.full_pipeline);
     has_liquid_ = facts.has_liquid;
     free_surface_ = plan_.free_surface;
     with_force_ = plan_.force;
@@ -72,8 +72,11 @@ void Simulation<T>::step() {
         ++step_;
         return;
     }
-    const SweepReport report =
-        stream_collide(state_, params_, scene_.physics.collision, with_force_);
+    SweepStages stages;
+    stages.force = with_force_;
+    stages.free_surface = free_surface_;
+    stages.periodic_exchange = plan_.periodic_exchange;
+    const SweepReport report = stream_collide(state_, params_, scene_.physics.collision, stages);
     ++step_;
     clamped_ += report.clamped;
     if (report.unstable) report_instability();

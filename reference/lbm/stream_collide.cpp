@@ -55,7 +55,8 @@ template <class T, CollisionModel model, bool with_force>
 /// dm_i = s_i (f_in - f_out), s = 1 against fluid, the upwind fill against interface, 0
 /// against walls (gas: see reconstruct_from_gas). Returns a bit mask of the directions that
 /// arrive from gas.
-template <class T>
+/// Without free surface (no gas in the domain) the gas and interface work is compiled out.
+template <class T, bool free_surface>
 [[gnu::always_inline]] inline std::uint32_t stream_and_exchange_mass(const LatticeState<T>& state,
                                                                      std::int64_t cell, T (&f)[19],
                                                                      T& dm, bool interface,
@@ -76,6 +77,10 @@ template <class T>
                 in += T(6 * d3q19::w[i]) * (T(e[0]) * u[0] + T(e[1]) * u[1] + T(e[2]) * u[2]);
             }
             f[i] = in;
+            continue;
+        }
+        if constexpr (!free_surface) {
+            f[i] = state.f(src, i)[n];
             continue;
         }
         if (type == cell_gas) {
@@ -114,35 +119,42 @@ inline void reconstruct_from_gas(const LatticeState<T>& state, const CollisionPa
     }
 }
 
-/// Any cell next to a wall, and interface cells: the general path of sweeps 1-3.
-template <class T, CollisionModel model, bool with_force>
+/// Any cell next to a wall, and interface cells: the general path of sweeps 1-3. Without free
+/// surface every liquid cell is a fluid cell and nothing streams in from gas.
+template <class T, CollisionModel model, bool with_force, bool free_surface>
 inline void stream_collide_cell(LatticeState<T>& state, const CollisionParams<T>& p,
                                 std::int64_t cell, unsigned& bad, std::int64_t& clamped) {
     const std::uint8_t type = state.flags[cell] & cell_type_mask;
-    if (type != cell_fluid && type != cell_interface) return;
-    const bool interface = type == cell_interface;
+    if (type != cell_fluid && (!free_surface || type != cell_interface)) return;
+    const bool interface = free_surface && type == cell_interface;
     T f[19];
     T dm = 0;
     bool fluid_neighbour = false;
     const std::uint32_t from_gas =
-        stream_and_exchange_mass(state, cell, f, dm, interface, fluid_neighbour);
-    if (interface)
-        reconstruct_from_gas(state, p, cell, from_gas, with_force, fluid_neighbour, f, dm);
+        stream_and_exchange_mass<T, free_surface>(state, cell, f, dm, interface, fluid_neighbour);
+    if constexpr (free_surface) {
+        if (interface)
+            reconstruct_from_gas(state, p, cell, from_gas, with_force, fluid_neighbour, f, dm);
+    } else {
+        (void)from_gas;
+    }
     // Sweep 3: every liquid cell feels the body force, droplets and films included.
     CollisionResult<T> r;
     collide<T, model, with_force>(f, p, r);
     const int dst = 1 - state.current;
     for (int i = 0; i < d3q19::q; ++i) state.f(dst, i)[cell] = f[i];
-    if (interface) {
-        state.mass[cell] += dm;
-        state.rho[cell] = r.rho;
+    if constexpr (free_surface) {
+        if (interface) {
+            state.mass[cell] += dm;
+            state.rho[cell] = r.rho;
+        }
     }
     bad |= unsigned(!(r.rho > T(0))) | unsigned(!(r.u2 <= sound_speed_squared<T>));
     bad |= implausible_bit(r, p);
     clamped += r.clamped;
 }
 
-template <class T, CollisionModel model, bool with_force>
+template <class T, CollisionModel model, bool with_force, bool free_surface>
 SweepReport sweep(LatticeState<T>& state, const CollisionParams<T>& p) {
     const GridShape& s = state.shape;
     const int rows = s.ny * s.nz;
@@ -184,7 +196,8 @@ SweepReport sweep(LatticeState<T>& state, const CollisionParams<T>& p) {
                     x = end;
                     continue;
                 }
-                stream_collide_cell<T, model, with_force>(state, p, base + x, bad, clamped);
+                stream_collide_cell<T, model, with_force, free_surface>(state, p, base + x, bad,
+                                                                        clamped);
                 ++x;
             }
             row_bad[row] = bad;
@@ -202,33 +215,41 @@ SweepReport sweep(LatticeState<T>& state, const CollisionParams<T>& p) {
 }
 
 template <class T, CollisionModel model>
-SweepReport sweep_with(LatticeState<T>& state, const CollisionParams<T>& p, bool with_force) {
-    return with_force ? sweep<T, model, true>(state, p) : sweep<T, model, false>(state, p);
+SweepReport sweep_with(LatticeState<T>& state, const CollisionParams<T>& p, bool with_force,
+                       bool free_surface) {
+    if (free_surface)
+        return with_force ? sweep<T, model, true, true>(state, p)
+                          : sweep<T, model, false, true>(state, p);
+    return with_force ? sweep<T, model, true, false>(state, p)
+                      : sweep<T, model, false, false>(state, p);
 }
 
 }  // namespace
 
 template <class T>
 SweepReport stream_collide(LatticeState<T>& state, const CollisionParams<T>& params,
-                           CollisionModel model, bool with_force) {
+                           CollisionModel model, const SweepStages& stages) {
     // Periodic faces: refresh the ghost copies of exactly the directions pulled across them.
-    for (int i = 1; i < d3q19::q; ++i)
-        copy_periodic_ghosts(state.shape, state.periodic, state.f(state.current, i),
-                             pulled_sides(i));
+    if (stages.periodic_exchange)
+        for (int i = 1; i < d3q19::q; ++i)
+            copy_periodic_ghosts(state.shape, state.periodic, state.f(state.current, i),
+                                 pulled_sides(i));
+    const bool with_force = stages.force, free_surface = stages.free_surface;
     switch (model) {
         case CollisionModel::bgk:
-            return sweep_with<T, CollisionModel::bgk>(state, params, with_force);
+            return sweep_with<T, CollisionModel::bgk>(state, params, with_force, free_surface);
         case CollisionModel::trt:
-            return sweep_with<T, CollisionModel::trt>(state, params, with_force);
+            return sweep_with<T, CollisionModel::trt>(state, params, with_force, free_surface);
         case CollisionModel::smagorinsky:
-            return sweep_with<T, CollisionModel::smagorinsky>(state, params, with_force);
+            return sweep_with<T, CollisionModel::smagorinsky>(state, params, with_force,
+                                                              free_surface);
     }
     return {};
 }
 
 template SweepReport stream_collide(LatticeState<float>&, const CollisionParams<float>&,
-                                    CollisionModel, bool);
+                                    CollisionModel, const SweepStages&);
 template SweepReport stream_collide(LatticeState<double>&, const CollisionParams<double>&,
-                                    CollisionModel, bool);
+                                    CollisionModel, const SweepStages&);
 
 }  // namespace lbmtrace::lbm

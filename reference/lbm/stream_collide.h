@@ -17,10 +17,19 @@ struct SweepReport {
     std::int64_t clamped = 0;  ///< cell updates whose velocity --clamp-velocity limited
 };
 
+/// Which parts of the sweep the plan runs (common/planner.h).
+struct SweepStages {
+    bool force = false;              ///< the Guo force term
+    bool free_surface = false;       ///< gas and interface work; false: compiled without it
+    bool periodic_exchange = false;  ///< refresh the periodic ghost copies first
+};
+
 /// Streams state.current into the other buffer and collides there; flips state.current.
-/// Gas and wall cells are skipped; interface cells also update their mass and density.
+/// Gas and wall cells are skipped; interface cells also update their mass and density. Without
+/// stages.free_surface the domain must hold no gas: the sweep is instantiated without the gas
+/// and interface branches (not a branch per cell).
 template <class T>
 SweepReport stream_collide(LatticeState<T>& state, const CollisionParams<T>& params,
-                           CollisionModel model, bool with_force);
+                           CollisionModel model, const SweepStages& stages);
 
 }  // namespace lbmtrace::lbm

@@ -40,7 +40,7 @@ LiquidVolumeIntersector<T>::LiquidVolumeIntersector(Volume<T> volume,
     if (!(placement_.cell_size > 0)) {
         throw std::invalid_argument("liquid volume: the cell size must be > 0");
     }
-    min_max_.rebuild(volume_);
+    if (skip_blocks_) min_max_.rebuild(volume_);  // only the block-skipping walk reads it
 }
 
 template <class T>

@@ -40,7 +40,8 @@ class LiquidVolumeIntersector final : public LiquidSurface {
     using Vec3 = glm::vec<3, T>;
 
     /// `placement.cells` must equal the volume's cell counts (std::invalid_argument otherwise).
-    /// `skip_blocks` false walks every dual cell (the block skip never changes a hit).
+    /// `skip_blocks` false walks every dual cell (the block skip never changes a hit) and builds
+    /// no min/max grid (min_max_grid() is then empty).
     LiquidVolumeIntersector(Volume<T> volume, const VolumePlacement& placement, T iso,
                             NormalMode normals, bool skip_blocks = true);
     LiquidVolumeIntersector(const LiquidVolumeIntersector&) = delete;

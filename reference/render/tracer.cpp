@@ -1,5 +1,7 @@
 #include "reference/render/tracer.h"
 
+#include "common/planner.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -71,8 +73,11 @@ Tracer<T>::Tracer(const RenderSettings& settings, std::optional<Volume<T>> volum
     LiquidIntersector callback;
     if (volume) {
         Stopwatch exact;
-        liquid_ = std::make_unique<LiquidVolumeIntersector<T>>(std::move(*volume), settings_.volume,
-                                                               T(tracer.iso), tracer.normals);
+        // The min/max grid only for the exact DDA (or --full-pipeline): cast and mesh never
+        // walk it.
+        const RenderPlan plan = plan_render(settings_, true, settings_.full_pipeline);
+        liquid_ = std::make_unique<LiquidVolumeIntersector<T>>(
+            std::move(*volume), settings_.volume, T(tracer.iso), tracer.normals, plan.min_max_grid);
         surface_stats_.exact_seconds = exact.seconds();
         switch (tracer.method) {
             case SurfaceMethod::trace:
@@ -105,8 +110,10 @@ Tracer<T>::Tracer(const RenderSettings& settings, std::optional<Volume<T>> volum
     scene_ = std::make_unique<EmbreeScene>(*device_, geometry, std::move(callback));
     if (settings_.sky.with_environment_map())
         environment_ = read_image(settings_.sky.environment_map);
-    if (surface_ && settings_.with_caustics())
-        caustics_ = build_photon_map<T>(settings_, *surface_, &photon_stats_);
+    const RenderPlan plan = plan_render(settings_, surface_ != nullptr, settings_.full_pipeline);
+    full_pipeline_ = settings_.full_pipeline;
+    shade_caustics_ = plan.caustics;
+    if (plan.photon_map) caustics_ = build_photon_map<T>(settings_, *surface_, &photon_stats_);
 }
 
 template <class T>
@@ -171,9 +178,14 @@ template <class T>
 template <class Events>
 glm::dvec3 Tracer<T>::surface(const Hit& hit, const glm::dvec3& color, int level, RayCounts& counts,
                               Events& events) const {
-    if (settings_.chessboard.shading == SurfaceShading::unlit) return color;
+    if (settings_.chessboard.shading == SurfaceShading::unlit) {
+        // --full-pipeline traces the shadow rays the unlit surface ignores.
+        if (full_pipeline_ && settings_.light.type != LightType::none)
+            (void)direct_irradiance(hit, LiquidShadow::transparent, level, counts, events);
+        return color;
+    }
     if (settings_.light.type == LightType::none) return glm::dvec3(0.0);
-    if (!caustics_) {
+    if (!shade_caustics_) {
         return color / pi *
                direct_irradiance(hit, LiquidShadow::transparent, level, counts, events);
     }
@@ -330,7 +342,7 @@ glm::dvec3 Tracer<T>::trace(const Ray& ray, int level, const glm::dvec3& through
     // Beer-Lambert over this ray's segment when it travels in the liquid ("Absorption").
     const glm::dvec3& absorption = settings_.liquid.absorption;
     bool absorbing = false;
-    if (liquid_ && absorption != glm::dvec3(0.0)) {
+    if (liquid_ && (absorption != glm::dvec3(0.0) || full_pipeline_)) {
         absorbing = hit.kind == HitKind::liquid
                         ? hit.starts_inside
                         : (in_liquid ? *in_liquid : surface_->contains(ray.origin));
@@ -394,8 +406,10 @@ glm::dvec3 Tracer<T>::trace(const Ray& ray, int level, const glm::dvec3& through
             e.throughput = throughput;
             events.push_back(std::move(e));
         }
-        // A ray inside never escapes (the liquid is closed), but guard inf * 0 anyway.
-        if (!hit.hit()) return finish(glm::dvec3(0.0));
+        // A ray inside never escapes (the liquid is closed), but guard inf * 0 anyway. Without
+        // absorption (--full-pipeline's pass) nothing is absorbed, not even over an infinite
+        // path: a mesh or cast surface may disagree with the interpolant's inside.
+        if (!hit.hit() && absorption != glm::dvec3(0.0)) return finish(glm::dvec3(0.0));
         for (int c = 0; c < 3; ++c) {
             if (absorption[c] > 0) out[c] *= std::exp(-absorption[c] * hit.t);
         }
@@ -478,7 +492,7 @@ Image Tracer<T>::render(RenderStats* stats) const {
         stats->rays = RayCounts{camera_rays.load(), secondary_rays.load(), shadow_rays.load(),
                                 contact_rays.load()};
         stats->seconds = watch.seconds();
-        stats->caustics = caustics_.has_value();
+        stats->caustics = shade_caustics_;
         stats->photons = photon_stats_;
     }
     return image;

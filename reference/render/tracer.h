@@ -197,6 +197,8 @@ class Tracer {
     std::unique_ptr<EmbreeScene> scene_;
     std::optional<Image> environment_;
     std::optional<CausticMap> caustics_;
+    bool shade_caustics_ = false;  ///< caustics_ shades the board (not only --full-pipeline's)
+    bool full_pipeline_ = false;
     PhotonStats photon_stats_;
 };
 

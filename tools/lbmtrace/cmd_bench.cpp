@@ -13,6 +13,7 @@
 #include <tbb/task_arena.h>
 
 #include "common/errors.h"
+#include "common/planner.h"
 #include "common/scene.h"
 #include "common/timing.h"
 #include "reference/lbm/simulation.h"
@@ -61,12 +62,16 @@ double copy_bandwidth(int threads, int repeats) {
 }
 
 /// Median MLUPs of `steps` time steps, over `repeats` runs, after one warm-up step.
+/// `full_pipeline`: every stage on (--full-pipeline), to measure what the lean plan saves.
 template <class T>
-double lbm_mlups(const Scene& scene, int threads, int steps, int repeats, int warmup_steps) {
+double lbm_mlups(const Scene& scene, int threads, int steps, int repeats, int warmup_steps,
+                 bool full_pipeline = false) {
     std::vector<double> rates;
     tbb::task_arena arena(threads);
     arena.execute([&] {
-        lbm::Simulation<T> sim(scene);
+        lbm::SimulationOptions options;
+        options.full_pipeline = full_pipeline;
+        lbm::Simulation<T> sim(scene, options);
         sim.advance(std::max(1, warmup_steps));
         const double cells = double(sim.shape().interior_cells());
         for (int k = 0; k < repeats; ++k) {
@@ -178,6 +183,18 @@ int bench_lbm(const BenchOptions& o, const GlobalOptions& g) {
                     plain / free_surface <= 2.0 ? "met" : "MISSED"));
     say(fmt::format("(free surface measured from step {} of drop_splash at {}^3)", splash_warmup,
                     n));
+    // What the plan saves on a scene without gas or gravity: the same box with every stage on
+    // (free-surface sweeps, a zero force term, the periodic exchange is needed by both).
+    const double full = lbm_mlups<float>(box, threads, steps, o.repeats, 1, true);
+    row(fmt::format("plain box --full-pipeline, {} thr", threads), full, roof_float,
+        fmt::format("lean plan saves {:.0f}% of the time per step ({:.2f}x)",
+                    100.0 * (1.0 - full / plain), plain / full));
+    if (g.verbose) {
+        fmt::print(stderr, "plain box, lean {}",
+                   describe(plan_run(box, nullptr, true, false).simulation));
+        fmt::print(stderr, "plain box, full {}",
+                   describe(plan_run(box, nullptr, true, true).simulation));
+    }
     if (o.backend == "opencl") {
 #if LBMTRACE_WITH_OPENCL
         const ClFigure cl_plain = opencl_mlups(box, o.device, steps, o.repeats, 1);

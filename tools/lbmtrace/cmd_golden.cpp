@@ -31,6 +31,7 @@
 #include "common/errors.h"
 #include "common/image_compare.h"
 #include "common/image_io.h"
+#include "common/planner.h"
 #include "common/render_settings.h"
 #include "common/scene.h"
 #include "common/timing.h"
@@ -151,6 +152,9 @@ int update_scene(const GoldenScene& golden, const fs::path& dir, const GlobalOpt
         const Snapshot stored = read_snapshot(volume);
         for (const FrameKind& kind : frame_kinds()) {
             const RenderSettings settings = golden_frame_settings(scene, kind);
+            if (g.verbose)
+                fmt::print(stderr, "{} {}: {}", scene.name, kind.name,
+                           describe(plan_render(settings, true, false)));
             const FrameResult d =
                 render_frame(scene, settings, stored, volume.string(), Precision::dual);
             const FrameResult f =
@@ -213,6 +217,9 @@ bool check_scene(const GoldenScene& golden, const fs::path& dir, const GoldenOpt
     const Scene scene = load_scene(dir / "scene.json");
     const fs::path meta_file = dir / "meta.json";
     const json meta = read_meta(meta_file);
+    if (g.verbose)
+        fmt::print(stderr, "{}: simulation {}", scene.name,
+                   describe(plan_run(scene, nullptr, true, false).simulation));
     // The stored volumes first: the frames below are rendered from them, so a change in the
     // simulation would otherwise never show.
     bool all = o.backend != "reference" ||
@@ -225,6 +232,9 @@ bool check_scene(const GoldenScene& golden, const fs::path& dir, const GoldenOpt
             const std::string volume = frame.at("volume").get<std::string>();
             if (!volumes.count(volume)) volumes[volume] = read_snapshot(dir / volume);
             const RenderSettings settings = golden_frame_settings(scene, kind);
+            if (g.verbose)
+                fmt::print(stderr, "{} {}: {}", scene.name, kind.name,
+                           describe(plan_render(settings, true, false)));
             const bool opencl = o.backend == "opencl";
             Image image;
             double seconds = 0.0;

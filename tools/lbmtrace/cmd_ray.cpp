@@ -13,6 +13,7 @@
 
 #include "common/errors.h"
 #include "common/memory_estimate.h"
+#include "common/planner.h"
 #include "common/ray_log.h"
 #include "common/render_settings.h"
 #include "common/scene.h"
@@ -130,7 +131,8 @@ int trace_ray(const Scene& scene, const RenderSettings& settings, const RayOptio
               int py) {
     // Read (or simulated) once, whichever tracers record the sample.
     std::optional<Snapshot> snapshot;
-    if (settings.needs_liquid_tracing()) snapshot = fill_snapshot(scene, o.volume, o.step);
+    if (settings.needs_liquid_tracing())
+        snapshot = fill_snapshot(scene, o.volume, o.step, settings.full_pipeline);
     const Snapshot* fill = snapshot ? &*snapshot : nullptr;
     const auto reference = [&] {
         return o.precision == "float" ? record_reference<float>(scene, settings, fill, o, px, py)
@@ -171,7 +173,7 @@ int trace_ray(const Scene& scene, const RenderSettings& settings, const RayOptio
     return 0;
 }
 
-int run_ray(const RayOptions& o) {
+int run_ray(const RayOptions& o, const GlobalOptions& g) {
     if (o.volume.empty() == !o.step.has_value()) {
         throw InputError("ray: give exactly one of --volume FILE.vdb and --step N");
     }
@@ -194,6 +196,10 @@ int run_ray(const RayOptions& o) {
                    surface_method_name(settings.tracer.method));
         settings.tracer.method = SurfaceMethod::trace;
     }
+    settings.full_pipeline = g.full_pipeline;
+    if (g.verbose)
+        fmt::print(stderr, "{}",
+                   describe(plan_run(scene, &settings, o.volume.empty(), g.full_pipeline)));
     const int width = settings.camera.width, height = settings.camera.height;
     if (px < 0 || py < 0 || px >= width || py >= height) {
         throw InputError(
@@ -235,7 +241,7 @@ int run_ray(const RayOptions& o) {
 
 }  // namespace
 
-void register_ray(CLI::App& app, const GlobalOptions& /*global*/, CommandAction& action) {
+void register_ray(CLI::App& app, const GlobalOptions& global, CommandAction& action) {
     auto o = std::make_shared<RayOptions>();
     CLI::App* sub = app.add_subcommand("ray", "trace one pixel's ray step by step");
     sub->add_option("scene", o->scene, "scene file (JSON)")->required();
@@ -253,7 +259,7 @@ void register_ray(CLI::App& app, const GlobalOptions& /*global*/, CommandAction&
         ->check(CLI::IsMember({"reference", "opencl", "both"}));
     sub->add_option("--device", o->device, "opencl: device index or name substring");
     sub->add_option("--max-memory", o->max_memory, max_memory_help);
-    sub->callback([o, &action] { action = [o] { return run_ray(*o); }; });
+    sub->callback([o, &global, &action] { action = [o, &global] { return run_ray(*o, global); }; });
 }
 
 }  // namespace lbmtrace::cli

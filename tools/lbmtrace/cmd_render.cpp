@@ -13,6 +13,7 @@
 #include "common/errors.h"
 #include "common/image_io.h"
 #include "common/memory_estimate.h"
+#include "common/planner.h"
 #include "common/render_settings.h"
 #include "common/scene.h"
 #include "common/timing.h"
@@ -160,6 +161,11 @@ int run_render(const RenderOptions& o, const GlobalOptions& g) {
     if (o.depth) settings.tracer.max_depth = *o.depth;
     apply_method_options(settings.tracer, o.method, o.cast_step, o.cast_bisection, o.mesh_refine);
     if (o.no_caustics) settings.caustics.enabled = false;
+    settings.full_pipeline = g.full_pipeline;
+    if (g.verbose) {
+        const bool simulates = o.volume.empty() && o.grid.empty();
+        fmt::print(stderr, "{}", describe(plan_run(scene, &settings, simulates, g.full_pipeline)));
+    }
     // --step simulates in double first; a volume file is read into a dense snapshot.
     MemoryEstimate memory;
     if (o.step) add_lattice(memory, scene, 8);
@@ -185,7 +191,7 @@ int run_render(const RenderOptions& o, const GlobalOptions& g) {
         snapshot.fill = std::move(field.values);
         settings.tracer.iso = 0.5;  // the mapped field's 0.5 level is the grid's iso level
     } else {
-        snapshot = fill_snapshot(scene, o.volume, o.step);
+        snapshot = fill_snapshot(scene, o.volume, o.step, g.full_pipeline);
     }
     check_render_backend(o.backend, o.precision, o.device);
     if (o.backend == "opencl") return render_opencl(scene, settings, snapshot, o, g);

@@ -32,6 +32,7 @@
 #include "common/atomic_file.h"
 #include "common/errors.h"
 #include "common/image_compare.h"
+#include "common/planner.h"
 #include "common/render_settings.h"
 #include "common/scene.h"
 #include "common/timing.h"
@@ -161,6 +162,8 @@ int run_report(const ReportOptions& o, const GlobalOptions& g) {
     base.caustics.enabled = false;
     base.camera.samples_per_pixel = 1;
     if (o.size) base.camera.width = base.camera.height = *o.size;
+    base.full_pipeline = g.full_pipeline;
+    if (g.verbose) fmt::print(stderr, "{}", describe(plan_render(base, true, g.full_pipeline)));
     const fs::path out(o.out);
     std::error_code ec;
     fs::create_directories(out, ec);
@@ -171,7 +174,10 @@ int run_report(const ReportOptions& o, const GlobalOptions& g) {
         steps.push_back(int(std::lround(scene.steps * fourteenth / 14.0)));
     std::vector<Snapshot> snapshots;
     {
-        lbm::Simulation<double> simulation(scene);
+        lbm::SimulationOptions options;
+        options.full_pipeline = g.full_pipeline;
+        lbm::Simulation<double> simulation(scene, options);
+        if (g.verbose) fmt::print(stderr, "simulation {}", describe(simulation.plan()));
         for (const int step : steps) {
             simulation.advance(step - int(simulation.steps_done()));
             snapshots.push_back(simulation.snapshot());

@@ -147,11 +147,14 @@ int run(const Scene& scene, const RenderSettings& settings, const RunOptions& o,
     // The output steps: 0, every K, and the last.
     const int frames = 1 + steps / every + (steps % every != 0 ? 1 : 0);
 
-    lbm::Simulation<T> sim(scene, plausibility_options(o.strict));
+    lbm::SimulationOptions options = plausibility_options(o.strict);
+    options.full_pipeline = g.full_pipeline;
+    lbm::Simulation<T> sim(scene, options);
     if (g.verbose) {
         fmt::print(stderr, "scene {} ({}x{}x{} cells, {} precision, tau {:.6g})\n", scene.name,
                    scene.cells.x, scene.cells.y, scene.cells.z, o.precision, scene.physics.tau);
-        fmt::print(stderr, "{}", describe(sim.plan()));
+        fmt::print(stderr, "simulation {}", describe(sim.plan()));
+        fmt::print(stderr, "{}", describe(plan_render(settings, true, g.full_pipeline)));
         fmt::print(stderr, "{} frames of {}x{}, {} spp, depth {} (double-precision tracer)\n",
                    frames, settings.camera.width, settings.camera.height,
                    settings.camera.samples_per_pixel, settings.tracer.max_depth);
@@ -225,6 +228,7 @@ int run_command(const RunOptions& o, const GlobalOptions& g) {
     RenderSettings settings = parse_render_settings(scene);
     if (o.spp) settings.camera.samples_per_pixel = *o.spp;
     if (o.depth) settings.tracer.max_depth = *o.depth;
+    settings.full_pipeline = g.full_pipeline;
     MemoryEstimate memory;
     add_lattice(memory, scene, o.precision == "double" ? 8 : 4);
     add_snapshot(memory, scene);

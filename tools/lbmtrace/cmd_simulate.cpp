@@ -190,6 +190,7 @@ void register_simulate(CLI::App& app, const GlobalOptions& global, CommandAction
                          o->max_memory.empty() ? 0 : parse_memory_size(o->max_memory));
             lbm::SimulationOptions options = plausibility_options(o->strict);
             options.clamp_velocity = o->clamp_velocity;
+            options.full_pipeline = global.full_pipeline;
             return with_lbm_backend(o->backend, o->precision, o->device, scene, options,
                                     [&](auto& sim) { return simulate(sim, *o, global); });
         };

@@ -12,6 +12,9 @@ struct GlobalOptions {
     int threads = 0;  ///< 0: all hardware threads
     bool quiet = false;
     bool verbose = false;
+    /// --full-pipeline: run every stage the scene does not need (common/planner.h); the
+    /// outputs are bitwise the lean run's, only slower.
+    bool full_pipeline = false;
 };
 
 /// The help of --max-memory (simulate, run, render, ray; common/memory_estimate.h checks it).
@@ -35,5 +38,6 @@ void register_ray(CLI::App& app, const GlobalOptions& global, CommandAction& act
 void register_golden(CLI::App& app, const GlobalOptions& global, CommandAction& action);
 void register_report(CLI::App& app, const GlobalOptions& global, CommandAction& action);
 void register_run(CLI::App& app, const GlobalOptions& global, CommandAction& action);
+void register_plan(CLI::App& app, const GlobalOptions& global, CommandAction& action);
 
 }  // namespace lbmtrace::cli

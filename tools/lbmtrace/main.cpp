@@ -23,6 +23,9 @@ int main(int argc, char** argv) {
         ->check(CLI::NonNegativeNumber);
     app.add_flag("--quiet,-q", global.quiet, "print nothing but errors");
     app.add_flag("--verbose,-v", global.verbose, "list the stages that run and why");
+    app.add_flag("--full-pipeline", global.full_pipeline,
+                 "run every stage, also those the scene does not need (the plan's lean run "
+                 "gives bitwise the same snapshots and frames; for checking the planner)");
     app.set_help_all_flag("--help-all", "help for every subcommand");
 
     CommandAction action;
@@ -35,6 +38,7 @@ int main(int argc, char** argv) {
     lbmtrace::cli::register_golden(app, global, action);
     lbmtrace::cli::register_diff(app, global, action);
     lbmtrace::cli::register_report(app, global, action);
+    lbmtrace::cli::register_plan(app, global, action);
 
     // Global options may also follow the subcommand: `lbmtrace simulate s.json --threads 2`.
     for (CLI::App* sub : app.get_subcommands({})) sub->fallthrough();

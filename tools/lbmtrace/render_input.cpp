@@ -10,13 +10,15 @@
 
 namespace lbmtrace::cli {
 
-Snapshot fill_snapshot(const Scene& scene, const std::string& volume_file,
-                       std::optional<int> step) {
+Snapshot fill_snapshot(const Scene& scene, const std::string& volume_file, std::optional<int> step,
+                       bool full_pipeline) {
     if (!volume_file.empty()) {
         // The scene's cell counts, checked before the file's own claim is allocated.
         return read_snapshot(volume_file, {scene.cells.x, scene.cells.y, scene.cells.z});
     }
-    lbm::Simulation<double> simulation(scene);
+    lbm::SimulationOptions options;
+    options.full_pipeline = full_pipeline;
+    lbm::Simulation<double> simulation(scene, options);
     simulation.advance(step.value_or(0));
     return simulation.snapshot();
 }

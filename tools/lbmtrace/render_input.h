@@ -13,7 +13,9 @@ namespace lbmtrace::cli {
 
 /// The snapshot in `volume_file`, or the scene simulated (double precision) to `step`.
 /// InputError when the file's grid does not match the scene's cells.
-Snapshot fill_snapshot(const Scene& scene, const std::string& volume_file, std::optional<int> step);
+/// `full_pipeline`: the simulation runs every stage (--full-pipeline; the same snapshot).
+Snapshot fill_snapshot(const Scene& scene, const std::string& volume_file, std::optional<int> step,
+                       bool full_pipeline = false);
 
 /// The liquid volume for the tracer from a snapshot's fill levels; InputError naming the source
 /// for a bad value.
