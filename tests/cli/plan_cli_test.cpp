@@ -1,14 +1,17 @@
 // `lbmtrace plan SCENE` lists every stage of the run as run or left out with its reason;
 // --full-pipeline turns the left-out ones on; `simulate --verbose --full-pipeline` writes the
-// same volume as the lean run, bit for bit.
+// same volumes as the lean run, every value bit for bit.
+#include <algorithm>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
+#include "common/vdb_io.h"
 #include "tests/support/cli.h"
 
 namespace {
@@ -61,9 +64,14 @@ TEST(PlanCli, PoiseuilleHasNoHydrostaticColumnAlongItsPeriodicFlow) {
     EXPECT_NE(r.output.find("render: skipped"), std::string::npos);
 }
 
-std::string read(const fs::path& file) {
-    std::ifstream in(file, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), {}};
+/// Values of `a` and `b` whose bits differ (a size mismatch counts every value).
+template <class V>
+std::int64_t differing(const std::vector<V>& a, const std::vector<V>& b) {
+    if (a.size() != b.size()) return std::int64_t(std::max(a.size(), b.size()));
+    std::int64_t n = 0;
+    for (std::size_t i = 0; i < a.size(); ++i)
+        n += std::memcmp(&a[i], &b[i], sizeof(V)) != 0 ? 1 : 0;
+    return n;
 }
 
 TEST(PlanCli, SimulateFullPipelineWritesTheLeanVolume) {
@@ -82,7 +90,15 @@ TEST(PlanCli, SimulateFullPipelineWritesTheLeanVolume) {
         if (entry.path().extension() != ".vdb") continue;
         const fs::path other = temp.path() / "b" / entry.path().filename();
         ASSERT_TRUE(fs::exists(other)) << other;
-        EXPECT_EQ(read(entry.path()) == read(other), true) << entry.path().filename();
+        // The files themselves differ (OpenVDB writes a fresh UUID); their grids may not.
+        const lbmtrace::Snapshot a = lbmtrace::read_snapshot(entry.path());
+        const lbmtrace::Snapshot b = lbmtrace::read_snapshot(other);
+        const std::int64_t differ = differing(a.fill, b.fill) + differing(a.density, b.density) +
+                                    differing(a.velocity, b.velocity) + differing(a.flags, b.flags);
+        std::printf("%s: %lld of %zu cells' values differ (bound 0)\n",
+                    entry.path().filename().c_str(), (long long)differ, a.fill.size());
+        EXPECT_EQ(differ, 0) << entry.path().filename();
+        EXPECT_EQ(a.step, b.step);
         ++compared;
     }
     std::printf("%d volumes compared byte for byte\n", compared);

@@ -166,7 +166,7 @@ TEST(Planner, RenderPlanNamesWhatEachMethodLeavesOut) {
     std::printf("%s", describe(full).c_str());
     EXPECT_TRUE(full.min_max_grid && full.absorption && full.shadow_rays);
     EXPECT_FALSE(full.shade_with_light);
-    const RenderPlan stored = plan_render(settings({}), false);
+    const RenderPlan stored = plan_render(settings(nlohmann::json::object()), false);
     EXPECT_FALSE(stored.liquid);
 }
 
