@@ -13,6 +13,7 @@
 
 #include "common/errors.h"
 #include "common/image_compare.h"
+#include "common/planner.h"
 #include "common/scene.h"
 #include "common/timing.h"
 #include "reference/lbm/simulation.h"
@@ -92,8 +93,21 @@ int bench_render(const BenchRenderOptions& o, const GlobalOptions& g) {
     base.camera.width = base.camera.height = o.size;
     base.tracer.max_depth = 8;
     const int step = scene.steps / 2;
+    base.full_pipeline = g.full_pipeline;
     Stopwatch simulate;
-    lbm::Simulation<double> simulation(scene);
+    lbm::SimulationOptions options;
+    options.full_pipeline = g.full_pipeline;
+    lbm::Simulation<double> simulation(scene, options);
+    if (g.verbose) {
+        fmt::print(stderr, "simulation {}", describe(simulation.plan()));
+        for (const SurfaceMethod method :
+             {SurfaceMethod::trace, SurfaceMethod::cast, SurfaceMethod::mesh}) {
+            RenderSettings settings = base;
+            settings.tracer.method = method;
+            fmt::print(stderr, "{}: {}", surface_method_name(method),
+                       describe(plan_render(settings, true, g.full_pipeline)));
+        }
+    }
     simulation.advance(step);
     const Snapshot snapshot = simulation.snapshot();
     const double simulate_seconds = simulate.seconds();
