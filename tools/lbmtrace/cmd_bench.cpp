@@ -221,6 +221,7 @@ void register_bench(CLI::App& app, const GlobalOptions& global, CommandAction& a
     lbm->callback(
         [o, &global, &action] { action = [o, &global] { return bench_lbm(*o, global); }; });
     register_bench_render(*bench, global, action);
+    register_bench_stability(*bench, global, action);
 }
 
 }  // namespace lbmtrace::cli

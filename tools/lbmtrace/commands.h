@@ -29,6 +29,9 @@ void register_info(CLI::App& app, const GlobalOptions& global, CommandAction& ac
 void register_bench(CLI::App& app, const GlobalOptions& global, CommandAction& action);
 /// `bench render`, added to the bench subcommand (cmd_bench_render.cpp).
 void register_bench_render(CLI::App& bench, const GlobalOptions& global, CommandAction& action);
+/// `bench stability`, added to the bench subcommand (cmd_bench_stability.cpp).
+void register_bench_stability(CLI::App& bench, const GlobalOptions& global, CommandAction& action);
+void register_check(CLI::App& app, const GlobalOptions& global, CommandAction& action);
 void register_diff(CLI::App& app, const GlobalOptions& global, CommandAction& action);
 void register_render(CLI::App& app, const GlobalOptions& global, CommandAction& action);
 void register_ray(CLI::App& app, const GlobalOptions& global, CommandAction& action);

@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
     lbmtrace::cli::register_golden(app, global, action);
     lbmtrace::cli::register_diff(app, global, action);
     lbmtrace::cli::register_report(app, global, action);
+    lbmtrace::cli::register_check(app, global, action);
 
     // Global options may also follow the subcommand: `lbmtrace simulate s.json --threads 2`.
     for (CLI::App* sub : app.get_subcommands({})) sub->fallthrough();
