@@ -17,7 +17,8 @@ if(LBMTRACE_OPENCL)
     target_link_libraries(lbmtrace_gpu PUBLIC lbmtrace_reference)
 
     # Kernels: the lattice tables come from common/lattice.h through a generated header, and
-    # every cl/kernels/*.cl plus that header is embedded as a C++ string at build time.
+    # every cl/kernels/*.cl, the tracer's joined parts and that header are embedded as C++
+    # strings at build time.
     add_executable(lattice_defines cl/generate/lattice_defines.cpp)
     target_include_directories(lattice_defines PRIVATE ${PROJECT_SOURCE_DIR})
     set(cl_generated ${CMAKE_CURRENT_BINARY_DIR}/cl_generated)
@@ -26,10 +27,27 @@ if(LBMTRACE_OPENCL)
         COMMAND lattice_defines > ${cl_generated}/lattice_defines.h
         DEPENDS lattice_defines
         COMMENT "Generating the kernels' lattice header from common/lattice.h")
+    # The tracer's program is one file per concept (cl/kernels/trace/), joined in this order, each
+    # part after the ones it uses, with #line directives (concat_sources.cmake).
+    set(trace_parts base volume dda cubic_root ray_log mesh_intersect surface_methods floor_boxes
+                    scene optics shading tracer camera photons)
+    set(trace_inputs)
+    foreach(part ${trace_parts})
+        list(APPEND trace_inputs ${CMAKE_CURRENT_SOURCE_DIR}/cl/kernels/trace/${part}.cl)
+    endforeach()
+    set(concat_script ${CMAKE_CURRENT_SOURCE_DIR}/cmake/concat_sources.cmake)
+    string(REPLACE ";" "," trace_input_list "${trace_inputs}")  # one argument to the script
+    add_custom_command(OUTPUT ${cl_generated}/trace.cl
+        COMMAND ${CMAKE_COMMAND} -E make_directory ${cl_generated}
+        COMMAND ${CMAKE_COMMAND} "-DINPUTS=${trace_input_list}" -DBASE=${CMAKE_CURRENT_SOURCE_DIR}/cl/kernels
+                -DOUTPUT=${cl_generated}/trace.cl -P ${concat_script}
+        DEPENDS ${trace_inputs} ${concat_script}
+        COMMENT "Joining the tracer's kernel parts"
+        VERBATIM)
     set(embed_script ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_source.cmake)
     file(GLOB cl_kernels CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cl/kernels/*.cl)
     set(embedded)
-    foreach(input ${cl_kernels} ${cl_generated}/lattice_defines.h)
+    foreach(input ${cl_kernels} ${cl_generated}/trace.cl ${cl_generated}/lattice_defines.h)
         get_filename_component(stem ${input} NAME_WE)
         set(output ${cl_generated}/${stem}_embedded.cpp)
         add_custom_command(OUTPUT ${output}

@@ -29,7 +29,7 @@ namespace {
 constexpr double pi = std::numbers::pi;
 /// The log buffer, in events (ray_log.h); a path with more is truncated and says so.
 constexpr int log_capacity = 1 << 16;
-constexpr int log_floats = 48;  // trace.cl's LOG_FLOATS
+constexpr int log_floats = 48;  // kernels/trace/ray_log.cl's LOG_FLOATS
 /// Min/max blocks (dda.h's MinMaxGrid block size).
 constexpr int block = 8;
 /// Photons per launch: bounds one kernel's run time on a GPU with a watchdog.
@@ -382,7 +382,7 @@ ClRenderer::ClRenderer(const RenderSettings& settings, std::span<const float> va
         m.fixed_power_scale = total > 0 ? std::ldexp(1.0, 62) / total : 1.0;
     }
     // The liquid's buffer: the fill levels, then for the mesh method its triangles by dual cell
-    // (trace.cl, METHOD_MESH), extracted on the device into it (cl_mesh.h).
+    // (kernels/trace/mesh_intersect.cl), extracted on the device into it (cl_mesh.h).
     if (m.liquid && s.tracer.method == SurfaceMethod::mesh) {
         ClBuffer fill =
             m.upload(std::vector<float>(values.begin(), values.end()), "the fill levels");
@@ -409,7 +409,7 @@ ClRenderer::ClRenderer(const RenderSettings& settings, std::span<const float> va
     const bool force_float = float_only && *float_only && std::string(float_only) != "0";
     const std::string source = (force_float ? "#define LBMTRACE_FLOAT_ONLY 1\n" : "") +
                                m.defines(device_cells, blocks, env ? &*env : nullptr) +
-                               "#line 1 \"trace.cl\"\n" + cl_sources::trace_source;
+                               cl_sources::trace_source;  // its parts' own #line directives
     m.program =
         m.context.build("trace.cl", source, "-cl-std=CL1.2 -cl-fp32-correctly-rounded-divide-sqrt");
 

@@ -1,5 +1,5 @@
 #pragma once
-// The OpenCL port of the renderer (gpu/cl/kernels/trace.cl): the same frames as the reference
+// The OpenCL port of the renderer (gpu/cl/kernels/trace/*.cl): the same frames as the reference
 // tracer (reference/render/tracer.h) from the same render settings and fill levels, in float,
 // one work-item per pixel; the photon map traced and splatted on the device; and one sample's
 // path as ray_log.h events, recorded by the tracer kernel itself.

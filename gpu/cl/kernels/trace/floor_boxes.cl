@@ -1,0 +1,119 @@
+// The opaque scene, analytic: the floor, the boxes, and the liquid's bounding box. Reference
+// counterpart: reference/render/embree_scene.h (the same geometry as Embree's, and a floor or box
+// hit's t recomputed in real, as the reference recomputes it in double).
+
+// Whether the ray o + t d meets the closed box [lo, hi] for some t in [t_min, t_max] (slabs; a
+// zero component keeps the ray in or out of its slab).
+bool ray_meets_box(float3 o, float3 d, float3 lo, float3 hi, float t_min, float t_max) {
+    const float of[3] = {o.x, o.y, o.z}, df[3] = {d.x, d.y, d.z};
+    const float lf[3] = {lo.x, lo.y, lo.z}, hf[3] = {hi.x, hi.y, hi.z};
+    float t0 = t_min, t1 = t_max;
+    for (int a = 0; a < 3; ++a) {
+        if (df[a] == 0.0f) {
+            if (of[a] < lf[a] || of[a] > hf[a]) return false;
+            continue;
+        }
+        float ta = (lf[a] - of[a]) / df[a], tb = (hf[a] - of[a]) / df[a];
+        if (ta > tb) {
+            const float s = ta;
+            ta = tb;
+            tb = s;
+        }
+        t0 = fmax(t0, ta);
+        t1 = fmin(t1, tb);
+        if (t0 > t1) return false;
+    }
+    return true;
+}
+
+#if WITH_LIQUID
+// Whether the ray meets the liquid's box over [t_min, t_max] (the reference's user geometry
+// bounds, rounded outward).
+bool meets_liquid_box(real3 origin, real3 direction, float t_min, float t_max) {
+    const float3 lo = (float3)(VOLUME_ORIGIN_X, VOLUME_ORIGIN_Y, VOLUME_ORIGIN_Z);
+    const float3 hi = lo + CELL_SIZE * (float3)(NX, NY, NZ);
+    const float pad = 1e-5f * CELL_SIZE;
+    return ray_meets_box(convert_float3(origin), convert_float3(direction), lo - pad, hi + pad,
+                         t_min, t_max);
+}
+#endif
+
+// The nearest of floor and boxes over [t_min, t_max]: their geometric normals face the ray.
+void intersect_opaque(__global const float* boxes, real3 o, real3 d, float t_min, float t_max,
+                      Hit* hit) {
+    hit->kind = HIT_NONE;
+    hit->t = t_max;
+    hit->box = -1;
+    hit->inside = 0;
+    if (d.y != 0) {
+        const real t = ((real)FLOOR_Y - o.y) / d.y;
+        if (t >= t_min && t <= hit->t) {
+            const real3 p = o + t * d;
+            if (p.x >= FLOOR_X0 && p.x <= FLOOR_X1 && p.z >= FLOOR_Z0 && p.z <= FLOOR_Z1) {
+                hit->kind = HIT_FLOOR;
+                hit->t = (float)t;
+                hit->position = (real3)(p.x, FLOOR_Y, p.z);
+                hit->normal = (float3)(0.0f, d.y > 0.0f ? -1.0f : 1.0f, 0.0f);
+            }
+        }
+    }
+    const real of[3] = {o.x, o.y, o.z}, df[3] = {d.x, d.y, d.z};
+    for (int b = 0; b < BOX_COUNT; ++b) {
+        __global const float* box = boxes + 9 * b;
+        real t_enter = -INF_F, t_exit = INF_F;
+        int axis_enter = -1, axis_exit = -1;
+        bool miss = false;
+        for (int a = 0; a < 3; ++a) {
+            const real lo = box[a], hi = box[3 + a];
+            if (df[a] == 0) {
+                if (of[a] < lo || of[a] > hi) miss = true;
+                continue;
+            }
+            real ta = (lo - of[a]) / df[a], tb = (hi - of[a]) / df[a];
+            if (ta > tb) {
+                const real s = ta;
+                ta = tb;
+                tb = s;
+            }
+            if (ta > t_enter) {
+                t_enter = ta;
+                axis_enter = a;
+            }
+            if (tb < t_exit) {
+                t_exit = tb;
+                axis_exit = a;
+            }
+        }
+        if (miss || !(t_enter <= t_exit)) continue;
+        real t;
+        int axis;
+        if (t_enter >= t_min && axis_enter >= 0) {
+            t = t_enter;
+            axis = axis_enter;
+        } else if (t_exit >= t_min && axis_exit >= 0) {
+            t = t_exit;  // from inside the box: its far face
+            axis = axis_exit;
+        } else {
+            continue;
+        }
+        if (!(t <= hit->t) || (hit->kind != HIT_NONE && (float)t == hit->t)) continue;
+        const float plane = (df[axis] > 0.0f) == (t == t_enter) ? box[axis] : box[3 + axis];
+        real3 p = o + t * d;
+        float3 n = (float3)(0.0f);
+        if (axis == 0) {
+            p.x = plane;
+            n.x = df[0] > 0.0f ? -1.0f : 1.0f;
+        } else if (axis == 1) {
+            p.y = plane;
+            n.y = df[1] > 0.0f ? -1.0f : 1.0f;
+        } else {
+            p.z = plane;
+            n.z = df[2] > 0.0f ? -1.0f : 1.0f;
+        }
+        hit->kind = HIT_BOX;
+        hit->t = (float)t;
+        hit->position = p;
+        hit->normal = n;
+        hit->box = b;
+    }
+}
