@@ -2,7 +2,7 @@
 // Reference counterpart: reference/render/tracer.h (Tracer::radiance, Tracer::liquid_surface).
 
 // Stack entries: a ray to trace (its spawning event kind: camera, reflected or refracted), and,
-// only when logging, the markers that let the log close a liquid hit's subtree in the
+// only when recording, the markers that let a recording close a liquid hit's subtree in the
 // reference's order: total internal reflection (in place of the refracted ray) and the end of
 // the hit (its absorption and the radiance it carries back).
 #define ENTRY_RAY 0
@@ -34,10 +34,10 @@ float3 trace_ray(__global const float* v, __global const float2* ranges,
                  __global const float* boxes, __global const float* env, __global const float* map,
                  real3 origin, real3 direction, Counts* counts, Events* sink) {
     Entry stack[STACK_SIZE];
-    float3 acc[MAX_DEPTH + 2];  // logging: the radiance summed into each level's parent
+    float3 acc[MAX_DEPTH + 2];  // recording: the radiance summed into each level's parent
     int top = 0;
     float3 pixel = (float3)(0.0f);
-    const bool logging = events_enabled(sink);
+    const bool recording = events_enabled(sink);
     stack[top].origin = origin;
     stack[top].b = direction;
     stack[top].throughput = (float3)(1.0f);
@@ -116,7 +116,7 @@ float3 trace_ray(__global const float* v, __global const float2* ranges,
                 on_absorbed(sink, level, hit.kind == HIT_NONE ? INF_F : hit.t, absorb,
                             entry.throughput);
             pixel += entry.throughput * out;
-            if (logging) {
+            if (recording) {
                 on_radiance(sink, level, out, entry.throughput);
                 acc[level - 1] += entry.weight * out;
             }
@@ -132,7 +132,7 @@ float3 trace_ray(__global const float* v, __global const float2* ranges,
         fresnel(cosine, n1, n2, &R, &T);
         on_fresnel(sink, level, hit.normal, cosine, n1, n2, R, T);
         const float3 carried = entry.throughput * absorb;
-        if (logging) {
+        if (recording) {
             acc[level] = (float3)(0.0f);
             Entry finish;
             finish.a = absorb;
@@ -147,7 +147,7 @@ float3 trace_ray(__global const float* v, __global const float2* ranges,
         }
         float3 t_dir;
         const bool refracts = T > 0.0f && refract(d, facing, n1, n2, &t_dir);
-        if (refracts && (logging || level + 1 <= MAX_DEPTH)) {
+        if (refracts && (recording || level + 1 <= MAX_DEPTH)) {
             Entry e;
             e.origin = leave(hit.position, -facing, t_dir);
             e.b = convert_real3(t_dir);
@@ -158,7 +158,7 @@ float3 trace_ray(__global const float* v, __global const float2* ranges,
             e.spawn = EV_REFRACTED;
             e.medium = !inside;
             stack[top++] = e;
-        } else if (!refracts && logging) {
+        } else if (!refracts && recording) {
             Entry e;
             e.a = (float3)(cosine, n1, n2);
             e.b = (real3)(0.0f);
@@ -170,7 +170,7 @@ float3 trace_ray(__global const float* v, __global const float2* ranges,
             e.medium = -1;
             stack[top++] = e;
         }
-        if (R > 0.0f && (logging || level + 1 <= MAX_DEPTH)) {
+        if (R > 0.0f && (recording || level + 1 <= MAX_DEPTH)) {
             const float3 r_dir = d - 2.0f * dot3(d, facing) * facing;
             Entry e;
             e.origin = leave(hit.position, facing, r_dir);
@@ -184,5 +184,5 @@ float3 trace_ray(__global const float* v, __global const float2* ranges,
             stack[top++] = e;
         }
     }
-    return logging ? acc[0] : pixel;
+    return recording ? acc[0] : pixel;
 }
