@@ -50,6 +50,31 @@ glm::dvec3 lat_long(const Image& map, const glm::dvec3& direction) {
     return out;
 }
 
+/// The floor beyond the board (tracer.h, "Floor"): the scene's answer `hit` for `ray`, or the
+/// plane y = height where that is nearer. On the board the two agree (the scene's floor hit has
+/// the same t, recomputed from the plane in double), so the scene's hit stands there.
+Hit with_floor_plane(const SceneRay& ray, const Hit& hit, double height) {
+    const double d = ray.direction.y;
+    if (d == 0.0) return hit;
+    const double t = (height - ray.origin.y) / d;
+    if (!(t >= ray.t_min && t <= ray.t_max && t < hit.t)) return hit;
+    Hit plane;
+    plane.kind = HitKind::floor;
+    plane.t = t;
+    plane.position = ray.at(t);
+    plane.position.y = height;
+    plane.normal = glm::dvec3(0.0, d > 0.0 ? -1.0 : 1.0, 0.0);
+    return plane;
+}
+
+/// Whether the plane y = height crosses the ray over [ray.t_min, t_stop] (shadow rays).
+bool floor_plane_blocks(const SceneRay& ray, double t_stop, double height) {
+    const double d = ray.direction.y;
+    if (d == 0.0) return false;
+    const double t = (height - ray.origin.y) / d;
+    return t >= ray.t_min && t <= std::min(t_stop, ray.t_max);
+}
+
 RayEvent event(RayEventKind kind, int level) {
     RayEvent e;
     e.kind = kind;
@@ -148,7 +173,9 @@ glm::dvec3 Tracer<T>::direct_irradiance(const Hit& hit, LiquidShadow liquid, int
             return glm::dvec3(0.0);
         }
         ++counts.shadow;
-        const bool blocked = scene_->occluded(SceneRay{origin, to_light, 0.0, 1.0}, 1.0, liquid);
+        const SceneRay ray{origin, to_light, 0.0, 1.0};
+        const bool blocked = floor_plane_blocks(ray, 1.0, settings_.chessboard.origin.y) ||
+                             scene_->occluded(ray, 1.0, liquid);
         if constexpr (Events::enabled) shadow(glm::normalize(to_light), !blocked);
         if (blocked) return glm::dvec3(0.0);
         return light.color * (light.intensity * cosine / distance2);
@@ -160,8 +187,10 @@ glm::dvec3 Tracer<T>::direct_irradiance(const Hit& hit, LiquidShadow liquid, int
         return glm::dvec3(0.0);
     }
     ++counts.shadow;
-    const bool blocked = scene_->occluded(SceneRay{origin, to_light},
-                                          std::numeric_limits<double>::infinity(), liquid);
+    const SceneRay ray{origin, to_light};
+    const double t_stop = std::numeric_limits<double>::infinity();
+    const bool blocked = floor_plane_blocks(ray, t_stop, settings_.chessboard.origin.y) ||
+                         scene_->occluded(ray, t_stop, liquid);
     if constexpr (Events::enabled) shadow(to_light, !blocked);
     if (blocked) return glm::dvec3(0.0);
     return light.color * (light.intensity * cosine);
@@ -251,7 +280,8 @@ glm::dvec3 Tracer<T>::liquid_surface(const Ray& ray, const Hit& hit, int level,
 
 template <class T>
 Hit Tracer<T>::first_hit(const Ray& ray) const {
-    return scene_->intersect(SceneRay{ray.origin, ray.direction});
+    const SceneRay scene_ray{ray.origin, ray.direction};
+    return with_floor_plane(scene_ray, scene_->intersect(scene_ray), settings_.chessboard.origin.y);
 }
 
 template <class T>
@@ -267,7 +297,9 @@ Hit Tracer<T>::intersect(const Ray& ray, int level, Events& events) const {
                                                     double t_far) {
                 return liquid_->intersect(origin, direction, t_near, t_far, walk);
             };
-            return scene_->intersect(SceneRay{ray.origin, ray.direction}, recording);
+            const SceneRay scene_ray{ray.origin, ray.direction};
+            return with_floor_plane(scene_ray, scene_->intersect(scene_ray, recording),
+                                    settings_.chessboard.origin.y);
         }
     }
     return first_hit(ray);
@@ -314,8 +346,10 @@ glm::dvec3 Tracer<T>::trace(const Ray& ray, int level, const glm::dvec3& through
     if (hit.kind == HitKind::liquid && hit.starts_inside) {
         // Contact (tracer.h): an opaque surface just past the exit is what the ray meets.
         ++counts.contact;
-        const Hit opaque = scene_->intersect(
-            SceneRay{ray.origin, ray.direction, 0.0, hit.t + 2 * offset_}, LiquidIntersector{});
+        const SceneRay near_exit{ray.origin, ray.direction, 0.0, hit.t + 2 * offset_};
+        const Hit opaque =
+            with_floor_plane(near_exit, scene_->intersect(near_exit, LiquidIntersector{}),
+                             settings_.chessboard.origin.y);
         if (opaque.hit()) {
             if constexpr (Events::enabled) {
                 RayEvent e = event(RayEventKind::contact, level);

@@ -40,6 +40,11 @@
 // of a refracted ray lies 1e-4 cells inside the method's surface, which for cast and mesh is not
 // the exact iso-surface that contains() tests.)
 //
+// Floor: the whole plane y = chessboard.origin.y, the board's squares on its extent and
+// chessboard.outside_color beyond. The Embree scene holds the board's quad; the tracer tests the
+// plane itself beside each scene query and shadow ray (with_floor_plane), so a ray that misses the
+// board meets the floor beyond it. The photon map covers the board only: no caustics beyond it.
+//
 // Contact: liquid resting on the floor or a box has its surface there too (outside samples are
 // 0, so the iso-surface of a full bottom layer lies in the floor plane). A ray leaving the liquid
 // is therefore checked against the opaque surfaces alone up to 2 eps past its exit point; one

@@ -4,6 +4,7 @@
 //   2x the recorded float/double noise floor (at least 1e-3), at most 0.5% of pixels over 0.05
 //   (`lbmtrace golden --check --backend opencl`, one test per golden scene);
 // - the device's caustic map against the reference's, within the bound the photon count sets;
+// - the floor beyond the board: the plane in the outside colour, lit as the reference lights it;
 // - ray logs of 100 pixels spread over each golden trace frame: the same events (kinds, levels,
 //   dual cells, roots, hits) on both sides, t within 1e-4 cells.
 #include <algorithm>
@@ -26,6 +27,7 @@
 #include "reference/render/photon_map.h"
 #include "reference/render/tracer.h"
 #include "tests/support/cli.h"
+#include "tests/support/fill_fields.h"
 #include "tools/lbmtrace/golden_frames.h"
 #include "tools/lbmtrace/render_input.h"
 
@@ -154,6 +156,68 @@ TEST(CausticMapOnOpenCl, IsTheSameWhateverTheOrderOfArrival) {
     std::printf("%zu of %zu texels differ between two builds\n", differ,
                 first.caustic_map()->values().size());
     EXPECT_EQ(differ, 0u);
+}
+
+/// A 16 x 16 view of the floor beyond the board only (the board covers the 32^3 domain's
+/// footprint; these rays meet the plane at x from 56 to 110), over a liquid sphere.
+RenderSettings beyond_the_board_settings(const std::string& shading) {
+    Scene scene;
+    scene.name = "beyond";
+    scene.file = "beyond.json";
+    scene.cells = glm::ivec3(32);
+    scene.render = {{"camera",
+                     {{"width", 16},
+                      {"height", 16},
+                      {"fov_deg", 20},
+                      {"position", {16, 30, 16}},
+                      {"look_at", {90, 0, 16}}}},
+                    {"chessboard", {{"outside_color", {0.25, 0.5, 0.75}}, {"shading", shading}}}};
+    return parse_render_settings(scene);
+}
+
+TEST(FloorOnOpenCl, BeyondTheBoardIsThePlaneInTheOutsideColor) {
+    // chessboard.outside_color is the floor plane beyond the board (issue 10, part 7): unlit,
+    // every pixel of this view is that colour; lit, the frame is the reference's.
+    const render::Volume<float> sphere =
+        test::sphere_fill_volume<float>(glm::ivec3(32), glm::dvec3(16.0), 10.0);
+    const RenderSettings unlit = beyond_the_board_settings("unlit");
+    gpu::ClRenderer device(unlit, sphere.values());
+    const Image image = device.render();
+    int outside_colored = 0;
+    for (int y = 0; y < 16; ++y)
+        for (int x = 0; x < 16; ++x) {
+            bool same = true;
+            for (int c = 0; c < 3; ++c)
+                same = same && image.pixels[image.index(x, y, c)] ==
+                                   float(unlit.chessboard.outside_color[c]);
+            outside_colored += same;
+        }
+    const RayRecording record = device.record(8, 8);
+    const auto floor_hit =
+        std::find_if(record.events.begin(), record.events.end(),
+                     [](const RayEvent& e) { return e.kind == RayEventKind::floor_hit; });
+
+    const RenderSettings lit = beyond_the_board_settings("lit");
+    gpu::ClRenderer lit_device(lit, sphere.values());
+    const render::Tracer<float> reference(lit, render::Volume<float>(sphere));
+    const Image a = lit_device.render(), b = reference.render();
+    double worst = 0.0, brightest = 0.0;
+    for (std::size_t i = 0; i < a.pixels.size(); ++i) {
+        worst = std::max(worst, double(std::abs(a.pixels[i] - b.pixels[i])));
+        brightest = std::max(brightest, double(b.pixels[i]));
+    }
+    // Both sides compute the shading in float, in their own order: a few ulps apart. The bound
+    // is 4 ulps (2^-23 relative) of the brightest value.
+    const double bound = 4 * std::ldexp(brightest, -23);
+    std::printf(
+        "beyond the board on OpenCL: %d of 256 pixels exactly the outside colour (bound: all); "
+        "lit, max |OpenCL - reference| %.3g of a brightest %.3g (bound %.3g: 4 float ulps)\n",
+        outside_colored, worst, brightest, bound);
+    EXPECT_EQ(outside_colored, 256);
+    ASSERT_NE(floor_hit, record.events.end());
+    EXPECT_EQ(floor_hit->color, unlit.chessboard.outside_color);
+    EXPECT_GT(brightest, 0.0);
+    EXPECT_LE(worst, bound);
 }
 
 class RayLogsOnOpenCl : public ::testing::TestWithParam<std::pair<std::string, int>> {};

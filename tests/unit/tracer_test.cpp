@@ -1,7 +1,7 @@
 // The Whitted tracer and its liquid intersector on a liquid sphere: IOR 1 without absorption
 // renders as no liquid, first hits lie on the analytic sphere, the block skip changes no hit,
-// images are bitwise the same for 1 and 2 threads, and at depth 1 liquid pixels are black while
-// the floor is lit.
+// images are bitwise the same for 1 and 2 threads, at depth 1 liquid pixels are black while
+// the floor is lit, and the floor beyond the board is the plane in the outside colour.
 #include "reference/render/tracer.h"
 
 #include <algorithm>
@@ -10,6 +10,7 @@
 #include <cstring>
 #include <numbers>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -191,6 +192,85 @@ TEST(Tracer, DepthOneLeavesLiquidBlackAndLightsTheFloor) {
     EXPECT_EQ(liquid_black, liquid);
     EXPECT_EQ(floor_lit, floor);
     EXPECT_EQ(stats.rays.secondary, 0);
+}
+
+/// A 16 x 16 view of the floor beyond the board only (the board covers the domain's footprint,
+/// x in [0, 32]; these rays meet the plane at x from 56 to 110), unlit or lit, over the sphere.
+RenderSettings beyond_the_board_settings(const std::string& shading) {
+    Scene scene;
+    scene.name = "beyond";
+    scene.file = "beyond.json";
+    scene.cells = glm::ivec3(n);
+    scene.render = {{"camera",
+                     {{"width", 16},
+                      {"height", 16},
+                      {"fov_deg", 20},
+                      {"position", {16, 30, 16}},
+                      {"look_at", {90, 0, 16}}}},
+                    {"chessboard", {{"outside_color", {0.25, 0.5, 0.75}}, {"shading", shading}}}};
+    return parse_render_settings(scene);
+}
+
+TEST(Tracer, FloorBeyondTheBoardHasTheOutsideColor) {
+    // chessboard.outside_color is the floor plane beyond the board: rays that miss the board
+    // meet the plane there (issue 10, part 7), not the sky.
+    const RenderSettings unlit = beyond_the_board_settings("unlit");
+    const Tracer<double> tracer(unlit, sphere_volume<double>());
+    const Image image = tracer.render();
+    const Camera& camera = tracer.camera();
+    const glm::dvec3 outside = unlit.chessboard.outside_color;
+    int beyond = 0, outside_colored = 0;
+    double min_x = 1e30;
+    for (int y = 0; y < camera.height(); ++y)
+        for (int x = 0; x < camera.width(); ++x) {
+            const Hit hit = tracer.first_hit(camera.primary_ray(x, y, 0));
+            if (hit.kind == HitKind::floor &&
+                hit.position.x > unlit.chessboard.origin.x + unlit.chessboard.extent.x) {
+                ++beyond;
+                min_x = std::min(min_x, hit.position.x);
+            }
+            bool same = true;
+            for (int c = 0; c < 3; ++c)
+                same = same && image.pixels[image.index(x, y, c)] == float(outside[c]);
+            outside_colored += same;
+        }
+    const RayRecording record = tracer.record(8, 8);
+    const auto floor_hit =
+        std::find_if(record.events.begin(), record.events.end(),
+                     [](const RayEvent& e) { return e.kind == RayEventKind::floor_hit; });
+    std::printf(
+        "beyond the board: %d of 256 first hits on the floor plane beyond it (nearest x %.1f, "
+        "the board ends at 32); %d of 256 pixels exactly the outside colour (bound: all)\n",
+        beyond, min_x, outside_colored);
+    EXPECT_EQ(beyond, 256);
+    EXPECT_EQ(outside_colored, 256);
+    ASSERT_NE(floor_hit, record.events.end());
+    EXPECT_EQ(floor_hit->color, outside);
+
+    // Lit: the plane takes the light as the board does (albedo / pi times the irradiance), so
+    // the channels keep the outside colour's ratios 1 : 2 : 3.
+    const Tracer<double> lit(beyond_the_board_settings("lit"), sphere_volume<double>());
+    const Image shaded = lit.render();
+    int lit_pixels = 0;
+    double worst = 0.0;
+    for (int y = 0; y < 16; ++y)
+        for (int x = 0; x < 16; ++x) {
+            const double r = shaded.pixels[shaded.index(x, y, 0)];
+            if (!(r > 0)) continue;
+            ++lit_pixels;
+            for (int c = 1; c < 3; ++c)
+                worst = std::max(
+                    worst, std::abs(shaded.pixels[shaded.index(x, y, c)] / (r * (c + 1)) - 1.0));
+        }
+    // The image's floats round each channel by up to 2^-24 relative, so a ratio of two by up to
+    // 2^-23: the bound is that noise floor with a margin of 2.
+    const double bound = 2 * std::ldexp(1.0, -23);
+    std::printf(
+        "lit: %d of 256 pixels lit; channel ratios off 1:2:3 by %.3g (bound %.3g: two float "
+        "roundings, margin 2)\n",
+        lit_pixels, worst, bound);
+    EXPECT_GT(lit_pixels, 128);
+    EXPECT_LE(worst, bound);
 }
 
 }  // namespace

@@ -13,7 +13,7 @@
 //
 // A second implementation of the reference renderer's specification (reference/render:
 // tracer.h, dda.h, iso_intersect.h, optics.h, photon_map.h), written for one work-item per pixel
-// or per photon: the scene (floor quad, boxes, the liquid's box) is analytic here, with no BVH;
+// or per photon: the scene (floor plane, boxes, the liquid's box) is analytic here, with no BVH;
 // the recursion of the Whitted tracer is an explicit stack of rays, each carrying the weight
 // (throughput) its radiance has in the pixel; the caustic map is splatted with fixed-point
 // integer atomics, so its sums do not depend on the order in which photons arrive.

@@ -1,6 +1,7 @@
-// The opaque scene, analytic: the floor, the boxes, and the liquid's bounding box. Reference
-// counterpart: reference/render/embree_scene.h (the same geometry as Embree's, and a floor or box
-// hit's t recomputed in real, as the reference recomputes it in double).
+// The opaque scene, analytic: the floor plane, the boxes, and the liquid's bounding box. Reference
+// counterparts: reference/render/embree_scene.h (the same geometry as Embree's, and a floor or box
+// hit's t recomputed in real, as the reference recomputes it in double), reference/render/tracer.h
+// ("Floor": the plane beyond the board).
 
 // Whether the ray o + t d meets the closed box [lo, hi] for some t in [t_min, t_max] (slabs; a
 // zero component keeps the ray in or out of its slab).
@@ -38,7 +39,15 @@ bool meets_liquid_box(real3 origin, real3 direction, float t_min, float t_max) {
 }
 #endif
 
-// The nearest of floor and boxes over [t_min, t_max]: their geometric normals face the ray.
+// Whether a floor point lies on the board, [FLOOR_X0, FLOOR_X1] x [FLOOR_Z0, FLOOR_Z1] (the
+// reference's floor quad): the photon map covers it alone.
+bool on_board(real3 p) {
+    return p.x >= FLOOR_X0 && p.x <= FLOOR_X1 && p.z >= FLOOR_Z0 && p.z <= FLOOR_Z1;
+}
+
+// The nearest of floor and boxes over [t_min, t_max]: their geometric normals face the ray. The
+// floor is the whole plane y = FLOOR_Y (tracer.h, "Floor"): the board on its extent, the outside
+// colour beyond (shading.cl).
 void intersect_opaque(__global const float* boxes, real3 o, real3 d, float t_min, float t_max,
                       Hit* hit) {
     hit->kind = HIT_NONE;
@@ -49,12 +58,10 @@ void intersect_opaque(__global const float* boxes, real3 o, real3 d, float t_min
         const real t = ((real)FLOOR_Y - o.y) / d.y;
         if (t >= t_min && t <= hit->t) {
             const real3 p = o + t * d;
-            if (p.x >= FLOOR_X0 && p.x <= FLOOR_X1 && p.z >= FLOOR_Z0 && p.z <= FLOOR_Z1) {
-                hit->kind = HIT_FLOOR;
-                hit->t = (float)t;
-                hit->position = (real3)(p.x, FLOOR_Y, p.z);
-                hit->normal = (float3)(0.0f, d.y > 0.0f ? -1.0f : 1.0f, 0.0f);
-            }
+            hit->kind = HIT_FLOOR;
+            hit->t = (float)t;
+            hit->position = (real3)(p.x, FLOOR_Y, p.z);
+            hit->normal = (float3)(0.0f, d.y > 0.0f ? -1.0f : 1.0f, 0.0f);
         }
     }
     const real of[3] = {o.x, o.y, o.z}, df[3] = {d.x, d.y, d.z};

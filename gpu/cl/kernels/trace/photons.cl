@@ -111,7 +111,7 @@ __kernel void trace_photons(__global const float* v, __global const float2* rang
         }
 #endif
         if (hit.kind == HIT_FLOOR) {
-            if (!specular) return;
+            if (!specular || !on_board(hit.position)) return;  // no caustics beyond the board
             splat(map, (float)hit.position.x, (float)hit.position.z, power);
             atomic_inc(&stats[1]);
             const float pw[3] = {power.x, power.y, power.z};
