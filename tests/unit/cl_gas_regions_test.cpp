@@ -16,11 +16,11 @@
 
 #include <gtest/gtest.h>
 
+#include "common/cell_flags.h"
 #include "common/grid.h"
+#include "common/periodic_ghosts.h"
 #include "gpu/cl/cl_gas_regions.h"
-#include "reference/lbm/boundaries.h"
 #include "reference/lbm/bubbles.h"
-#include "reference/lbm/cell_flags.h"
 #include "reference/lbm/lattice_state.h"
 
 namespace lbmtrace {
