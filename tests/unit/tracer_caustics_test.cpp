@@ -189,8 +189,9 @@ TEST(TracerCaustics, WithoutCausticsTheImageIsUnchanged) {
     EXPECT_EQ(sa.rays.total(), sb.rays.total());
     EXPECT_EQ(sc.rays.total(), sd.rays.total());
 
-    // With caustics on, only pixels that see the floor change: sky pixels are bitwise the
-    // caustics-off ones.
+    // With caustics on, only pixels that see the board change: sky pixels and those on the floor
+    // beyond the board (which the map does not cover, with no liquid between them and the light
+    // straight above) are bitwise the caustics-off ones.
     const Tracer<double> lit(on_water, sphere_volume()), plain(off_water, sphere_volume());
     const Image with = lit.render(), without = plain.render();
     int sky = 0, sky_same = 0, changed = 0;
@@ -201,13 +202,22 @@ TEST(TracerCaustics, WithoutCausticsTheImageIsUnchanged) {
                 same = same &&
                        with.pixels[with.index(x, y, ch)] == without.pixels[without.index(x, y, ch)];
             changed += !same;
-            if (lit.first_hit(lit.camera().primary_ray(x, y, 0)).kind == HitKind::none) {
+            const Hit hit = lit.first_hit(lit.camera().primary_ray(x, y, 0));
+            const Chessboard& board = on_water.chessboard;
+            const bool beyond_the_board =
+                hit.kind == HitKind::floor && !(hit.position.x >= board.origin.x &&
+                                                hit.position.x <= board.origin.x + board.extent.x &&
+                                                hit.position.z >= board.origin.z &&
+                                                hit.position.z <= board.origin.z + board.extent.y);
+            if (hit.kind == HitKind::none || beyond_the_board) {
                 ++sky;
                 sky_same += same;
             }
         }
-    std::printf("caustics on vs off: %d of %d pixels change; %d of %d sky pixels bitwise equal\n",
-                changed, with.width * with.height, sky_same, sky);
+    std::printf(
+        "caustics on vs off: %d of %d pixels change; %d of %d pixels of sky or floor beyond the "
+        "board bitwise equal\n",
+        changed, with.width * with.height, sky_same, sky);
     EXPECT_GT(changed, 0);
     EXPECT_GT(sky, 0);
     EXPECT_EQ(sky_same, sky);
