@@ -458,12 +458,15 @@ RayLogComparison compare_ray_logs(const std::vector<RayEvent>& first,
     const auto close = [&](const char* what, double x, double y, std::string& why) {
         if (x == y) return true;
         const double d = std::abs(x - y);
-        if (d <= t_tolerance) {
+        // A float log's own rounding of t, 2^-24 |t|, with a margin of 4 (ray_log.h).
+        const double bound =
+            std::max(t_tolerance, std::ldexp(std::max(std::abs(x), std::abs(y)), -22));
+        if (d <= bound) {
             out.max_t_difference = std::max(out.max_t_difference, d);
             return true;
         }
         why = fmt::format("{} {:.9g} against {:.9g} (|difference| {:.3g} > {:.3g})", what, x, y, d,
-                          t_tolerance);
+                          bound);
         return false;
     };
     while (i < a.size() || j < b.size()) {

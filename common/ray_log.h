@@ -145,7 +145,10 @@ struct RayLogComparison {
 
 /// Compares two logs event by event: the same kind and level, the same dual cell, root kind,
 /// contact surface, box and shadow visibility, and every t (t, t_in, t_out) within
-/// `t_tolerance` (ray units). `note` events are left out. A walk may end earlier on one side
+/// `t_tolerance` (ray units), or within 2^-22 |t| where that is more: a float log (the OpenCL
+/// one) holds t to 2^-24 |t|, which for the floor plane towards the horizon, thousands of units
+/// away, exceeds any fixed tolerance (the bound is that rounding with a margin of 4). `note`
+/// events are left out. A walk may end earlier on one side
 /// than the other when it finds no root there (one tracer clips the liquid's walk at the
 /// nearest opaque surface, the other may not): such trailing dual cells, which no root follows,
 /// are skipped and counted. So are the root, liquid_hit and contact events of a liquid exit

@@ -51,9 +51,13 @@ glm::dvec3 lat_long(const Image& map, const glm::dvec3& direction) {
 }
 
 /// The floor beyond the board (tracer.h, "Floor"): the scene's answer `hit` for `ray`, or the
-/// plane y = height where that is nearer. On the board the two agree (the scene's floor hit has
-/// the same t, recomputed from the plane in double), so the scene's hit stands there.
-Hit with_floor_plane(const SceneRay& ray, const Hit& hit, double height) {
+/// plane y = board.origin.y where that is nearer. On the board the scene's own floor hit has the
+/// same t (recomputed from the plane in double), so its answer stands; and a liquid hit there is
+/// left to the scene, which decides between the liquid resting on the board and the board's
+/// quad (the contact rule then hands over to the floor). Beyond the board the plane is nearer
+/// than whatever the scene found behind it.
+Hit with_floor_plane(const SceneRay& ray, const Hit& hit, const Chessboard& board) {
+    const double height = board.origin.y;
     const double d = ray.direction.y;
     if (d == 0.0) return hit;
     const double t = (height - ray.origin.y) / d;
@@ -64,6 +68,10 @@ Hit with_floor_plane(const SceneRay& ray, const Hit& hit, double height) {
     plane.position = ray.at(t);
     plane.position.y = height;
     plane.normal = glm::dvec3(0.0, d > 0.0 ? -1.0 : 1.0, 0.0);
+    const bool on_board =
+        plane.position.x >= board.origin.x && plane.position.x <= board.origin.x + board.extent.x &&
+        plane.position.z >= board.origin.z && plane.position.z <= board.origin.z + board.extent.y;
+    if (hit.kind == HitKind::liquid && on_board) return hit;
     return plane;
 }
 
@@ -281,7 +289,7 @@ glm::dvec3 Tracer<T>::liquid_surface(const Ray& ray, const Hit& hit, int level,
 template <class T>
 Hit Tracer<T>::first_hit(const Ray& ray) const {
     const SceneRay scene_ray{ray.origin, ray.direction};
-    return with_floor_plane(scene_ray, scene_->intersect(scene_ray), settings_.chessboard.origin.y);
+    return with_floor_plane(scene_ray, scene_->intersect(scene_ray), settings_.chessboard);
 }
 
 template <class T>
@@ -299,7 +307,7 @@ Hit Tracer<T>::intersect(const Ray& ray, int level, Events& events) const {
             };
             const SceneRay scene_ray{ray.origin, ray.direction};
             return with_floor_plane(scene_ray, scene_->intersect(scene_ray, recording),
-                                    settings_.chessboard.origin.y);
+                                    settings_.chessboard);
         }
     }
     return first_hit(ray);
@@ -347,9 +355,8 @@ glm::dvec3 Tracer<T>::trace(const Ray& ray, int level, const glm::dvec3& through
         // Contact (tracer.h): an opaque surface just past the exit is what the ray meets.
         ++counts.contact;
         const SceneRay near_exit{ray.origin, ray.direction, 0.0, hit.t + 2 * offset_};
-        const Hit opaque =
-            with_floor_plane(near_exit, scene_->intersect(near_exit, LiquidIntersector{}),
-                             settings_.chessboard.origin.y);
+        const Hit opaque = with_floor_plane(
+            near_exit, scene_->intersect(near_exit, LiquidIntersector{}), settings_.chessboard);
         if (opaque.hit()) {
             if constexpr (Events::enabled) {
                 RayEvent e = event(RayEventKind::contact, level);

@@ -42,8 +42,10 @@
 //
 // Floor: the whole plane y = chessboard.origin.y, the board's squares on its extent and
 // chessboard.outside_color beyond. The Embree scene holds the board's quad; the tracer tests the
-// plane itself beside each scene query and shadow ray (with_floor_plane), so a ray that misses the
-// board meets the floor beyond it. The photon map covers the board only: no caustics beyond it.
+// plane itself beside each scene query and shadow ray (with_floor_plane, floor_plane_blocks), so
+// a ray that misses the board meets the floor beyond it. On the board the scene's answer stands
+// (its floor hit has the plane's t), liquid resting on it included. The photon map covers the
+// board only: no caustics beyond it.
 //
 // Contact: liquid resting on the floor or a box has its surface there too (outside samples are
 // 0, so the iso-surface of a full bottom layer lies in the floor plane). A ray leaving the liquid
