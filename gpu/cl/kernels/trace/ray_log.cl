@@ -4,8 +4,8 @@
 // The tracing code tells the sink each step through the on_* hooks below, one call per event,
 // and does nothing else for the log. A sink with no buffer (NO_EVENTS: the frame and photon
 // kernels) hears nothing: every hook returns at once on a null `events`, which those kernels
-// pass as a constant, so once the hooks are inlined the compiler removes them and their
-// arguments (trace_events.h's NoRayEvents). Only record_ray's work-item passes a buffer
+// pass as a constant, so that once the hooks are inlined the compiler can drop them with their
+// arguments (as it drops trace_events.h's NoRayEvents). Only record_ray's work-item passes a buffer
 // (BoundedRayLog): the tracer then also keeps the markers that close a liquid hit's subtree in
 // the reference's order (tracer.cl).
 //
