@@ -82,7 +82,8 @@ constexpr double float_rounding = 1.0 / (1 << 23);
 /// leaves RMSE (of the largest channel difference) 1.1e-3 of 2.4e-3 on drop_splash mesh_500,
 /// 1.6e-3 of 5.4e-3 on mesh_700, all 1.9e-4 on dam_break, 1.2e-4 of 1.6e-3 on gas_bubble, 6.5e-6
 /// of 6.8e-6 on the sphere. So they are gated at 10x the RMSE (pixels within 0.05) measured on
-/// PoCL, 2026-12-16; `golden --update` makes new frames, whose figures go here.
+/// PoCL, 2026-12-16, on the goldens made with the floor as the whole plane; `golden --update`
+/// makes new frames, whose figures go here.
 constexpr double mesh_measured_multiple = 10.0;
 struct MeasuredMeshFrame {
     const char* scene;
@@ -90,9 +91,9 @@ struct MeasuredMeshFrame {
     double rmse;
 };
 constexpr MeasuredMeshFrame opencl_mesh_measured[] = {
-    {"drop_splash", "mesh_500.exr", 2.64e-4}, {"drop_splash", "mesh_700.exr", 7.24e-4},
-    {"dam_break", "mesh_600.exr", 1.08e-4},   {"gas_bubble", "mesh_600.exr", 2.88e-4},
-    {"sphere", "mesh_0.exr", 6.56e-6},
+    {"drop_splash", "mesh_500.exr", 2.67e-4}, {"drop_splash", "mesh_700.exr", 7.07e-4},
+    {"dam_break", "mesh_600.exr", 1.08e-4},   {"gas_bubble", "mesh_600.exr", 1.99e-4},
+    {"sphere", "mesh_0.exr", 6.43e-6},
 };
 const double* measured_mesh_rmse(const std::string& scene, const std::string& file) {
     for (const MeasuredMeshFrame& m : opencl_mesh_measured)
