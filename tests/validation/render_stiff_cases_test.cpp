@@ -151,28 +151,34 @@ struct ImageFigures {
 };
 
 /// Float against double per pixel channel. A channel may differ by the image floor, or by twice
-/// what double itself does when the camera moves 1e-5 cells along an axis (a silhouette, a
-/// chessboard edge or a reflect-or-refract decision under the pixel: "sensitive").
+/// what double itself does when the camera moves, or its look-at point moves, 1e-5 cells along
+/// an axis (a silhouette, a chessboard edge, the horizon or a reflect-or-refract decision under
+/// the pixel: "sensitive").
 ImageFigures compare_images(const nlohmann::json& render, const Volume<double>& fills) {
-    const auto settings_at = [&](const glm::dvec3& shift) {
+    // `key` "position" moves the camera, "look_at" turns it (float rounds the camera rays'
+    // directions as well as their origins: a pixel on the horizon of the floor plane, which the
+    // ray meets thousands of cells away or not at all, flips under a turn, not under a move).
+    const auto settings_at = [&](const char* key, const glm::dvec3& shift) {
         nlohmann::json moved = render;
-        auto& p = moved["camera"]["position"];
+        auto& p = moved["camera"][key];
         for (int a = 0; a < 3; ++a) p[a] = p[a].get<double>() + shift[a];
         return test::render_settings_for(fills.cells(), moved, "stiff");
     };
-    const Image a = Tracer<double>(settings_at(glm::dvec3(0.0)), fills).render();
-    const Image b =
-        Tracer<float>(settings_at(glm::dvec3(0.0)), Volume<float>(fills.cells(), fills.values()))
-            .render();
+    const Image a = Tracer<double>(settings_at("position", glm::dvec3(0.0)), fills).render();
+    const Image b = Tracer<float>(settings_at("position", glm::dvec3(0.0)),
+                                  Volume<float>(fills.cells(), fills.values()))
+                        .render();
     std::vector<double> spread(a.pixels.size(), 0.0);
-    for (int axis = 0; axis < 3; ++axis)
-        for (double sign : {1.0, -1.0}) {
-            glm::dvec3 shift(0.0);
-            shift[axis] = sign * sideways;
-            const Image jittered = Tracer<double>(settings_at(shift), fills).render();
-            for (std::size_t i = 0; i < a.pixels.size(); ++i)
-                spread[i] = std::max(spread[i], std::abs(double(jittered.pixels[i]) - a.pixels[i]));
-        }
+    for (const char* key : {"position", "look_at"})
+        for (int axis = 0; axis < 3; ++axis)
+            for (double sign : {1.0, -1.0}) {
+                glm::dvec3 shift(0.0);
+                shift[axis] = sign * sideways;
+                const Image jittered = Tracer<double>(settings_at(key, shift), fills).render();
+                for (std::size_t i = 0; i < a.pixels.size(); ++i)
+                    spread[i] =
+                        std::max(spread[i], std::abs(double(jittered.pixels[i]) - a.pixels[i]));
+            }
     double scale = 0;
     for (float x : a.pixels) scale += x;
     scale = std::max(scale / double(a.pixels.size()), 1e-12);
@@ -258,6 +264,12 @@ std::vector<StiffCase> stiff_cases() {
                     c.rays.push_back(
                         {{j + 0.5, 4.0, -1.0}, glm::normalize(glm::dvec3(slope, 0, 1))});
                 }
+        // Known, in the image only (its rays above are held to the floor): since the floor is
+        // the whole plane, this level view sees its horizon through the sphere, and a ray the
+        // liquid bends to within float's rounding of the horizontal meets the plane thousands
+        // of cells away in one precision and the sky in the other (2 of 1024 pixels here).
+        c.known_difference = true;
+        c.known_image_mean = 3.70e-3;
         out.push_back(std::move(c));
     }
     {  // Fills within 1e-7 of 0.5: 0.5 + 1e-7 (8 - y), a plane at y = 8 with a gradient of
@@ -284,7 +296,7 @@ std::vector<StiffCase> stiff_cases() {
         // 1.9e-6) of 0.5, so for float the whole liquid is "on the surface" and rays leaving a
         // hit inside it stop at once; primary hits and normals agree, secondary paths do not.
         c.known_difference = true;
-        c.known_image_mean = 1.42e-2;
+        c.known_image_mean = 2.37e-2;  // with the plane beyond the board in view
         out.push_back(std::move(c));
     }
     {  // One-voxel droplets: rays through one cell at fill 1, and through two diagonal ones.
@@ -319,7 +331,7 @@ std::vector<StiffCase> stiff_cases() {
         // moved 1e-5 cells changes in double, and reflect-or-refract decisions near the
         // critical angle flip.
         c.known_difference = true;
-        c.known_image_mean = 2.27e-2;
+        c.known_image_mean = 2.78e-2;  // with the plane beyond the board in view
         out.push_back(std::move(c));
     }
     return out;
@@ -349,8 +361,8 @@ TEST(RenderStiffCases, FloatStaysWithinItsNoiseFloorOfDouble) {
         }
         EXPECT_EQ(g.disagree, 0) << c.name << ": hit or miss differs away from tangents";
         EXPECT_EQ(g.over_floor, 0) << c.name << ": hits beyond the float noise floor";
+        EXPECT_EQ(g.normal_over, 0) << c.name << ": normals beyond the float noise floor";
         if (!c.known_difference) {
-            EXPECT_EQ(g.normal_over, 0) << c.name << ": normals beyond the float noise floor";
             EXPECT_EQ(im.over_floor, 0) << c.name << ": pixels beyond the image floor";
         } else {
             // Held to 10x what was measured (see the case's comment).
