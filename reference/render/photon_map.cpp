@@ -251,6 +251,29 @@ class PhotonTracer {
     double offset_;
 };
 
+/// The scene of settings' floor and boxes with the liquid's box, and the emitter and tracer
+/// over it: what following photons needs, for the map and for record_photons alike.
+template <class T>
+struct PhotonSetup {
+    PhotonSetup(const RenderSettings& settings, const LiquidSurface& liquid)
+        : scene(device, geometry(settings), liquid.callback()),
+          emitter(settings),
+          tracer(settings, liquid, scene) {}
+    PhotonSetup(const PhotonSetup&) = delete;
+    PhotonSetup& operator=(const PhotonSetup&) = delete;
+
+    static SceneGeometry geometry(const RenderSettings& settings) {
+        SceneGeometry g = scene_geometry(settings);
+        g.liquid_box = std::pair{settings.volume.box_min(), settings.volume.box_max()};
+        return g;
+    }
+
+    const EmbreeDevice device;
+    const EmbreeScene scene;
+    const Emitter emitter;
+    const PhotonTracer<T> tracer;
+};
+
 }  // namespace
 
 void splat(CausticMap& map, double x, double z, const glm::dvec3& power, double radius) {
@@ -296,12 +319,9 @@ CausticMap build_photon_map(const RenderSettings& settings, const LiquidSurface&
         if (stats) *stats = counted;
         return map;
     }
-    SceneGeometry geometry = scene_geometry(settings);
-    geometry.liquid_box = std::pair{settings.volume.box_min(), settings.volume.box_max()};
-    const EmbreeDevice device;
-    const EmbreeScene scene(device, geometry, liquid.callback());
-    const Emitter emitter(settings);
-    const PhotonTracer<T> tracer(settings, liquid, scene);
+    const PhotonSetup<T> setup(settings, liquid);
+    const Emitter& emitter = setup.emitter;
+    const PhotonTracer<T>& tracer = setup.tracer;
     counted.emitted = photons;
     counted.emitted_power = emitter.power() * double(photons);
 
@@ -350,12 +370,9 @@ std::vector<PhotonRecord> record_photons(const RenderSettings& settings,
                                          std::span<const std::int64_t> photons) {
     std::vector<PhotonRecord> records(photons.size());
     if (settings.light.type == LightType::none || photons.empty()) return records;
-    SceneGeometry geometry = scene_geometry(settings);
-    geometry.liquid_box = std::pair{settings.volume.box_min(), settings.volume.box_max()};
-    const EmbreeDevice device;
-    const EmbreeScene scene(device, geometry, liquid.callback());
-    const Emitter emitter(settings);
-    const PhotonTracer<T> tracer(settings, liquid, scene);
+    const PhotonSetup<T> setup(settings, liquid);
+    const Emitter& emitter = setup.emitter;
+    const PhotonTracer<T>& tracer = setup.tracer;
     tbb::parallel_for(std::size_t(0), photons.size(), [&](std::size_t k) {
         PhotonRecord& record = records[k];
         PhotonRng rng{std::uint64_t(photons[k])};

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "common/vdb_io.h"
+#include "tests/support/bitwise.h"
 #include "tests/support/cli.h"
 
 namespace {
@@ -64,15 +65,7 @@ TEST(PlanCli, PoiseuilleHasNoHydrostaticColumnAlongItsPeriodicFlow) {
     EXPECT_NE(r.output.find("render: skipped"), std::string::npos);
 }
 
-/// Values of `a` and `b` whose bits differ (a size mismatch counts every value).
-template <class V>
-std::int64_t differing(const std::vector<V>& a, const std::vector<V>& b) {
-    if (a.size() != b.size()) return std::int64_t(std::max(a.size(), b.size()));
-    std::int64_t n = 0;
-    for (std::size_t i = 0; i < a.size(); ++i)
-        n += std::memcmp(&a[i], &b[i], sizeof(V)) != 0 ? 1 : 0;
-    return n;
-}
+using lbmtrace::test::differing;
 
 TEST(PlanCli, SimulateFullPipelineWritesTheLeanVolume) {
     lbmtrace::test::TempDir temp{"plan_cli"};

@@ -32,6 +32,7 @@
 #include "reference/render/tracer.h"
 #include "tests/support/cli.h"
 #include "tests/support/fill_fields.h"
+#include "tests/support/scenes.h"
 #include "tools/lbmtrace/golden_frames.h"
 #include "tools/lbmtrace/render_input.h"
 
@@ -200,22 +201,7 @@ TEST(CausticMapOnOpenCl, IsTheSameWhateverTheOrderOfArrival) {
     EXPECT_EQ(first.photon_stats().on_floor, second.photon_stats().on_floor);
 }
 
-/// A 16 x 16 view of the floor beyond the board only (the board covers the 32^3 domain's
-/// footprint; these rays meet the plane at x from 56 to 110), over a liquid sphere.
-RenderSettings beyond_the_board_settings(const std::string& shading) {
-    Scene scene;
-    scene.name = "beyond";
-    scene.file = "beyond.json";
-    scene.cells = glm::ivec3(32);
-    scene.render = {{"camera",
-                     {{"width", 16},
-                      {"height", 16},
-                      {"fov_deg", 20},
-                      {"position", {16, 30, 16}},
-                      {"look_at", {90, 0, 16}}}},
-                    {"chessboard", {{"outside_color", {0.25, 0.5, 0.75}}, {"shading", shading}}}};
-    return parse_render_settings(scene);
-}
+using test::beyond_the_board_settings;
 
 TEST(FloorOnOpenCl, BeyondTheBoardIsThePlaneInTheOutsideColor) {
     // chessboard.outside_color is the floor plane beyond the board (issue 10, part 7): unlit,

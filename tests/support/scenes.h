@@ -44,4 +44,22 @@ inline RenderSettings render_settings_for(const glm::ivec3& cells, const nlohman
     return parse_render_settings(s);
 }
 
+/// A 16 x 16 view of the floor beyond the board only, over a 32^3 domain (the board covers its
+/// footprint, x in [0, 32]; these rays meet the plane at x from 56 to 110), with the board's
+/// shading ("unlit" or "lit") and an outside_color of (0.25, 0.5, 0.75).
+inline RenderSettings beyond_the_board_settings(const std::string& shading) {
+    Scene scene;
+    scene.name = "beyond";
+    scene.file = "beyond.json";
+    scene.cells = glm::ivec3(32);
+    scene.render = {{"camera",
+                     {{"width", 16},
+                      {"height", 16},
+                      {"fov_deg", 20},
+                      {"position", {16, 30, 16}},
+                      {"look_at", {90, 0, 16}}}},
+                    {"chessboard", {{"outside_color", {0.25, 0.5, 0.75}}, {"shading", shading}}}};
+    return parse_render_settings(scene);
+}
+
 }  // namespace lbmtrace::test

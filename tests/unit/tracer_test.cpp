@@ -18,6 +18,7 @@
 #include <tbb/task_arena.h>
 #include <glm/geometric.hpp>
 #include "tests/support/fill_fields.h"
+#include "tests/support/scenes.h"
 
 #include "common/camera.h"
 #include "common/scene.h"
@@ -194,22 +195,7 @@ TEST(Tracer, DepthOneLeavesLiquidBlackAndLightsTheFloor) {
     EXPECT_EQ(stats.rays.secondary, 0);
 }
 
-/// A 16 x 16 view of the floor beyond the board only (the board covers the domain's footprint,
-/// x in [0, 32]; these rays meet the plane at x from 56 to 110), unlit or lit, over the sphere.
-RenderSettings beyond_the_board_settings(const std::string& shading) {
-    Scene scene;
-    scene.name = "beyond";
-    scene.file = "beyond.json";
-    scene.cells = glm::ivec3(n);
-    scene.render = {{"camera",
-                     {{"width", 16},
-                      {"height", 16},
-                      {"fov_deg", 20},
-                      {"position", {16, 30, 16}},
-                      {"look_at", {90, 0, 16}}}},
-                    {"chessboard", {{"outside_color", {0.25, 0.5, 0.75}}, {"shading", shading}}}};
-    return parse_render_settings(scene);
-}
+using test::beyond_the_board_settings;
 
 TEST(Tracer, FloorBeyondTheBoardHasTheOutsideColor) {
     // chessboard.outside_color is the floor plane beyond the board: rays that miss the board

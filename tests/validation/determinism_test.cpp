@@ -21,6 +21,7 @@
 
 #include "common/scene.h"
 #include "reference/lbm/simulation.h"
+#include "tests/support/bitwise.h"
 
 namespace lbmtrace {
 namespace {
@@ -29,15 +30,7 @@ constexpr int cells = 32;
 constexpr int steps = 300;
 constexpr int thread_counts[] = {1, 2, 4};
 
-/// Values of `a` and `b` whose bits differ (a size mismatch counts every value).
-template <class V>
-std::int64_t differing(const std::vector<V>& a, const std::vector<V>& b) {
-    if (a.size() != b.size()) return std::int64_t(std::max(a.size(), b.size()));
-    std::int64_t n = 0;
-    for (std::size_t i = 0; i < a.size(); ++i)
-        n += std::memcmp(&a[i], &b[i], sizeof(V)) != 0 ? 1 : 0;
-    return n;
-}
+using test::differing;
 
 /// Counts the distinct threads that joined an arena.
 class ThreadCounter : public tbb::task_scheduler_observer {

@@ -22,20 +22,13 @@
 #include "reference/lbm/simulation.h"
 #include "reference/render/tracer.h"
 #include "reference/render/volume.h"
+#include "tests/support/bitwise.h"
 #include "tests/support/scenes.h"
 
 namespace lbmtrace {
 namespace {
 
-/// Values of `a` and `b` whose bits differ (a size mismatch counts every value).
-template <class V>
-std::int64_t differing(const std::vector<V>& a, const std::vector<V>& b) {
-    if (a.size() != b.size()) return std::int64_t(std::max(a.size(), b.size()));
-    std::int64_t n = 0;
-    for (std::size_t i = 0; i < a.size(); ++i)
-        n += std::memcmp(&a[i], &b[i], sizeof(V)) != 0 ? 1 : 0;
-    return n;
-}
+using test::differing;
 
 struct Runs {
     SimulationPlan lean, full;
