@@ -8,20 +8,10 @@
 namespace lbmtrace {
 
 PlausibleRange plausible_range(const Scene& scene) {
-    double wall = 0.0;
-    for (const FaceBoundary& face : scene.faces)
-        if (face.type == BoundaryType::moving_wall)
-            wall = std::max(wall, std::sqrt(face.velocity.x * face.velocity.x +
-                                            face.velocity.y * face.velocity.y +
-                                            face.velocity.z * face.velocity.z));
+    const double wall = fastest_wall_speed(scene);
     const glm::dvec3 g = scene.physics.gravity;
     const double g_norm = std::sqrt(g.x * g.x + g.y * g.y + g.z * g.z);
-    // The longest fall the box allows: its extent along gravity's direction.
-    const double extent = g_norm > 0
-                              ? (std::abs(g.x) * scene.cells.x + std::abs(g.y) * scene.cells.y +
-                                 std::abs(g.z) * scene.cells.z) /
-                                    g_norm
-                              : 0.0;
+    const double extent = extent_along_gravity(scene);  // the longest fall the box allows
     PlausibleRange range;
     range.drive_speed = wall + std::sqrt(2.0 * g_norm * extent);
     range.max_speed = std::max(2.0 * range.drive_speed, 0.05);

@@ -1002,4 +1002,23 @@ nlohmann::json scene_to_json(const Scene& scene) {
     return document;
 }
 
+double fastest_wall_speed(const Scene& scene) {
+    double fastest = 0.0;
+    for (const FaceBoundary& face : scene.faces)
+        if (face.type == BoundaryType::moving_wall)
+            fastest = std::max(fastest, std::sqrt(face.velocity.x * face.velocity.x +
+                                                  face.velocity.y * face.velocity.y +
+                                                  face.velocity.z * face.velocity.z));
+    return fastest;
+}
+
+double extent_along_gravity(const Scene& scene) {
+    const glm::dvec3 g = scene.physics.gravity;
+    const double g_norm = std::sqrt(g.x * g.x + g.y * g.y + g.z * g.z);
+    return g_norm > 0 ? (std::abs(g.x) * scene.cells.x + std::abs(g.y) * scene.cells.y +
+                         std::abs(g.z) * scene.cells.z) /
+                            g_norm
+                      : 0.0;
+}
+
 }  // namespace lbmtrace

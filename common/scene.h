@@ -98,6 +98,12 @@ struct UnitConversion {
 struct Scene;
 int atmosphere_face(const Scene& scene);
 
+/// The fastest moving wall's speed |u_wall| (0 without one).
+double fastest_wall_speed(const Scene& scene);
+/// The box's extent along gravity's direction, in cells: the longest fall it allows (0 without
+/// gravity).
+double extent_along_gravity(const Scene& scene);
+
 struct Scene {
     std::string name;
     std::filesystem::path file;  ///< where it was loaded from (empty for built-in scenes)

@@ -271,12 +271,7 @@ void write_map_svg(const std::filesystem::path& file, const std::vector<MapResul
 
 MapPlacement place_on_map(const Scene& scene, const std::vector<MapResult>& map) {
     MapPlacement p;
-    double lid = 0.0;
-    for (const FaceBoundary& face : scene.faces)
-        if (face.type == BoundaryType::moving_wall)
-            lid = std::max(lid, std::sqrt(face.velocity.x * face.velocity.x +
-                                          face.velocity.y * face.velocity.y +
-                                          face.velocity.z * face.velocity.z));
+    const double lid = fastest_wall_speed(scene);
     const glm::dvec3 g = scene.physics.gravity;
     const double g_norm = std::sqrt(g.x * g.x + g.y * g.y + g.z * g.z);
     p.tau = scene.physics.tau;

@@ -41,11 +41,7 @@ int check(const CheckOptions& o, const GlobalOptions&) {
     const double u = range.drive_speed, mach = u / cs;
     const glm::dvec3 g = ph.gravity;
     const double g_norm = std::sqrt(g.x * g.x + g.y * g.y + g.z * g.z);
-    const double height = g_norm > 0
-                              ? (std::abs(g.x) * scene.cells.x + std::abs(g.y) * scene.cells.y +
-                                 std::abs(g.z) * scene.cells.z) /
-                                    g_norm
-                              : 0.0;
+    const double height = extent_along_gravity(scene);
     const double density_variation = std::exp(3.0 * g_norm * height) - 1.0;
     const int length = std::max({scene.cells.x, scene.cells.y, scene.cells.z});
     const double nu = ph.viscosity();

@@ -96,9 +96,7 @@ void on_dual_cell(Events* sink, int level, int3 c, float t_in, float t_out, cons
                   bool candidate) {
     __global float* e = new_event(sink, EV_DUAL_CELL, level);
     if (!e) return;
-    e[LOG_CELL] = c.x;
-    e[LOG_CELL + 1] = c.y;
-    e[LOG_CELL + 2] = c.z;
+    put3(e, LOG_CELL, convert_float3(c));
     e[LOG_T_IN] = t_in;
     e[LOG_T_OUT] = t_out;
     for (int n = 0; n < 8; ++n) e[LOG_CORNERS + n] = corners[n];
@@ -109,9 +107,7 @@ void on_dual_cell(Events* sink, int level, int3 c, float t_in, float t_out, cons
 void on_root(Events* sink, int level, int3 c, float t, int how) {
     __global float* e = new_event(sink, EV_ROOT, level);
     if (!e) return;
-    e[LOG_CELL] = c.x;
-    e[LOG_CELL + 1] = c.y;
-    e[LOG_CELL + 2] = c.z;
+    put3(e, LOG_CELL, convert_float3(c));
     e[LOG_T] = t;
     e[LOG_DETAIL] = how;
 }
