@@ -1,6 +1,6 @@
-# One GoogleTest executable per label folder; every test case becomes a CTest test with the
-# folder's label, so `ctest -L validation` runs one group.
-include(GoogleTest)
+# One GoogleTest executable per label folder; every test suite becomes a CTest test with the
+# folder's label, so `ctest -L validation` runs one group and `ctest -R Vdb` the suites named so
+# (tests/cmake/register_suites.cmake says why suites, not cases).
 foreach(label unit validation stability cli crossval)
     file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${label}/*.cpp)
     if(NOT test_sources)
@@ -13,10 +13,21 @@ foreach(label unit validation stability cli crossval)
         LBMTRACE_BINARY="$<TARGET_FILE:lbmtrace>"
         LBMTRACE_CMAKE="${CMAKE_COMMAND}")
     add_dependencies(${label}_tests lbmtrace)
-    gtest_discover_tests(${label}_tests
-        WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
-        PROPERTIES LABELS ${label}
-        DISCOVERY_TIMEOUT 60)
+    set(suites_file ${CMAKE_CURRENT_BINARY_DIR}/${label}_suites.cmake)
+    add_custom_command(OUTPUT ${suites_file}
+        COMMAND ${CMAKE_COMMAND} -D EXE=$<TARGET_FILE:${label}_tests> -D LABEL=${label}
+                -D WORKDIR=${PROJECT_BINARY_DIR} -D OUT=${suites_file}
+                -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/register_suites.cmake
+        DEPENDS ${label}_tests ${CMAKE_CURRENT_SOURCE_DIR}/cmake/register_suites.cmake
+        COMMENT "Registering the suites of ${label}_tests with CTest"
+        VERBATIM)
+    add_custom_target(${label}_suites ALL DEPENDS ${suites_file})
+    # Until the executable is built there are no suites to run: a test that says so fails.
+    file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${label}_include.cmake
+        "if(EXISTS [=[${suites_file}]=])\n  include([=[${suites_file}]=])\nelse()\n"
+        "  add_test(${label}_tests_NOT_BUILT ${label}_tests_NOT_BUILT)\nendif()\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
+        ${CMAKE_CURRENT_BINARY_DIR}/${label}_include.cmake)
 endforeach()
 
 # The render validation tests build their input as `lbmtrace render --step N` does.
