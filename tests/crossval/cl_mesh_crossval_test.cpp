@@ -224,31 +224,5 @@ TEST(ClMeshCrossval, MatchesTheReferenceTriangleForTriangle) {
         worst_vertex, vertex_bound, worst_normal, normal_bound, centres);
 }
 
-TEST(ClMeshCrossval, ExtractionTimeOnASplashField) {
-    // Both on this machine's CPUs: the reference with TBB on every core, the port on the
-    // OpenCL device (PoCL here). Best of 3, the port's kernel compile excluded (printed apart).
-    ClContext context("");
-    const Volume<float> volume = splash_volume(128);
-    for (const int refine : {1, 2}) {
-        double reference = 1e9, port = 1e9;
-        std::size_t ref_triangles = 0, port_triangles = 0;
-        for (int run = 0; run < 3; ++run) {
-            render::MarchingCubesStats stats;
-            ref_triangles = render::marching_cubes(volume, {0.5, refine}, &stats).triangles.size();
-            reference = std::min(reference, stats.extract_seconds);
-            const gpu::MeshSoup soup = gpu::extract_mesh_soup(
-                context, volume.cells(), volume.values(), 0.5, refine, NormalMode::smooth);
-            port_triangles = soup.triangles();
-            port = std::min(port, soup.seconds);
-        }
-        std::printf(
-            "splash 128^3 refine %d on %s: port %zu triangles in %.1f ms (HistoPyramid on the "
-            "device), reference %zu triangles in %.1f ms (TBB); ratio %.2f\n",
-            refine, context.device().device.c_str(), port_triangles, port * 1e3, ref_triangles,
-            reference * 1e3, port / reference);
-        EXPECT_EQ(port_triangles, ref_triangles);
-    }
-}
-
 }  // namespace
 }  // namespace lbmtrace

@@ -330,39 +330,27 @@ TEST(MarchingCubes, EmptyAndInvalid) {
     EXPECT_THROW(marching_cubes(zeros, {std::nan(""), 1}), std::invalid_argument);
 }
 
-TEST(MarchingCubes, ExtractionTimes) {
-    // A splash-like field (pool, drop, a few droplets) at 64^3 and 128^3; times only, printed.
-    for (int n : {64, 128}) {
-        const double s = n / 64.0;
-        const Volume<float> volume = field_volume<float>(glm::ivec3(n), [&](const glm::dvec3& p) {
-            double f = 0.5 - (p.y - 18 * s);
-            f = std::max(f, 0.5 - (glm::length(p - glm::dvec3(32, 40, 30) * s) - 9 * s));
-            for (int d = 0; d < 6; ++d)
-                f = std::max(f, 0.5 - (glm::length(p - glm::dvec3(12 + 8 * d, 28 + d, 44) * s) -
-                                       (0.6 + 0.3 * d) * s));
-            return f;
-        });
-        for (int refine : {1, 2, 4}) {
-            double best[2] = {1e9, 1e9};
-            TriangleMesh mesh;
-            MarchingCubesStats stats;
-            for (int threads : {1, 2})
-                tbb::task_arena(threads).execute([&] {
-                    for (int run = 0; run < 3; ++run) {
-                        mesh = marching_cubes(volume, {0.5, refine}, &stats);
-                        best[threads - 1] = std::min(best[threads - 1], stats.extract_seconds);
-                    }
-                });
-            std::printf(
-                "%d^3 refine %d: %zu triangles %zu vertices, %zu active dual cells, "
-                "%zu centre vertices; extraction %.1f ms on 1 thread, %.1f ms on 2 "
-                "(best of 3)\n",
-                n, refine, mesh.triangles.size(), mesh.positions.size(), stats.active_dual_cells,
-                stats.centre_vertices, best[0] * 1e3, best[1] * 1e3);
-            if (n == 64) {
-                EXPECT_TRUE(topology(mesh).closed);
-            }
-        }
+TEST(MarchingCubes, SplashFieldIsClosedAtEveryRefinement) {
+    // A splash-like field (pool, drop, a few droplets) at 64^3: every refinement gives a closed
+    // surface. (Extraction times: `lbmtrace bench render --backend opencl`.)
+    const Volume<float> volume = field_volume<float>(glm::ivec3(64), [&](const glm::dvec3& p) {
+        double f = 0.5 - (p.y - 18);
+        f = std::max(f, 0.5 - (glm::length(p - glm::dvec3(32, 40, 30)) - 9));
+        for (int d = 0; d < 6; ++d)
+            f = std::max(
+                f, 0.5 - (glm::length(p - glm::dvec3(12 + 8 * d, 28 + d, 44)) - (0.6 + 0.3 * d)));
+        return f;
+    });
+    for (int refine : {1, 2, 4}) {
+        MarchingCubesStats stats;
+        const TriangleMesh mesh = marching_cubes(volume, {0.5, refine}, &stats);
+        std::printf(
+            "64^3 refine %d: %zu triangles %zu vertices, %zu active dual cells, %zu centre "
+            "vertices\n",
+            refine, mesh.triangles.size(), mesh.positions.size(), stats.active_dual_cells,
+            stats.centre_vertices);
+        EXPECT_GT(mesh.triangles.size(), 0u) << "refine " << refine;
+        EXPECT_TRUE(topology(mesh).closed) << "refine " << refine;
     }
 }
 

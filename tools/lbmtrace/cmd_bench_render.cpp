@@ -3,7 +3,8 @@
 // trace, mesh (marching cubes on the grid, then Embree) and cast (step 1/4 cell), each the
 // median of --repeats runs (cast: one), every method's preparation counted in its frame time.
 // Errors are RMSE against trace in double at depth 32. Target: trace's frame time at most mesh's
-// total frame time, at lower error.
+// total frame time, at lower error. With --backend opencl, also the OpenCL tracer on the same
+// frame and the port's HistoPyramid extraction beside the reference's marching cubes.
 #include <algorithm>
 #include <memory>
 #include <string>
@@ -17,6 +18,7 @@
 #include "common/scene.h"
 #include "common/timing.h"
 #include "reference/lbm/simulation.h"
+#include "reference/render/marching_cubes.h"
 #include "tools/lbmtrace/commands.h"
 #include "tools/lbmtrace/frame_render.h"
 #include "tools/lbmtrace/render_backend.h"
@@ -82,6 +84,31 @@ void bench_opencl(const Scene& scene, const RenderSettings& settings, const Snap
         "{:.2f}x: {} (against the reference in float: {:.2f}x)\n",
         cl_rays / 1e6, ref_rays / 1e6, cl_rays / ref_rays,
         cl_rays >= 0.5 * ref_rays ? "met" : "NOT met", cl_rays / float_rays);
+
+    // The port's HistoPyramid extraction beside the reference's marching cubes on the same
+    // volume (the port's kernel compile is excluded: one more run than asked, the first dropped).
+    const render::Volume<float> volume = liquid_volume<float>(scene, settings, snapshot, "bench");
+    for (const int refine : {1, 2, 4}) {
+        const render::MarchingCubesSettings mc{settings.tracer.iso, refine,
+                                               settings.tracer.normals};
+        std::vector<double> reference_seconds;
+        std::size_t reference_triangles = 0;
+        for (int run = 0; run < o.repeats; ++run) {
+            render::MarchingCubesStats stats;
+            reference_triangles = render::marching_cubes(volume, mc, &stats).triangles.size();
+            reference_seconds.push_back(stats.extract_seconds);
+        }
+        OpenClExtraction port = time_opencl_extraction(volume.cells(), volume.values(), mc.iso,
+                                                       refine, mc.normals, o.device, o.repeats + 1);
+        port.run_seconds.erase(port.run_seconds.begin());
+        const double ref_ms = median(reference_seconds) * 1e3;
+        const double port_ms = median(port.run_seconds) * 1e3;
+        fmt::print(
+            "  extraction refine {}: opencl HistoPyramid {:.1f} ms ({} triangles), reference "
+            "marching cubes {:.1f} ms ({} triangles); port / reference {:.2f}x{}\n",
+            refine, port_ms, port.triangles, ref_ms, reference_triangles, port_ms / ref_ms,
+            port.triangles == reference_triangles ? "" : " (TRIANGLE COUNTS DIFFER)");
+    }
 }
 
 int bench_render(const BenchRenderOptions& o, const GlobalOptions& g) {

@@ -5,6 +5,7 @@
 #include "common/errors.h"
 #include "common/timing.h"
 #if LBMTRACE_WITH_OPENCL
+#include "gpu/cl/cl_mesh.h"
 #include "gpu/cl/cl_renderer.h"
 #endif
 
@@ -49,6 +50,32 @@ OpenClFrame render_opencl_frame(const RenderSettings& settings, std::span<const 
 #else
     (void)settings;
     (void)values;
+    (void)device;
+    (void)runs;
+    throw InputError("--backend opencl: this build has no OpenCL (LBMTRACE_OPENCL=OFF)");
+#endif
+}
+
+OpenClExtraction time_opencl_extraction(const glm::ivec3& cells, std::span<const float> values,
+                                        double iso, int refine, NormalMode normals,
+                                        const std::string& device, int runs) {
+#if LBMTRACE_WITH_OPENCL
+    ClContext context(device);
+    OpenClExtraction out;
+    out.device = context.device().device;
+    for (int run = 0; run < std::max(1, runs); ++run) {
+        const gpu::MeshSoup soup =
+            gpu::extract_mesh_soup(context, cells, values, iso, refine, normals);
+        out.run_seconds.push_back(soup.seconds);
+        out.triangles = soup.triangles();
+    }
+    return out;
+#else
+    (void)cells;
+    (void)values;
+    (void)iso;
+    (void)refine;
+    (void)normals;
     (void)device;
     (void)runs;
     throw InputError("--backend opencl: this build has no OpenCL (LBMTRACE_OPENCL=OFF)");

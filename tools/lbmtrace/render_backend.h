@@ -3,6 +3,9 @@
 // or the OpenCL port (float, gpu/cl/cl_renderer.h), for render, ray and bench render.
 #include <span>
 #include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
 
 #include "common/image_io.h"
 #include "common/ray_log.h"
@@ -31,6 +34,18 @@ struct OpenClFrame {
 /// OpenCL device `device`, `runs` times (>= 1). InputError when this build has no OpenCL.
 OpenClFrame render_opencl_frame(const RenderSettings& settings, std::span<const float> values,
                                 const std::string& device, int runs = 1);
+
+/// The OpenCL HistoPyramid extraction of `values` at `iso`, `runs` times (>= 1) on one context:
+/// each run's seconds (the kernel compile excluded) and the triangles of the last. InputError
+/// when this build has no OpenCL.
+struct OpenClExtraction {
+    std::string device;
+    std::vector<double> run_seconds;
+    std::size_t triangles = 0;
+};
+OpenClExtraction time_opencl_extraction(const glm::ivec3& cells, std::span<const float> values,
+                                        double iso, int refine, NormalMode normals,
+                                        const std::string& device, int runs);
 
 /// `ray --backend both` and the crossval compare t to this many cells (issue 4).
 inline constexpr double ray_log_t_tolerance_cells = 1e-4;
