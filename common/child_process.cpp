@@ -13,6 +13,7 @@
 #include <utility>
 
 #include <fmt/format.h>
+#include <tbb/task_arena.h>
 
 #include "common/errors.h"
 
@@ -83,8 +84,17 @@ void write_all(int fd, const void* data, std::size_t size) {
     std::string message;
     try {
         if (::lseek(fd, 1, SEEK_SET) != 1) throw system_error("lseek");
+        // A crash here is what the child is for (a corrupt file inside a third-party reader):
+        // it dies of the signal and the parent reports the file, also in a sanitizer build,
+        // whose own handler would turn the expected crash into a report.
+        std::signal(SIGSEGV, SIG_DFL);
+        std::signal(SIGBUS, SIG_DFL);
         ChildOutput out(fd);
-        work(out, stage);
+        // The fork has only this thread. An arena of one slot keeps every parallel loop in the
+        // work (ours, or TBB's inside OpenVDB) on it, so no worker threads start in a process
+        // forked from a threaded one.
+        tbb::task_arena one_thread(1);
+        one_thread.execute([&] { work(out, stage); });
     } catch (const InputError& e) {
         status = result_input_error;
         message = e.what();
