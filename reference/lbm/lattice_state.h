@@ -2,6 +2,7 @@
 // Storage of the lattice: structure of arrays with a one-cell ghost layer, two distribution
 // buffers (pull streaming reads one and writes the other), flags and the free-surface fields.
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -46,6 +47,25 @@ struct LatticeState {
     std::vector<T> bubble_rho;          ///< per region: the gas density
 
     std::int64_t cells() const { return shape.storage_cells(); }
+    /// Bytes the state holds in its per-cell arrays (both distribution buffers, flags and the
+    /// free-surface fields), ghost layer included; per-region bubble data left out.
+    std::size_t cell_bytes() const {
+        std::size_t bytes = 0;
+        const auto add = [&](const auto& v) { bytes += v.size() * sizeof(v[0]); };
+        add(distributions[0]);
+        add(distributions[1]);
+        add(flags);
+        add(wall_face);
+        add(mass);
+        add(rho);
+        add(fill);
+        add(excess);
+        add(excess_weight);
+        add(conversion);
+        add(next_flags);
+        add(bubble);
+        return bytes;
+    }
     T* f(int buffer, int i) { return distributions[buffer].data() + i * cells(); }
     const T* f(int buffer, int i) const { return distributions[buffer].data() + i * cells(); }
     /// Storage offset of the neighbour in direction i.

@@ -1,6 +1,7 @@
 // lbmtrace bench lbm: MLUPs of the reference LBM beside the machine's own bound, the memory
-// bandwidth it measures (roofline MLUPs = copy bandwidth / bytes moved per cell update), and
-// with --backend opencl the OpenCL port's MLUPs on the same cases in the same run.
+// bandwidth it measures (roofline MLUPs = copy bandwidth / bytes moved per cell update), the
+// bytes of state per cell, a row per size and thread count, and with --backend opencl the
+// OpenCL port's MLUPs on the same cases in the same run. Targets: issue 12.
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
@@ -33,6 +34,7 @@ struct BenchOptions {
     std::string scene;
     std::string backend = "reference";
     std::string device;
+    bool scaling = false;
 };
 
 /// STREAM-style copy bandwidth (bytes read + bytes written per second) on `threads` threads.
@@ -61,12 +63,19 @@ double copy_bandwidth(int threads, int repeats) {
     return median(rates);
 }
 
-/// Median MLUPs of `steps` time steps, over `repeats` runs, after one warm-up step.
+/// A reference run's median MLUPs and the bytes of state per interior cell.
+struct LbmFigure {
+    double mlups = 0;
+    double bytes_per_cell = 0;
+};
+
+/// Median MLUPs of `steps` time steps, over `repeats` runs, after `warmup_steps` steps.
 /// `full_pipeline`: every stage on (--full-pipeline), to measure what the lean plan saves.
 template <class T>
-double lbm_mlups(const Scene& scene, int threads, int steps, int repeats, int warmup_steps,
-                 bool full_pipeline = false) {
+LbmFigure lbm_figure(const Scene& scene, int threads, int steps, int repeats, int warmup_steps,
+                     bool full_pipeline = false) {
     std::vector<double> rates;
+    LbmFigure figure;
     tbb::task_arena arena(threads);
     arena.execute([&] {
         lbm::SimulationOptions options;
@@ -74,13 +83,26 @@ double lbm_mlups(const Scene& scene, int threads, int steps, int repeats, int wa
         lbm::Simulation<T> sim(scene, options);
         sim.advance(std::max(1, warmup_steps));
         const double cells = double(sim.shape().interior_cells());
+        figure.bytes_per_cell = double(sim.state().cell_bytes()) / cells;
         for (int k = 0; k < repeats; ++k) {
             Stopwatch w;
             sim.advance(steps);
             rates.push_back(cells * steps / w.seconds() / 1e6);
         }
     });
-    return median(rates);
+    figure.mlups = median(rates);
+    return figure;
+}
+
+template <class T>
+double lbm_mlups(const Scene& scene, int threads, int steps, int repeats, int warmup_steps,
+                 bool full_pipeline = false) {
+    return lbm_figure<T>(scene, threads, steps, repeats, warmup_steps, full_pipeline).mlups;
+}
+
+/// Steps per repeat of a scaling row: 20 at 128^3, the same cell updates at every size.
+int steps_for(int n) {
+    return std::max(2, int(20.0 * (128.0 / n) * (128.0 / n) * (128.0 / n)));
 }
 
 #if LBMTRACE_WITH_OPENCL
@@ -158,37 +180,63 @@ int bench_lbm(const BenchOptions& o, const GlobalOptions& g) {
                     roof_float, bytes_float, roof_double, bytes_double));
 
     const double plain1 = lbm_mlups<float>(box, 1, steps, o.repeats, 1);
-    const double plain = lbm_mlups<float>(box, threads, steps, o.repeats, 1);
-    const double plain_double = lbm_mlups<double>(box, threads, steps, o.repeats, 1);
+    const LbmFigure plain_figure = lbm_figure<float>(box, threads, steps, o.repeats, 1);
+    const LbmFigure double_figure = lbm_figure<double>(box, threads, steps, o.repeats, 1);
+    const double plain = plain_figure.mlups, plain_double = double_figure.mlups;
     // The splash is measured after the drop has fallen into the pool: crown and droplets.
     const int splash_warmup = std::max(1, splash.steps / 3);
-    const double free_surface = lbm_mlups<float>(splash, threads, steps, o.repeats, splash_warmup);
+    const LbmFigure splash_figure =
+        lbm_figure<float>(splash, threads, steps, o.repeats, splash_warmup);
+    const double free_surface = splash_figure.mlups;
 
     say("");
     say(fmt::format("{:<34} {:>9} {:>10} {:>10}  {}", "case", "MLUPs", "roofline", "fraction",
-                    "target"));
+                    "target (issue 12)"));
     const auto row = [&](const std::string& name, double mlups, double roof,
                          const std::string& target) {
         say(fmt::format("{:<34} {:>9.1f} {:>10.0f} {:>9.1f}%  {}", name, mlups, roof,
                         100.0 * mlups / roof, target));
     };
-    const double target_plain = 0.25 * roof_float;
+    const auto half_roof = [](double mlups, double roof) {
+        return fmt::format(">= 50% of roofline ({:.0f} MLUPs): {}", 0.5 * roof,
+                           mlups >= 0.5 * roof ? "met" : "MISSED");
+    };
     row("plain D3Q19 TRT float, 1 thread", plain1, bw1 / bytes_float / 1e6, "");
     row(fmt::format("plain D3Q19 TRT float, {} threads", threads), plain, roof_float,
-        fmt::format(">= 25% of roofline ({:.0f} MLUPs): {}", target_plain,
-                    plain >= target_plain ? "met" : "MISSED"));
-    row(fmt::format("plain D3Q19 TRT double, {} threads", threads), plain_double, roof_double, "");
+        half_roof(plain, roof_float));
+    row(fmt::format("plain D3Q19 TRT double, {} threads", threads), plain_double, roof_double,
+        half_roof(plain_double, roof_double));
     row(fmt::format("drop_splash free surface, {} thr", threads), free_surface, roof_float,
-        fmt::format("time per cell <= 2x plain: {:.2f}x, {}", plain / free_surface,
-                    plain / free_surface <= 2.0 ? "met" : "MISSED"));
+        fmt::format("time per cell <= 1.3x plain: {:.2f}x, {}", plain / free_surface,
+                    plain / free_surface <= 1.3 ? "met" : "MISSED"));
     say(fmt::format("(free surface measured from step {} of drop_splash at {}^3)", splash_warmup,
                     n));
+    say(fmt::format(
+        "state per interior cell: float {:.1f} B (plain), {:.1f} B (free surface), double {:.1f} "
+        "B (plain); target <= 90 B in float: {}",
+        plain_figure.bytes_per_cell, splash_figure.bytes_per_cell, double_figure.bytes_per_cell,
+        splash_figure.bytes_per_cell <= 90 ? "met" : "MISSED"));
     // What the plan saves on a scene without gas or gravity: the same box with every stage on
     // (free-surface sweeps, a zero force term, the periodic exchange is needed by both).
     const double full = lbm_mlups<float>(box, threads, steps, o.repeats, 1, true);
     row(fmt::format("plain box --full-pipeline, {} thr", threads), full, roof_float,
         fmt::format("lean plan saves {:.0f}% of the time per step ({:.2f}x)",
                     100.0 * (1.0 - full / plain), plain / full));
+    if (o.scaling) {
+        // Cost per cell against grid size and threads: the same work per row (steps_for).
+        say("");
+        say(fmt::format("{:<34} {:>9} {:>9} {:>12} {:>12}", "scaling, plain float", "1 thread",
+                        fmt::format("{} thr", threads), "ns/cell (1)",
+                        fmt::format("ns/cell ({})", threads)));
+        for (const int size : {64, 128, 256}) {
+            const Scene b = periodic_box(size);
+            const double one = lbm_mlups<float>(b, 1, steps_for(size), o.repeats, 1);
+            const double all = lbm_mlups<float>(b, threads, steps_for(size), o.repeats, 1);
+            say(fmt::format("{:<34} {:>9.1f} {:>9.1f} {:>12.2f} {:>12.2f}",
+                            fmt::format("{}^3 periodic box", size), one, all, 1e3 / one,
+                            1e3 / all));
+        }
+    }
     if (g.verbose) {
         fmt::print(stderr, "plain box, lean {}",
                    describe(plan_run(box, nullptr, true, false).simulation));
@@ -203,13 +251,13 @@ int bench_lbm(const BenchOptions& o, const GlobalOptions& g) {
         say(fmt::format("OpenCL on {} (kernels compiled in {:.2f} s plain, {:.2f} s free surface)",
                         cl_plain.device, cl_plain.compile_seconds, cl_splash.compile_seconds));
         say(fmt::format("{:<34} {:>9} {:>10} {:>9}  {}", "case", "OpenCL", "reference", "ratio",
-                        "target on PoCL"));
-        const auto cl_row = [&](const std::string& name, double cl, double ref, double target) {
-            say(fmt::format("{:<34} {:>9.1f} {:>10.1f} {:>8.2f}x  >= {:.0f} MLUPs: {}", name, cl,
-                            ref, cl / ref, target, cl >= target ? "met" : "MISSED"));
+                        "target (issue 12)"));
+        const auto cl_row = [&](const std::string& name, double cl, double ref) {
+            say(fmt::format("{:<34} {:>9.1f} {:>10.1f} {:>8.2f}x  >= 1.0x the reference: {}", name,
+                            cl, ref, cl / ref, cl >= ref ? "met" : "MISSED"));
         };
-        cl_row("plain D3Q19 TRT float", cl_plain.mlups, plain, 30.0);
-        cl_row("drop_splash free surface float", cl_splash.mlups, free_surface, 25.0);
+        cl_row("plain D3Q19 TRT float", cl_plain.mlups, plain);
+        cl_row("drop_splash free surface float", cl_splash.mlups, free_surface);
 #else
         throw InputError("--backend opencl: this build has no OpenCL (LBMTRACE_OPENCL=OFF)");
 #endif
@@ -234,6 +282,8 @@ void register_bench(CLI::App& app, const GlobalOptions& global, CommandAction& a
                     "reference, or opencl: also the OpenCL port's figures beside the reference's")
         ->check(CLI::IsMember({"reference", "opencl"}));
     lbm->add_option("--device", o->device, "OpenCL device: index or part of its name");
+    lbm->add_flag("--scaling", o->scaling,
+                  "also a row per size (64^3, 128^3, 256^3) on 1 and on all threads");
     lbm->fallthrough();
     lbm->callback(
         [o, &global, &action] { action = [o, &global] { return bench_lbm(*o, global); }; });
