@@ -97,7 +97,8 @@ void add_snapshot(MemoryEstimate& estimate, const Scene& scene) {
 void add_render(MemoryEstimate& estimate, const Scene& scene, const RenderSettings& settings,
                 int scalar_bytes) {
     std::int64_t bytes = 0;
-    if (settings.needs_liquid_tracing()) bytes += product(interior_cells(scene), scalar_bytes);
+    // The volume, and the trace method's byte per dual cell (LiquidVolumeIntersector).
+    if (settings.needs_liquid_tracing()) bytes += product(interior_cells(scene), scalar_bytes + 1);
     bytes += product(std::int64_t(settings.camera.width) * settings.camera.height,
                      frame_bytes_per_pixel);
     if (settings.caustics.enabled) {

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include <fmt/format.h>
+#include <tbb/parallel_for.h>
 #include <glm/geometric.hpp>
 
 #include "reference/render/normals.h"
@@ -40,7 +41,22 @@ LiquidVolumeIntersector<T>::LiquidVolumeIntersector(Volume<T> volume,
     if (!(placement_.cell_size > 0)) {
         throw std::invalid_argument("liquid volume: the cell size must be > 0");
     }
-    if (skip_blocks_) min_max_.rebuild(volume_);  // only the block-skipping walk reads it
+    if (!skip_blocks_) return;
+    // Only the block-skipping walk reads these; the plain walk tests every cell's corners.
+    min_max_.rebuild(volume_);
+    const DualGrid dual = volume_.dual_grid();
+    dual_cells_ = dual.upper - dual.lower;
+    candidates_.resize(std::size_t(dual_cells_.x) * dual_cells_.y * dual_cells_.z);
+    tbb::parallel_for(0, dual_cells_.z, [&](int k) {
+        for (int j = 0; j < dual_cells_.y; ++j)
+            for (int i = 0; i < dual_cells_.x; ++i) {
+                const glm::ivec3 d = dual.lower + glm::ivec3(i, j, k);
+                candidates_[std::size_t(i) +
+                            std::size_t(dual_cells_.x) *
+                                (std::size_t(j) + std::size_t(dual_cells_.y) * k)] =
+                    value_range(volume_.corners(d)).contains(iso_);
+            }
+    });
 }
 
 template <class T>
@@ -57,6 +73,9 @@ std::optional<VolumeHit<T>> LiquidVolumeIntersector<T>::intersect_cells(const Dd
                                                                         Events& events) const {
     std::optional<VolumeHit<T>> found;
     const auto visit = [&](const DualCellCrossing<T>& crossing) {
+        if constexpr (!Events::enabled) {
+            if (skip_blocks_ && !may_hold_iso(crossing.dual_cell)) return WalkControl::proceed;
+        }
         const std::array<T, 8> corners = volume_.corners(crossing.dual_cell);
         const bool candidate = value_range(corners).contains(iso_);
         if constexpr (Events::enabled) {
