@@ -222,14 +222,24 @@ TEST_F(CheckpointCli, SigkillAtARandomMomentThenResumeEqualsUninterrupted) {
     const unsigned seed =
         given ? unsigned(std::strtoul(given, nullptr, 10)) : std::random_device{}();
     std::mt19937 random(seed);
-    const double delay = std::uniform_real_distribution<double>(0.2, 0.8)(random) * seconds;
-    const pid_t pid =
-        start(simulate_args(steps, {"--out", killed.string(), "--checkpoint-every", "25"}),
-              tmp.path() / "killed.log");
-    stepping(killed, pid);
-    std::this_thread::sleep_for(std::chrono::duration<double>(delay));
-    kill(pid, SIGKILL);
-    const int status = wait_for(pid);
+    double delay = std::uniform_real_distribution<double>(0.2, 0.8)(random) * seconds;
+    int status = 0;
+    // A run that ends before the kill (the machine got faster than during the first run, as
+    // a shared or sanitizer-slowed one does) is started again with half the delay.
+    for (int attempt = 0; attempt < 4; ++attempt) {
+        fs::remove_all(killed);
+        const pid_t pid =
+            start(simulate_args(steps, {"--out", killed.string(), "--checkpoint-every", "25"}),
+                  tmp.path() / "killed.log");
+        stepping(killed, pid);
+        std::this_thread::sleep_for(std::chrono::duration<double>(delay));
+        kill(pid, SIGKILL);
+        status = wait_for(pid);
+        if (status == 128 + SIGKILL) break;
+        std::printf("the run ended (exit %d) before the kill at %.2f s; again at half that\n",
+                    status, delay);
+        delay /= 2;
+    }
     const std::vector<std::string> left = checkpoint_names(killed);
     // The step it died in lies after its newest checkpoint and its last output row.
     const long newest = left.empty() ? -1 : std::stol(left.back().substr(5, 9));
