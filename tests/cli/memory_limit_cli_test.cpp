@@ -50,14 +50,22 @@ class MemoryLimit : public lbmtrace::test::SmallDropSceneTest {
 
     /// Runs `lbmtrace ARGUMENTS` and expects exit 2, every one of `parts` in the message,
     /// nothing written, and no more time than the program takes to refuse a missing scene file
-    /// plus 1 s (allocating a 1200^3 lattice before failing takes many seconds; the program's
+    /// plus `margin` (allocating a 1200^3 lattice before failing takes many seconds; the program's
     /// own start-up, a second or more on a loaded 2-core machine, is not what is measured).
+    /// Under TSan our own code runs 5 to 15 times slower (the ray-log refusal, which builds the
+    /// tracer first, took 1.1 s past its start-up there), so the margin is 5 s.
+#if defined(__SANITIZE_THREAD__)
+    static constexpr double margin = 5.0;
+#else
+    static constexpr double margin = 1.0;
+#endif
     void expect_refused(const std::string& arguments, const std::vector<std::string>& parts) const {
         const double startup = timed("simulate " + quoted(dir / "missing.json")).first;
-        const double seconds = startup + 1.0;
+        const double seconds = startup + margin;
         const auto [elapsed, r] = timed(arguments);
-        std::printf("  %s -> exit %d in %.3f s (bound %.3f s: start-up %.3f s + 1 s): %s",
-                    arguments.c_str(), r.status, elapsed, seconds, startup, r.output.c_str());
+        std::printf("  %s -> exit %d in %.3f s (bound %.3f s: start-up %.3f s + %.0f s): %s",
+                    arguments.c_str(), r.status, elapsed, seconds, startup, margin,
+                    r.output.c_str());
         EXPECT_EQ(r.status, 2) << arguments;
         EXPECT_NE(r.output.find("lbmtrace: error: "), std::string::npos) << r.output;
         for (const std::string& part : parts)
