@@ -14,9 +14,13 @@ foreach(label unit validation stability cli crossval)
         LBMTRACE_CMAKE="${CMAKE_COMMAND}")
     add_dependencies(${label}_tests lbmtrace)
     set(suites_file ${CMAKE_CURRENT_BINARY_DIR}/${label}_suites.cmake)
+    # Seconds each of the longest suites took on 2 cores (a clean-clone run of the suite).
+    set(suite_costs "GoldenCli=61|LbmCrossval=34|MassConservation=32|FreeSurfaceFeatures=31")
+    string(APPEND suite_costs "|Files/BadSceneTest=27|DropSplash=22|CheckpointCli=18")
+    string(APPEND suite_costs "|AllScenes/GoldenOnOpenCl=18|MemoryLimit=17|RenderCli=15")
     add_custom_command(OUTPUT ${suites_file}
         COMMAND ${CMAKE_COMMAND} -D EXE=$<TARGET_FILE:${label}_tests> -D LABEL=${label}
-                -D WORKDIR=${PROJECT_BINARY_DIR} -D OUT=${suites_file}
+                -D WORKDIR=${PROJECT_BINARY_DIR} -D OUT=${suites_file} "-D COSTS=${suite_costs}"
                 -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/register_suites.cmake
         DEPENDS ${label}_tests ${CMAKE_CURRENT_SOURCE_DIR}/cmake/register_suites.cmake
         COMMENT "Registering the suites of ${label}_tests with CTest"
