@@ -45,16 +45,12 @@ LiquidVolumeIntersector<T>::LiquidVolumeIntersector(Volume<T> volume,
     // Only the block-skipping walk reads these; the plain walk tests every cell's corners.
     min_max_.rebuild(volume_);
     const DualGrid dual = volume_.dual_grid();
-    dual_cells_ = dual.upper - dual.lower;
-    candidates_.resize(std::size_t(dual_cells_.x) * dual_cells_.y * dual_cells_.z);
-    tbb::parallel_for(0, dual_cells_.z, [&](int k) {
-        for (int j = 0; j < dual_cells_.y; ++j)
-            for (int i = 0; i < dual_cells_.x; ++i) {
-                const glm::ivec3 d = dual.lower + glm::ivec3(i, j, k);
-                candidates_[std::size_t(i) +
-                            std::size_t(dual_cells_.x) *
-                                (std::size_t(j) + std::size_t(dual_cells_.y) * k)] =
-                    value_range(volume_.corners(d)).contains(iso_);
+    candidates_.resize(candidate_index(dual.upper - 1) + 1);
+    tbb::parallel_for(dual.lower.z, dual.upper.z, [&](int k) {
+        for (int j = dual.lower.y; j < dual.upper.y; ++j)
+            for (int i = dual.lower.x; i < dual.upper.x; ++i) {
+                const glm::ivec3 d(i, j, k);
+                candidates_[candidate_index(d)] = value_range(volume_.corners(d)).contains(iso_);
             }
     });
 }

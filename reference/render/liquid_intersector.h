@@ -80,20 +80,19 @@ class LiquidVolumeIntersector final : public LiquidSurface {
     Vec3 to_cells(const glm::dvec3& world) const { return Vec3(placement_.to_cells(world)); }
 
   private:
-    /// Whether dual cell `d` (of volume_.dual_grid()) may hold the iso value: a byte per dual
-    /// cell, the same test as the walk's value_range(corners), so the block-skipping walk reads
-    /// one byte, not eight corners, for each cell that cannot hold the surface.
-    bool may_hold_iso(const glm::ivec3& d) const {
-        const glm::ivec3 i = d + 1;  // dual cells start at -1
-        return candidates_[std::size_t(i.x) +
-                           std::size_t(dual_cells_.x) *
-                               (std::size_t(i.y) + std::size_t(dual_cells_.y) * std::size_t(i.z))];
+    /// Index of dual cell `d` (of volume_.dual_grid(), which starts at -1) in candidates_.
+    std::size_t candidate_index(const glm::ivec3& d) const {
+        const glm::ivec3 n = volume_.cells() + 1, i = d + 1;
+        return std::size_t(i.x) + std::size_t(n.x) * (std::size_t(i.y) + std::size_t(n.y) * i.z);
     }
+    /// Whether dual cell `d` may hold the iso value: a byte per dual cell, the same test as the
+    /// walk's value_range(corners), so the block-skipping walk reads one byte, not eight
+    /// corners, for each cell that cannot hold the surface.
+    bool may_hold_iso(const glm::ivec3& d) const { return candidates_[candidate_index(d)]; }
 
     Volume<T> volume_;
     MinMaxGrid<T> min_max_;
     std::vector<std::uint8_t> candidates_;  ///< with skip_blocks_: may_hold_iso per dual cell
-    glm::ivec3 dual_cells_{0};
     VolumePlacement placement_;
     T iso_;
     NormalMode normals_;

@@ -21,15 +21,7 @@ using lbmtrace::test::TempDir;
 
 fs::path write_cavity(const fs::path& dir, const char* name, const char* collision, double tau,
                       double lid) {
-    const fs::path file = dir / (std::string(name) + ".json");
-    std::ofstream(file) << R"({"name": ")" << name << R"(", "domain": {"cells": [32, 32, 1]},
-        "boundaries": {"y+": {"type": "moving_wall", "velocity": [)"
-                        << lid << R"(, 0, 0]}, "z-": "periodic", "z+": "periodic"},
-        "liquid": [{"box": {"min": [0, 0, 0], "max": [32, 32, 1]}}],
-        "physics": {"collision": ")"
-                        << collision << R"(", "tau": )" << tau << R"(},
-        "steps": 500, "output_every": 100})";
-    return file;
+    return lbmtrace::test::write_lid_cavity(dir, name, collision, tau, lid, 500, 100);
 }
 
 std::string binary() {

@@ -3,7 +3,6 @@
 // once and finishes; with --strict it stops with exit 3 naming the step, the cell and the values.
 // A sane lid cavity prints no warning.
 #include <filesystem>
-#include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -17,16 +16,7 @@ using lbmtrace::test::quoted;
 using lbmtrace::test::run_command;
 
 fs::path write_cavity(const fs::path& dir, const char* collision, double tau, double lid) {
-    fs::create_directories(dir);
-    const fs::path file = dir / "cavity.json";
-    std::ofstream(file) << R"({"name": "cavity", "domain": {"cells": [32, 32, 1]},
-        "boundaries": {"y+": {"type": "moving_wall", "velocity": [)"
-                        << lid << R"(, 0, 0]}, "z-": "periodic", "z+": "periodic"},
-        "liquid": [{"box": {"min": [0, 0, 0], "max": [32, 32, 1]}}],
-        "physics": {"collision": ")"
-                        << collision << R"(", "tau": )" << tau << R"(},
-        "steps": 2000, "output_every": 1000})";
-    return file;
+    return lbmtrace::test::write_lid_cavity(dir, "cavity", collision, tau, lid, 2000, 1000);
 }
 
 fs::path test_dir(const char* name) {

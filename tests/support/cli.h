@@ -1,6 +1,6 @@
 #pragma once
 // Running the built lbmtrace from a test: a command line's exit status and output, quoting,
-// and a temporary folder that removes itself.
+// a temporary folder that removes itself, and the small scene files the CLI tests write.
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -37,6 +37,25 @@ inline std::string quoted(const std::filesystem::path& path) {
     out += path.string();
     out += '\'';
     return out;
+}
+
+/// Writes DIR/NAME.json (DIR made if missing): a quasi-2D 32 x 32 lid cavity full of liquid,
+/// the lid (y+) moving along x at `lid`, `collision` at `tau`, `steps` steps, output every
+/// `every`.
+inline std::filesystem::path write_lid_cavity(const std::filesystem::path& dir,
+                                              const std::string& name, const std::string& collision,
+                                              double tau, double lid, int steps, int every) {
+    std::filesystem::create_directories(dir);
+    const std::filesystem::path file = dir / (name + ".json");
+    std::ofstream(file) << R"({"name": ")" << name << R"(", "domain": {"cells": [32, 32, 1]},
+        "boundaries": {"y+": {"type": "moving_wall", "velocity": [)"
+                        << lid << R"(, 0, 0]}, "z-": "periodic", "z+": "periodic"},
+        "liquid": [{"box": {"min": [0, 0, 0], "max": [32, 32, 1]}}],
+        "physics": {"collision": ")"
+                        << collision << R"(", "tau": )" << tau << R"(},
+        "steps": )" << steps
+                        << R"(, "output_every": )" << every << "}";
+    return file;
 }
 
 /// A fresh temporary folder, removed with its contents.

@@ -19,6 +19,7 @@
 #include "common/timing.h"
 #include "reference/lbm/simulation.h"
 #include "tools/lbmtrace/commands.h"
+#include "tools/lbmtrace/render_backend.h"
 #if LBMTRACE_WITH_OPENCL
 #include "gpu/cl/lbm_simulation.h"
 #endif
@@ -92,12 +93,6 @@ LbmFigure lbm_figure(const Scene& scene, int threads, int steps, int repeats, in
     });
     figure.mlups = median(rates);
     return figure;
-}
-
-template <class T>
-double lbm_mlups(const Scene& scene, int threads, int steps, int repeats, int warmup_steps,
-                 bool full_pipeline = false) {
-    return lbm_figure<T>(scene, threads, steps, repeats, warmup_steps, full_pipeline).mlups;
 }
 
 /// Steps per repeat of a scaling row: 20 at 128^3, the same cell updates at every size.
@@ -179,7 +174,7 @@ int bench_lbm(const BenchOptions& o, const GlobalOptions& g) {
     say(fmt::format("roofline: {:.0f} MLUPs float ({} B/cell), {:.0f} MLUPs double ({} B/cell)",
                     roof_float, bytes_float, roof_double, bytes_double));
 
-    const double plain1 = lbm_mlups<float>(box, 1, steps, o.repeats, 1);
+    const double plain1 = lbm_figure<float>(box, 1, steps, o.repeats, 1).mlups;
     const LbmFigure plain_figure = lbm_figure<float>(box, threads, steps, o.repeats, 1);
     const LbmFigure double_figure = lbm_figure<double>(box, threads, steps, o.repeats, 1);
     const double plain = plain_figure.mlups, plain_double = double_figure.mlups;
@@ -218,7 +213,7 @@ int bench_lbm(const BenchOptions& o, const GlobalOptions& g) {
         splash_figure.bytes_per_cell <= 90 ? "met" : "MISSED"));
     // What the plan saves on a scene without gas or gravity: the same box with every stage on
     // (free-surface sweeps, a zero force term, the periodic exchange is needed by both).
-    const double full = lbm_mlups<float>(box, threads, steps, o.repeats, 1, true);
+    const double full = lbm_figure<float>(box, threads, steps, o.repeats, 1, true).mlups;
     row(fmt::format("plain box --full-pipeline, {} thr", threads), full, roof_float,
         fmt::format("lean plan saves {:.0f}% of the time per step ({:.2f}x)",
                     100.0 * (1.0 - full / plain), plain / full));
@@ -230,8 +225,8 @@ int bench_lbm(const BenchOptions& o, const GlobalOptions& g) {
                         fmt::format("ns/cell ({})", threads)));
         for (const int size : {64, 128, 256}) {
             const Scene b = periodic_box(size);
-            const double one = lbm_mlups<float>(b, 1, steps_for(size), o.repeats, 1);
-            const double all = lbm_mlups<float>(b, threads, steps_for(size), o.repeats, 1);
+            const double one = lbm_figure<float>(b, 1, steps_for(size), o.repeats, 1).mlups;
+            const double all = lbm_figure<float>(b, threads, steps_for(size), o.repeats, 1).mlups;
             say(fmt::format("{:<34} {:>9.1f} {:>9.1f} {:>12.2f} {:>12.2f}",
                             fmt::format("{}^3 periodic box", size), one, all, 1e3 / one,
                             1e3 / all));
@@ -259,7 +254,7 @@ int bench_lbm(const BenchOptions& o, const GlobalOptions& g) {
         cl_row("plain D3Q19 TRT float", cl_plain.mlups, plain);
         cl_row("drop_splash free surface float", cl_splash.mlups, free_surface);
 #else
-        throw InputError("--backend opencl: this build has no OpenCL (LBMTRACE_OPENCL=OFF)");
+        throw_no_opencl();
 #endif
     }
     return 0;

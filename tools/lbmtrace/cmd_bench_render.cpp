@@ -56,8 +56,9 @@ void bench_opencl(const Scene& scene, const RenderSettings& settings, const Snap
                   const Image& reference, const Timed& trace, const BenchRenderOptions& o) {
     const Timed trace_float{
         render_frame(scene, settings, snapshot, "", Precision::single, {o.repeats, false})};
-    const std::vector<float> values =
-        liquid_volume<float>(scene, settings, snapshot, "bench").values();
+    // One float volume for the OpenCL tracer and both extractions.
+    const render::Volume<float> volume = liquid_volume<float>(scene, settings, snapshot, "bench");
+    const std::vector<float>& values = volume.values();
     // One more run than asked: the first launch also compiles the kernel's work-group code
     // (PoCL), which is setup, not frame time.
     OpenClFrame cl = render_opencl_frame(settings, values, o.device, o.repeats + 1);
@@ -87,7 +88,6 @@ void bench_opencl(const Scene& scene, const RenderSettings& settings, const Snap
 
     // The port's HistoPyramid extraction beside the reference's marching cubes on the same
     // volume (the port's kernel compile is excluded: one more run than asked, the first dropped).
-    const render::Volume<float> volume = liquid_volume<float>(scene, settings, snapshot, "bench");
     for (const int refine : {1, 2, 4}) {
         const render::MarchingCubesSettings mc{settings.tracer.iso, refine,
                                                settings.tracer.normals};

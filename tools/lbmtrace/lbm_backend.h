@@ -15,6 +15,10 @@
 
 namespace lbmtrace::cli {
 
+/// The InputError of a build without OpenCL asked for it (render_backend.cpp; render_backend.h
+/// declares it too, for the render commands).
+[[noreturn]] void throw_no_opencl();
+
 /// What the simulation commands accept for --backend.
 inline const char* const lbm_backend_names[] = {"reference", "opencl"};
 
@@ -33,7 +37,7 @@ int with_lbm_backend(const std::string& backend, const std::string& precision,
         gpu::ClSimulation sim(scene, options, device);
         return std::forward<Body>(body)(sim);
 #else
-        throw InputError("--backend opencl: this build has no OpenCL (LBMTRACE_OPENCL=OFF)");
+        throw_no_opencl();
 #endif
     }
     if (backend != "reference")

@@ -11,6 +11,10 @@
 
 namespace lbmtrace::cli {
 
+void throw_no_opencl() {
+    throw InputError("--backend opencl: this build has no OpenCL (LBMTRACE_OPENCL=OFF)");
+}
+
 void check_render_backend(const std::string& backend, const std::string& precision,
                           const std::string& device) {
     if (backend == "opencl") {
@@ -19,7 +23,7 @@ void check_render_backend(const std::string& backend, const std::string& precisi
                 "--precision double: the OpenCL backend renders in float only (use --backend "
                 "reference for double)");
 #if !LBMTRACE_WITH_OPENCL
-        throw InputError("--backend opencl: this build has no OpenCL (LBMTRACE_OPENCL=OFF)");
+        throw_no_opencl();
 #endif
         return;
     }
@@ -52,7 +56,7 @@ OpenClFrame render_opencl_frame(const RenderSettings& settings, std::span<const 
     (void)values;
     (void)device;
     (void)runs;
-    throw InputError("--backend opencl: this build has no OpenCL (LBMTRACE_OPENCL=OFF)");
+    throw_no_opencl();
 #endif
 }
 
@@ -78,7 +82,7 @@ OpenClExtraction time_opencl_extraction(const glm::ivec3& cells, std::span<const
     (void)normals;
     (void)device;
     (void)runs;
-    throw InputError("--backend opencl: this build has no OpenCL (LBMTRACE_OPENCL=OFF)");
+    throw_no_opencl();
 #endif
 }
 
@@ -94,7 +98,7 @@ RayRecording record_opencl_ray(const RenderSettings& settings, std::span<const f
     (void)px;
     (void)py;
     (void)sample;
-    throw InputError("--backend opencl: this build has no OpenCL (LBMTRACE_OPENCL=OFF)");
+    throw_no_opencl();
 #endif
 }
 

@@ -14,6 +14,9 @@
 
 namespace lbmtrace::cli {
 
+/// Throws the InputError of a build without OpenCL (LBMTRACE_OPENCL=OFF) asked for it.
+[[noreturn]] void throw_no_opencl();
+
 /// InputError for a backend other than reference or opencl, double precision on OpenCL, or a
 /// --device without OpenCL. An empty precision is each backend's default.
 void check_render_backend(const std::string& backend, const std::string& precision,
