@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
+#include <string_view>
 
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
@@ -64,6 +65,47 @@ void write_with_oiio(const fs::path& temporary, const fs::path& target, const OI
 }
 
 // ---------------------------------------------------------------------------------------------
+// Header walks. A file's header is read piecewise (a valid file's pixels can be gigabytes, its
+// header is small) and checked before OpenImageIO opens the file, so that a length claiming more
+// than the file holds is refused before a library allocates or reads it.
+
+/// Random access to a file's bytes; a read past the end returns what there is.
+class FileBytes {
+  public:
+    /// `open()` is false where the file cannot be sized or opened: OpenImageIO reports that.
+    explicit FileBytes(const fs::path& path) : file_(path, std::ios::binary) {
+        std::error_code error;
+        size_ = fs::file_size(path, error);
+        open_ = !error && bool(file_);
+    }
+    bool open() const { return open_; }
+    std::uint64_t size() const { return size_; }
+    std::uint64_t left(std::uint64_t at) const { return size_ - std::min(at, size_); }
+    std::string at(std::uint64_t offset, std::size_t count) {
+        std::string bytes(std::size_t(std::min<std::uint64_t>(count, left(offset))), '\0');
+        file_.clear();
+        file_.seekg(std::streamoff(offset));
+        file_.read(bytes.data(), std::streamsize(bytes.size()));
+        return bytes;
+    }
+    /// Four bytes as a little-endian (EXR) or big-endian (PNG) unsigned number, 0 past the end.
+    std::uint32_t uint32_at(std::uint64_t offset, bool big_endian) {
+        const std::string bytes = at(offset, 4);
+        std::uint32_t v = 0;
+        for (std::size_t n = 0; n < bytes.size(); ++n) {
+            const std::uint32_t byte = std::uint8_t(bytes[n]);
+            v |= big_endian ? byte << (8 * (3 - n)) : byte << (8 * n);
+        }
+        return v;
+    }
+
+  private:
+    std::ifstream file_;
+    std::uint64_t size_ = 0;
+    bool open_ = false;
+};
+
+// ---------------------------------------------------------------------------------------------
 // EXR header. OpenEXR 3.1 trusts an attribute's size: a 626-byte file whose attribute claimed
 // 1.7 GB kept OpenImageIO's reader busy for seconds (9 s under ASan) before it failed. The
 // header is walked here before OpenImageIO opens the file; OpenEXR's own checks do the rest.
@@ -83,25 +125,11 @@ int exr_lines_per_chunk(std::uint8_t compression) {
 /// holds at most `max_pixels` pixels and the offset table (8 bytes a chunk) fits after the
 /// header. Files without EXR's magic number are left to OpenImageIO.
 void check_exr_header(const fs::path& path, std::int64_t max_pixels) {
-    // Read piecewise: a valid EXR's pixels can be gigabytes, its header is small.
-    std::ifstream file(path, std::ios::binary);
-    std::error_code error;
-    const std::uint64_t size = fs::file_size(path, error);
-    if (error || !file) return;  // OpenImageIO reports what cannot be opened
-    auto bytes_at = [&](std::uint64_t at, std::size_t count) {
-        std::string bytes(std::size_t(std::min<std::uint64_t>(count, size - std::min(at, size))),
-                          '\0');
-        file.clear();
-        file.seekg(std::streamoff(at));
-        file.read(bytes.data(), std::streamsize(bytes.size()));
-        return bytes;
-    };
-    auto int32_at = [&](std::uint64_t at) {
-        std::int32_t v = 0;
-        const std::string bytes = bytes_at(at, sizeof v);
-        std::memcpy(&v, bytes.data(), bytes.size());
-        return v;
-    };
+    FileBytes file(path);
+    if (!file.open()) return;  // OpenImageIO reports what cannot be opened
+    const std::uint64_t size = file.size();
+    auto bytes_at = [&](std::uint64_t at, std::size_t count) { return file.at(at, count); };
+    auto int32_at = [&](std::uint64_t at) { return std::int32_t(file.uint32_at(at, false)); };
     if (size < 8 || std::uint32_t(int32_at(0)) != exr_magic) return;
     auto corrupt = [&](std::uint64_t at, const std::string& what) {
         throw InputError(
@@ -190,6 +218,54 @@ void check_exr_header(const fs::path& path, std::int64_t max_pixels) {
     }
 }
 
+// ---------------------------------------------------------------------------------------------
+// PNG chunks. libpng (as Debian builds it) allocates a text chunk's claimed length, up to 2^31 - 1
+// bytes, before reading it: a 361-byte PNG whose tEXt chunk claimed 1869636974 bytes made it
+// allocate 1.87 GB while OpenImageIO opened the file. The chunks are walked here first.
+
+constexpr char png_signature[] = "\x89PNG\r\n\x1a\n";
+/// A compressed ancillary chunk (zTXt, iTXt, iCCP) inflates up to about 1032 times its size
+/// (deflate's limit) in libpng's memory: this bound keeps that under 300 MB.
+constexpr std::uint32_t png_max_compressed_chunk = 256 * 1024;
+
+/// InputError unless every chunk of `path`'s PNG up to IEND (or the end of the file) has a type
+/// of four letters and a length within PNG's 2^31 - 1 and the bytes left, and no compressed
+/// ancillary chunk is over png_max_compressed_chunk bytes. Files without PNG's signature are left
+/// to OpenImageIO.
+void check_png_chunks(const fs::path& path) {
+    FileBytes file(path);
+    if (!file.open() || file.at(0, 8) != std::string_view(png_signature, 8)) return;
+    auto corrupt = [&](std::uint64_t at, const std::string& what) {
+        throw InputError(
+            fmt::format("{}: is a corrupt PNG file: {} at byte {} (the file has {} "
+                        "bytes)",
+                        path.string(), what, at, file.size()));
+    };
+    for (std::uint64_t at = 8; file.left(at) > 0;) {
+        if (file.left(at) < 12) {
+            corrupt(at, fmt::format("a chunk is cut short ({} bytes left, 12 at least)",
+                                    file.left(at)));
+        }
+        const std::uint32_t length = file.uint32_at(at, true);
+        const std::string type = file.at(at + 4, 4);
+        const bool letters = std::all_of(type.begin(), type.end(), [](char c) {
+            return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z');
+        });
+        if (!letters) corrupt(at + 4, "a chunk's type is not four letters");
+        if (length > 0x7fffffffu || length > file.left(at) - 12) {
+            corrupt(at, fmt::format("chunk {} claims {} bytes, {} are left", type, length,
+                                    file.left(at) - 12));
+        }
+        if ((type == "zTXt" || type == "iTXt" || type == "iCCP") &&
+            length > png_max_compressed_chunk) {
+            corrupt(at, fmt::format("compressed chunk {} holds {} bytes; expected at most {}", type,
+                                    length, png_max_compressed_chunk));
+        }
+        if (type == "IEND") return;
+        at += 12 + std::uint64_t(length);
+    }
+}
+
 }  // namespace
 
 float linear_to_srgb(float linear) {
@@ -251,6 +327,7 @@ Image read_image(const fs::path& path) {
     std::error_code error;
     if (!fs::exists(path, error)) throw InputError(fmt::format("{}: no such file", path.string()));
     check_exr_header(path, max_image_values);
+    check_png_chunks(path);
     OIIO::ImageSpec config;
     config.attribute("oiio:UnassociatedAlpha", 1);  // keep straight alpha as stored
     auto in = OIIO::ImageInput::open(path.string(), &config);

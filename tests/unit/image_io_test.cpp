@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -177,6 +178,46 @@ TEST_F(ImageIoTest, HeaderClaimingMoreThanTheLargestFrameIsRefusedBeforeAllocati
     const std::string message = input_error_message([&] { lbmtrace::read_image(huge); });
     EXPECT_NE(message.find(huge.string()), std::string::npos) << message;
     EXPECT_NE(message.find("60000 x 60000 pixels with 3 channels"), std::string::npos) << message;
+}
+
+// Found with the image fuzz target (clean-clone CI): the tEXt chunk of this 361-byte PNG
+// claims 1869636974 bytes. libpng allocated them (1.87 GB, ASan's out-of-memory report) while
+// OpenImageIO opened the file. The chunk walk refuses it first, naming the chunk and the lengths.
+TEST_F(ImageIoTest, PngChunkLongerThanTheFileIsRefusedBeforeLibpngAllocatesIt) {
+    const fs::path corrupt = fs::path(LBMTRACE_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / "image" /
+                             "image_oom_text_chunk.png";
+    const std::string message = input_error_message([&] { lbmtrace::read_image(corrupt); });
+    EXPECT_NE(message.find(corrupt.string()), std::string::npos) << message;
+    EXPECT_NE(message.find("chunk tEXt claims 1869636974 bytes, 295 are left"), std::string::npos)
+        << message;
+
+    // Every other way a chunk walk can fail, each on a valid PNG cut or patched.
+    const fs::path valid =
+        fs::path(LBMTRACE_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / "image" / "rgb_u8.png";
+    std::ifstream in(valid, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    ASSERT_GT(bytes.size(), 40u);
+    auto refusal = [&](const std::string& patched) {
+        const fs::path path = directory_ / "patched.png";
+        std::ofstream(path, std::ios::binary) << patched;
+        return input_error_message([&] { lbmtrace::read_image(path); });
+    };
+    // Cut 5 bytes into the chunk after IHDR (8 + 25 = 33): too few bytes for a chunk's frame.
+    EXPECT_NE(refusal(bytes.substr(0, 38)).find("a chunk is cut short (5 bytes left"),
+              std::string::npos);
+    std::string not_letters = bytes;
+    not_letters[33 + 4] = '\x01';
+    EXPECT_NE(refusal(not_letters).find("a chunk's type is not four letters at byte 37"),
+              std::string::npos);
+    std::string compressed = bytes;  // the chunk after IHDR renamed zTXt with a length of 1 MiB
+    compressed.replace(33, 8, std::string("\x00\x10\x00\x00zTXt", 8));
+    compressed += std::string(1 << 20, '\0');
+    EXPECT_NE(refusal(compressed)
+                  .find("compressed chunk zTXt holds 1048576 bytes; expected at "
+                        "most 262144"),
+              std::string::npos);
+    // The valid file is read as before.
+    EXPECT_EQ(lbmtrace::read_image(valid).width, 6);
 }
 
 // Found with the image fuzz target: attribute 'ring' of this 626-byte EXR claims 1768882176
