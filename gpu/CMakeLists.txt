@@ -5,6 +5,8 @@ target_link_libraries(lbmtrace_gpu PUBLIC lbmtrace_common)
 # unit test runs everywhere.
 set(cl_host_sources ${CMAKE_CURRENT_SOURCE_DIR}/cl/cl_gas_regions.cpp)
 target_sources(lbmtrace_gpu PRIVATE ${cl_host_sources})
+# The tracer programs' host side that OpenCL and GL share (no API of either).
+target_sources(lbmtrace_gpu PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/trace_host.cpp)
 
 # The port shares only common/ with the reference: it neither links lbmtrace_reference nor may
 # any file under gpu/ include from reference/ (checked before the library compiles).
