@@ -77,6 +77,23 @@ endif()
 if(LBMTRACE_GL)
     file(GLOB gl_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gl/*.cpp)
     target_sources(lbmtrace_gpu PRIVATE ${gl_sources})
+    # Every shader file under gl/shaders/ is embedded as a C++ string at build time, in one
+    # table that gl/gl_shaders.h reads (by path relative to gl/shaders/).
+    file(GLOB_RECURSE gl_shader_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gl/shaders/*.glsl
+         ${CMAKE_CURRENT_SOURCE_DIR}/gl/shaders/*.comp)
+    list(SORT gl_shader_files)
+    set(gl_generated ${CMAKE_CURRENT_BINARY_DIR}/gl_generated)
+    set(shader_script ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_shaders.cmake)
+    string(REPLACE ";" "," gl_shader_list "${gl_shader_files}")
+    add_custom_command(OUTPUT ${gl_generated}/gl_shaders_embedded.cpp
+        COMMAND ${CMAKE_COMMAND} -E make_directory ${gl_generated}
+        COMMAND ${CMAKE_COMMAND} "-DINPUTS=${gl_shader_list}"
+                -DBASE=${CMAKE_CURRENT_SOURCE_DIR}/gl/shaders
+                -DOUTPUT=${gl_generated}/gl_shaders_embedded.cpp -P ${shader_script}
+        DEPENDS ${gl_shader_files} ${shader_script}
+        COMMENT "Embedding the GL shaders"
+        VERBATIM)
+    target_sources(lbmtrace_gpu PRIVATE ${gl_generated}/gl_shaders_embedded.cpp)
     target_compile_definitions(lbmtrace_gpu PUBLIC LBMTRACE_WITH_GL=1)
     target_link_libraries(lbmtrace_gpu PRIVATE OpenGL::EGL PkgConfig::EPOXY)
 endif()

@@ -21,6 +21,9 @@
 #ifdef LBMTRACE_WITH_OPENCL
 #include "gpu/cl/opencl_adapter.h"
 #endif
+#ifdef LBMTRACE_WITH_GL
+#include "gpu/gl/gl_adapter.h"
+#endif
 
 // tools/CMakeLists.txt passes these; the fallbacks keep a build without them honest.
 #ifndef LBMTRACE_VERSION
@@ -173,6 +176,32 @@ nlohmann::json gather(const GlobalOptions& global) {
     opencl["error"] = "not built (LBMTRACE_OPENCL=OFF)";
 #endif
     info["opencl"] = opencl;
+
+    nlohmann::json gl;
+#ifdef LBMTRACE_WITH_GL
+    try {
+        const GlContext context("");  // $LBMTRACE_GL_DEVICE, else the first that works
+        const GlInfo& g = context.info();
+        gl = {{"display", g.display},
+              {"egl", g.egl_version},
+              {"vendor", g.vendor},
+              {"renderer", g.renderer},
+              {"version", g.version},
+              {"glsl_version", g.glsl_version},
+              {"max_3d_texture_size", g.max_3d_texture_size},
+              {"max_ssbo_bytes", g.max_ssbo_bytes},
+              {"max_work_group_size", g.max_work_group_size},
+              {"max_work_group_count", g.max_work_group_count},
+              {"max_work_group_invocations", g.max_work_group_invocations},
+              {"fp64", g.fp64},
+              {"int64", g.int64}};
+    } catch (const std::exception& e) {
+        gl["error"] = e.what();
+    }
+#else
+    gl["error"] = "not built (LBMTRACE_GL=OFF)";
+#endif
+    info["opengl"] = gl;
     return info;
 }
 
@@ -233,6 +262,29 @@ void print_text(const nlohmann::json& info) {
                             device["version"].get<std::string>()));
         }
     }
+
+    fmt::print("OpenGL\n");
+    const auto& gl = info["opengl"];
+    if (gl.contains("error")) {
+        row("error", gl["error"].get<std::string>());
+        return;
+    }
+    row("display",
+        fmt::format("{} (EGL {})", gl["display"].get<std::string>(), gl["egl"].get<std::string>()));
+    row("renderer",
+        fmt::format("{} / {}", gl["vendor"].get<std::string>(), gl["renderer"].get<std::string>()));
+    row("version", fmt::format("{}, GLSL {}", gl["version"].get<std::string>(),
+                               gl["glsl_version"].get<std::string>()));
+    const auto size = gl["max_work_group_size"].get<std::vector<int>>();
+    const auto count = gl["max_work_group_count"].get<std::vector<int>>();
+    row("limits",
+        fmt::format("3D texture {}^3, storage buffer {} MiB, work group {} x {} x {} "
+                    "({} invocations), groups {} x {} x {}",
+                    gl["max_3d_texture_size"].get<int>(),
+                    gl["max_ssbo_bytes"].get<std::int64_t>() >> 20, size[0], size[1], size[2],
+                    gl["max_work_group_invocations"].get<int>(), count[0], count[1], count[2]));
+    row("extensions", fmt::format("fp64 {}, int64 {}", gl["fp64"].get<bool>() ? "yes" : "no",
+                                  gl["int64"].get<bool>() ? "yes" : "no"));
 }
 
 }  // namespace

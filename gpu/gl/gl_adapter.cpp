@@ -1,0 +1,427 @@
+#include "gpu/gl/gl_adapter.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <regex>
+#include <sstream>
+#include <stdexcept>
+
+// epoxy's own headers: EGL/egl.h and epoxy's khrplatform definitions clash.
+#include <epoxy/egl.h>
+#include <epoxy/gl.h>
+#include <fmt/format.h>
+
+#include "common/errors.h"
+
+namespace lbmtrace {
+
+namespace {
+
+std::string egl_error_name(EGLint code) {
+    switch (code) {
+        case EGL_SUCCESS:
+            return "EGL_SUCCESS";
+        case EGL_NOT_INITIALIZED:
+            return "EGL_NOT_INITIALIZED";
+        case EGL_BAD_ACCESS:
+            return "EGL_BAD_ACCESS";
+        case EGL_BAD_ALLOC:
+            return "EGL_BAD_ALLOC";
+        case EGL_BAD_ATTRIBUTE:
+            return "EGL_BAD_ATTRIBUTE";
+        case EGL_BAD_CONFIG:
+            return "EGL_BAD_CONFIG";
+        case EGL_BAD_CONTEXT:
+            return "EGL_BAD_CONTEXT";
+        case EGL_BAD_DISPLAY:
+            return "EGL_BAD_DISPLAY";
+        case EGL_BAD_MATCH:
+            return "EGL_BAD_MATCH";
+        case EGL_BAD_PARAMETER:
+            return "EGL_BAD_PARAMETER";
+        case EGL_BAD_SURFACE:
+            return "EGL_BAD_SURFACE";
+    }
+    return fmt::format("EGL error 0x{:x}", code);
+}
+
+std::string gl_error_name(GLenum code) {
+    switch (code) {
+        case GL_INVALID_ENUM:
+            return "GL_INVALID_ENUM";
+        case GL_INVALID_VALUE:
+            return "GL_INVALID_VALUE";
+        case GL_INVALID_OPERATION:
+            return "GL_INVALID_OPERATION";
+        case GL_OUT_OF_MEMORY:
+            return "GL_OUT_OF_MEMORY";
+        case GL_INVALID_FRAMEBUFFER_OPERATION:
+            return "GL_INVALID_FRAMEBUFFER_OPERATION";
+    }
+    return fmt::format("GL error 0x{:x}", code);
+}
+
+/// std::runtime_error naming `call` when GL has recorded an error since the last check.
+void check_gl(const std::string& call) {
+    const GLenum code = glGetError();
+    if (code == GL_NO_ERROR) return;
+    while (glGetError() != GL_NO_ERROR) {
+    }
+    throw std::runtime_error(fmt::format("OpenGL: {} failed: {}", call, gl_error_name(code)));
+}
+
+std::string gl_string(GLenum name) {
+    const auto* text = reinterpret_cast<const char*>(glGetString(name));
+    return text ? text : "";
+}
+
+struct Candidate {
+    std::string name;
+    EGLDisplay display = EGL_NO_DISPLAY;
+};
+
+std::vector<Candidate> egl_devices(std::vector<std::string>& tried) {
+    std::vector<Candidate> out;
+    if (!epoxy_has_egl_extension(EGL_NO_DISPLAY, "EGL_EXT_device_enumeration") ||
+        !epoxy_has_egl_extension(EGL_NO_DISPLAY, "EGL_EXT_platform_device")) {
+        tried.push_back("EGL devices: the EGL client has no EGL_EXT_device_enumeration");
+        return out;
+    }
+    EGLint count = 0;
+    if (!eglQueryDevicesEXT(0, nullptr, &count) || count <= 0) {
+        tried.push_back(fmt::format("EGL devices: none ({})", egl_error_name(eglGetError())));
+        return out;
+    }
+    std::vector<EGLDeviceEXT> devices(static_cast<std::size_t>(count));
+    eglQueryDevicesEXT(count, devices.data(), &count);
+    for (EGLint n = 0; n < count; ++n) {
+        const char* extensions = eglQueryDeviceStringEXT(devices[std::size_t(n)], EGL_EXTENSIONS);
+        const std::string ext = extensions ? extensions : "";
+        std::string kind = ext.find("EGL_MESA_device_software") != std::string::npos
+                               ? "EGL_MESA_device_software"
+                           : ext.find("EGL_EXT_device_drm") != std::string::npos ? "DRM"
+                                                                                 : "device";
+        out.push_back(
+            {fmt::format("EGL device {} ({})", n, kind),
+             eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, devices[std::size_t(n)], nullptr)});
+    }
+    return out;
+}
+
+Candidate surfaceless() {
+    if (!epoxy_has_egl_extension(EGL_NO_DISPLAY, "EGL_MESA_platform_surfaceless")) {
+        return {"EGL surfaceless (EGL_MESA_platform_surfaceless is not offered)", EGL_NO_DISPLAY};
+    }
+    return {"EGL surfaceless (EGL_MESA_platform_surfaceless)",
+            eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr)};
+}
+
+}  // namespace
+
+std::string name_shader_log(const std::string& log, const std::vector<GlSource>& sources) {
+    static const std::regex mesa(R"(^0:(\d+)\((\d+)\):)"), nvidia(R"(^0\((\d+)\) ?:)"),
+        glslang(R"(^(?:ERROR|WARNING): [^:]*:(\d+):)");
+    std::vector<long> first_line;  // of each source in the joined text, 1-based
+    long line_number = 1;
+    for (const GlSource& source : sources) {
+        first_line.push_back(line_number);
+        line_number += long(std::count(source.text.begin(), source.text.end(), '\n'));
+    }
+    std::istringstream in(log);
+    std::string line, out;
+    while (std::getline(in, line)) {
+        std::smatch m;
+        const bool glslang_line = std::regex_search(line, m, glslang);
+        if (glslang_line || std::regex_search(line, m, mesa) ||
+            std::regex_search(line, m, nvidia)) {
+            const long joined = std::stol(m[1].str());
+            const auto after = std::upper_bound(first_line.begin(), first_line.end(), joined);
+            if (after != first_line.begin()) {
+                const std::size_t index = std::size_t(after - first_line.begin()) - 1;
+                // glslang's "ERROR: " stays in front of the file's name.
+                const std::string prefix =
+                    glslang_line ? line.substr(0, line.find(':') + 2) : std::string();
+                line = fmt::format("{}{}:{}:{}", prefix, sources[index].name,
+                                   joined - first_line[index] + 1, m.suffix().str());
+            }
+        }
+        out += line + "\n";
+    }
+    return out;
+}
+
+struct GlBuffer::Impl {
+    GLuint name = 0;
+    ~Impl() {
+        if (name) glDeleteBuffers(1, &name);
+    }
+};
+
+struct GlProgram::Impl {
+    GLuint name = 0;
+    ~Impl() {
+        if (name) glDeleteProgram(name);
+    }
+};
+
+struct GlContext::Impl {
+    EGLDisplay display = EGL_NO_DISPLAY;
+    EGLContext context = EGL_NO_CONTEXT;
+    GlInfo info;
+
+    /// Makes a 4.5 (else 4.3) core context current on `candidate`; the reason it could not, or "".
+    std::string open(const Candidate& candidate) {
+        if (candidate.display == EGL_NO_DISPLAY) return "no display";
+        EGLint major = 0, minor = 0;
+        if (!eglInitialize(candidate.display, &major, &minor)) {
+            return fmt::format("eglInitialize: {}", egl_error_name(eglGetError()));
+        }
+        for (const char* needed : {"EGL_KHR_create_context", "EGL_KHR_surfaceless_context",
+                                   "EGL_KHR_no_config_context"}) {
+            if (!epoxy_has_egl_extension(candidate.display, needed)) {
+                return fmt::format("EGL {}.{} without {}", major, minor, needed);
+            }
+        }
+        if (!eglBindAPI(EGL_OPENGL_API)) {
+            return fmt::format("eglBindAPI(EGL_OPENGL_API): {}", egl_error_name(eglGetError()));
+        }
+        std::string reason;
+        for (const int want_minor : {5, 3}) {
+            const EGLint attributes[] = {EGL_CONTEXT_MAJOR_VERSION,
+                                         4,
+                                         EGL_CONTEXT_MINOR_VERSION,
+                                         want_minor,
+                                         EGL_CONTEXT_OPENGL_PROFILE_MASK,
+                                         EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+                                         EGL_NONE};
+            context =
+                eglCreateContext(candidate.display, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, attributes);
+            if (context != EGL_NO_CONTEXT) break;
+            reason = fmt::format("no OpenGL 4.3 core context ({})", egl_error_name(eglGetError()));
+        }
+        if (context == EGL_NO_CONTEXT) return reason;
+        if (!eglMakeCurrent(candidate.display, EGL_NO_SURFACE, EGL_NO_SURFACE, context)) {
+            reason = fmt::format("eglMakeCurrent: {}", egl_error_name(eglGetError()));
+            eglDestroyContext(candidate.display, context);
+            context = EGL_NO_CONTEXT;
+            return reason;
+        }
+        display = candidate.display;
+        const char* egl_vendor = eglQueryString(display, EGL_VENDOR);
+        info.display = candidate.name;
+        info.egl_version = fmt::format("{}.{} {}", major, minor, egl_vendor ? egl_vendor : "");
+        return "";
+    }
+
+    void read_limits() {
+        info.vendor = gl_string(GL_VENDOR);
+        info.renderer = gl_string(GL_RENDERER);
+        info.version = gl_string(GL_VERSION);
+        info.glsl_version = gl_string(GL_SHADING_LANGUAGE_VERSION);
+        glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &info.max_3d_texture_size);
+        GLint64 ssbo = 0;
+        glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &ssbo);
+        info.max_ssbo_bytes = ssbo;
+        for (GLuint a = 0; a < 3; ++a) {
+            glGetIntegeri_v(GL_MAX_COMPUTE_WORK_GROUP_SIZE, a, &info.max_work_group_size[a]);
+            glGetIntegeri_v(GL_MAX_COMPUTE_WORK_GROUP_COUNT, a, &info.max_work_group_count[a]);
+        }
+        glGetIntegerv(GL_MAX_COMPUTE_WORK_GROUP_INVOCATIONS, &info.max_work_group_invocations);
+        info.fp64 = epoxy_gl_version() >= 40 || epoxy_has_gl_extension("GL_ARB_gpu_shader_fp64");
+        info.int64 = epoxy_has_gl_extension("GL_ARB_gpu_shader_int64");
+        check_gl("reading the context's limits");
+    }
+
+    ~Impl() {
+        if (context == EGL_NO_CONTEXT) return;
+        eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+        eglDestroyContext(display, context);
+        // The display stays initialised: EGL displays are per device and process-wide, and
+        // another context of this process may still use it.
+    }
+};
+
+GlContext::GlContext(const std::string& device_spec) : impl_(std::make_shared<Impl>()) {
+    std::string spec = device_spec;
+    std::string origin = "--device";
+    if (spec.empty()) {
+        if (const char* env = std::getenv("LBMTRACE_GL_DEVICE")) {
+            spec = env;
+            origin = "LBMTRACE_GL_DEVICE";
+        }
+    }
+    std::vector<std::string> tried;
+    std::vector<Candidate> candidates;
+    if (spec.empty()) {
+        candidates = egl_devices(tried);
+        candidates.push_back(surfaceless());
+    } else if (spec == "surfaceless") {
+        candidates.push_back(surfaceless());
+    } else {
+        char* end = nullptr;
+        const long index = std::strtol(spec.c_str(), &end, 10);
+        if (end == spec.c_str() || *end != '\0' || index < 0) {
+            throw InputError(
+                fmt::format("{} '{}': expected an EGL device index (0, 1, ...) or "
+                            "'surfaceless'",
+                            origin, spec));
+        }
+        std::vector<Candidate> devices = egl_devices(tried);
+        if (std::size_t(index) >= devices.size()) {
+            std::string seen;
+            for (const Candidate& c : devices) seen += "\n  " + c.name;
+            throw InputError(fmt::format("{} {}: no EGL device with that index; {} seen:{}", origin,
+                                         spec, devices.size(), seen));
+        }
+        candidates.push_back(devices[std::size_t(index)]);
+    }
+    for (const Candidate& candidate : candidates) {
+        const std::string reason = impl_->open(candidate);
+        if (reason.empty()) {
+            impl_->read_limits();
+            return;
+        }
+        tried.push_back(candidate.name + ": " + reason);
+    }
+    std::string what;
+    for (const std::string& t : tried) what += "\n  " + t;
+    throw InputError(
+        fmt::format("no usable OpenGL 4.3 core context (EGL, headless); tried:{}", what));
+}
+
+const GlInfo& GlContext::info() const {
+    return impl_->info;
+}
+
+GlProgram GlContext::compile(const std::string& name, const std::string& header,
+                             const std::vector<GlSource>& parts) {
+    const auto start = std::chrono::steady_clock::now();
+    std::vector<GlSource> sources{{name + " (header)", header}};
+    sources.insert(sources.end(), parts.begin(), parts.end());
+    std::string text;
+    for (GlSource& source : sources) {
+        if (!source.text.empty() && source.text.back() != '\n') source.text += '\n';
+        text += source.text;
+    }
+    const GLchar* pointer = text.data();
+    const GLint length = GLint(text.size());
+    const GLuint shader = glCreateShader(GL_COMPUTE_SHADER);
+    glShaderSource(shader, 1, &pointer, &length);
+    glCompileShader(shader);
+    auto log_of = [](GLuint object, bool program) {
+        GLint length = 0;
+        program ? glGetProgramiv(object, GL_INFO_LOG_LENGTH, &length)
+                : glGetShaderiv(object, GL_INFO_LOG_LENGTH, &length);
+        std::string log(std::size_t(std::max(length, 1)), '\0');
+        program ? glGetProgramInfoLog(object, length, nullptr, log.data())
+                : glGetShaderInfoLog(object, length, nullptr, log.data());
+        log.resize(log.find('\0') == std::string::npos ? log.size() : log.find('\0'));
+        return log;
+    };
+    GLint ok = GL_FALSE;
+    glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+        const std::string log = name_shader_log(log_of(shader, false), sources);
+        glDeleteShader(shader);
+        throw std::runtime_error(fmt::format("OpenGL: compiling {} failed:\n{}", name, log));
+    }
+    GlProgram program;
+    program.impl_ = std::make_shared<GlProgram::Impl>();
+    program.impl_->name = glCreateProgram();
+    program.name_ = name;
+    glAttachShader(program.impl_->name, shader);
+    glLinkProgram(program.impl_->name);
+    glDeleteShader(shader);
+    glGetProgramiv(program.impl_->name, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        throw std::runtime_error(
+            fmt::format("OpenGL: linking {} failed:\n{}", name,
+                        name_shader_log(log_of(program.impl_->name, true), sources)));
+    }
+    check_gl("compiling " + name);
+    program.seconds_ =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return program;
+}
+
+GlBuffer GlContext::allocate(std::size_t bytes, const std::string& what) {
+    bytes = std::max<std::size_t>(bytes, 4);
+    if (std::int64_t(bytes) > impl_->info.max_ssbo_bytes) {
+        throw std::runtime_error(
+            fmt::format("OpenGL: {} needs {} bytes, more than the {} bytes a "
+                        "storage buffer may have on {}",
+                        what, bytes, impl_->info.max_ssbo_bytes, impl_->info.renderer));
+    }
+    GlBuffer buffer;
+    buffer.impl_ = std::make_shared<GlBuffer::Impl>();
+    glCreateBuffers(1, &buffer.impl_->name);
+    glNamedBufferData(buffer.impl_->name, GLsizeiptr(bytes), nullptr, GL_DYNAMIC_COPY);
+    const std::uint32_t zero = 0;
+    glClearNamedBufferData(buffer.impl_->name, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+    check_gl(fmt::format("allocating {} bytes for {}", bytes, what));
+    buffer.bytes_ = bytes;
+    return buffer;
+}
+
+void GlContext::write(GlBuffer& buffer, const void* data, std::size_t bytes, std::size_t offset) {
+    if (offset + bytes > buffer.bytes_) {
+        throw std::logic_error(fmt::format("GlContext::write: {} bytes at {} into a {}-byte buffer",
+                                           bytes, offset, buffer.bytes_));
+    }
+    glNamedBufferSubData(buffer.impl_->name, GLintptr(offset), GLsizeiptr(bytes), data);
+    check_gl("glNamedBufferSubData");
+}
+
+void GlContext::read(const GlBuffer& buffer, void* data, std::size_t bytes, std::size_t offset) {
+    if (offset + bytes > buffer.bytes_) {
+        throw std::logic_error(fmt::format("GlContext::read: {} bytes at {} from a {}-byte buffer",
+                                           bytes, offset, buffer.bytes_));
+    }
+    glGetNamedBufferSubData(buffer.impl_->name, GLintptr(offset), GLsizeiptr(bytes), data);
+    check_gl("glGetNamedBufferSubData");
+}
+
+void GlContext::bind(const GlBuffer& buffer, int binding) {
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, GLuint(binding), buffer.impl_->name);
+    check_gl(fmt::format("binding a storage buffer at {}", binding));
+}
+
+void GlContext::uniform(const GlProgram& program, int location, std::int32_t value) {
+    glProgramUniform1i(program.impl_->name, location, value);
+    check_gl(fmt::format("{}: setting uniform {}", program.name_, location));
+}
+
+void GlContext::uniform(const GlProgram& program, int location, std::int64_t value) {
+    if (!impl_->info.int64) {
+        throw std::runtime_error(
+            fmt::format("OpenGL: {} needs GL_ARB_gpu_shader_int64, which {} "
+                        "does not offer",
+                        program.name_, impl_->info.renderer));
+    }
+    glProgramUniform1i64ARB(program.impl_->name, location, value);
+    check_gl(fmt::format("{}: setting uniform {}", program.name_, location));
+}
+
+void GlContext::run(const GlProgram& program, const std::array<unsigned, 3>& groups) {
+    for (int a = 0; a < 3; ++a) {
+        if (groups[std::size_t(a)] == 0) return;
+        if (groups[std::size_t(a)] > unsigned(impl_->info.max_work_group_count[std::size_t(a)])) {
+            throw std::runtime_error(
+                fmt::format("OpenGL: {}: {} work groups along axis {}, more than {}'s {}",
+                            program.name_, groups[std::size_t(a)], a, impl_->info.renderer,
+                            impl_->info.max_work_group_count[std::size_t(a)]));
+        }
+    }
+    glUseProgram(program.impl_->name);
+    glDispatchCompute(groups[0], groups[1], groups[2]);
+    glMemoryBarrier(GL_ALL_BARRIER_BITS);
+    check_gl("dispatching " + program.name_);
+}
+
+void GlContext::finish() {
+    glFinish();
+    check_gl("glFinish");
+}
+
+}  // namespace lbmtrace

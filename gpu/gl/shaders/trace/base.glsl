@@ -1,0 +1,130 @@
+// GLSL translation of gpu/cl/kernels/trace/base.cl: the positions' precision, the constants,
+// glm's vector arithmetic, the OpenCL built-ins GLSL lacks, and the hit record.
+//
+// The program is the parts of gpu/gl/shaders/trace/, in the order of the OpenCL parts, then one
+// entry shader (gpu/gl/shaders/*.comp); the host prepends `#version 450`, the extension lines
+// and the same scene #defines as for OpenCL (base.cl's header lists them), written in GLSL
+// syntax. The parts hold no main and no #extension (Mesa refuses one after the first token).
+// What differs from the OpenCL program, and why, is listed in gpu/gl/shaders/README.md.
+//
+// Differs from base.cl: no FP_CONTRACT pragma exists in GLSL, so every float value the CL
+// computes unfused is held in a `precise` variable (no fma, no reassociation); `real` and `real3`
+// are macros (GLSL has no typedef); doubles are core in GLSL 4.50, so USE_DOUBLE is 1 unless
+// LBMTRACE_FLOAT_ONLY is defined; fmin, fmax, copysign, isfinite and atan2 are spelled out with
+// the OpenCL semantics the GLSL built-ins leave undefined (NaN operands, atan of (0, 0)).
+
+#ifndef LBMTRACE_FLOAT_ONLY
+#define USE_DOUBLE 1
+#else
+#define USE_DOUBLE 0
+#endif
+#if USE_DOUBLE
+#define real double
+#define real3 dvec3
+#else
+#define real float
+#define real3 vec3
+#endif
+
+#define PI_F 3.14159265358979f
+#define INF_F uintBitsToFloat(0x7f800000u)
+
+// ---- the loop guard -------------------------------------------------------------------------
+// Mesa's llvmpipe ends every loop of an invocation once all its loops together have run 65535
+// iterations (gallivm's LP_MAX_TGSI_LOOP_ITERATIONS, one counter shared by every loop of the
+// shader): the rest of a long path is then silently not traced. Where the host defines
+// LOOP_GUARD (on llvmpipe) every loop iteration is counted here (LOOP_TICK opens every loop body
+// of these files), and an invocation that reaches LOOP_LIMIT is counted in loop_guard[0], so the
+// host refuses the result instead of returning it; loop_guard[1] keeps the largest count. The
+// count is at least the driver's (the driver does not count loops it unrolls).
+#if defined(LOOP_GUARD) && LOOP_GUARD
+int g_loop_ticks = 0;
+#define LOOP_TICK (++g_loop_ticks)
+layout(std430, binding = 16) buffer LoopGuardBuffer {
+    uint loop_guard[];
+};
+void report_loop_ticks() {
+    atomicMax(loop_guard[1], uint(g_loop_ticks));
+    if (g_loop_ticks >= LOOP_LIMIT) atomicAdd(loop_guard[0], 1u);
+}
+#else
+#define LOOP_TICK
+void report_loop_ticks() {}
+#endif
+#define FLT_EPSILON 1.1920928955078125e-7f
+// tracer.cpp: below this cosine a new origin moves along the normal.
+#define MIN_OFFSET_COSINE 0.01f
+// iso_intersect.cpp
+#define MAX_REFINEMENT_STEPS 100
+#define ROOT_TOLERANCE 1e-6f
+
+// ---- OpenCL built-ins -----------------------------------------------------------------------
+// GLSL's min and max are undefined for a NaN operand; OpenCL's fmin and fmax return the other
+// operand. These keep OpenCL's rule (a NaN reaches them only from a degenerate ray).
+
+float cl_fmin(float a, float b) {
+    return (b < a || isnan(a)) ? b : a;
+}
+float cl_fmax(float a, float b) {
+    return (b > a || isnan(a)) ? b : a;
+}
+#if USE_DOUBLE
+double cl_fmin(double a, double b) {
+    return (b < a || isnan(a)) ? b : a;
+}
+double cl_fmax(double a, double b) {
+    return (b > a || isnan(a)) ? b : a;
+}
+#endif
+
+float cl_copysign(float magnitude, float sign) {
+    return uintBitsToFloat((floatBitsToUint(magnitude) & 0x7fffffffu) |
+                           (floatBitsToUint(sign) & 0x80000000u));
+}
+
+bool cl_isfinite(float x) {
+    return !isnan(x) && !isinf(x);
+}
+
+// atan2 as C99 defines it at the origin, where GLSL's atan(y, x) is undefined: +-0 for x = +0,
+// +-pi for x = -0, the sign of y.
+float cl_atan2(float y, float x) {
+    if (y == 0.0f && x == 0.0f)
+        return (floatBitsToUint(x) & 0x80000000u) != 0u ? cl_copysign(PI_F, y) : y;
+    return atan(y, x);
+}
+
+// ---- vector helpers -------------------------------------------------------------------------
+// As glm computes them (the reference's library), not as the built-ins may (fused, or with a
+// reciprocal square root of a few ulp): (x + y) + z, sqrt of that, and v * (1 / sqrt).
+
+float dot3(vec3 a, vec3 b) {
+    precise float x = a.x * b.x, y = a.y * b.y, z = a.z * b.z;
+    precise float sum = x + y + z;
+    return sum;
+}
+float length3(vec3 v) {
+    precise float norm = sqrt(dot3(v, v));
+    return norm;
+}
+vec3 normalize3(vec3 v) {
+    precise float inverse = 1.0f / sqrt(dot3(v, v));
+    precise vec3 unit = v * inverse;
+    return unit;
+}
+
+// ---- the hit record ------------------------------------------------------------------------
+
+#define HIT_NONE 0
+#define HIT_FLOOR 1
+#define HIT_BOX 2
+#define HIT_LIQUID 3
+
+struct Hit {
+    int kind;
+    float t;
+    real3 position;
+    vec3 normal;
+    int box;
+    int inside;  // liquid: the ray started in the liquid
+};

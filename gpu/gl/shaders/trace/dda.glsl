@@ -1,0 +1,139 @@
+// GLSL translation of gpu/cl/kernels/trace/dda.cl: the lattice walk, the cells (or blocks of
+// cells) a ray crosses, in order, with the t range in each. Reference counterpart:
+// reference/render/dda.h.
+//
+// Differs from dda.cl: the lattice and the ray's arrays are passed by value, the walk and the
+// clipped range as inout parameters (GLSL has no pointers); `done` stays an int as in the CL.
+
+struct Lattice {
+    int offset[3];
+    int size;
+    int lower[3];
+    int upper[3];
+};
+
+struct Walk {
+    Lattice lat;
+    float o[3], d[3];
+    int cell[3], step[3], exit[3];
+    float t_next[3];
+    float t_in, t_out, t_stop;
+    int done;
+};
+
+float plane_t(Lattice lat, int a, int plane, float o[3], float d[3]) {
+    precise float coordinate = float(lat.offset[a] + plane * lat.size) + 0.5f;
+    precise float t = (coordinate - o[a]) / d[a];
+    return t;
+}
+
+// The part of [t0, t1] inside the lattice's closed box; false when empty or a point.
+bool clip_lattice(Lattice lat, float o[3], float d[3], inout float t0, inout float t1) {
+    float a0 = t0, a1 = t1;
+    for (int a = 0; a < 3; ++a) {
+        LOOP_TICK;
+        if (d[a] == 0.0f) {
+            precise float lo = float(lat.offset[a] + lat.lower[a] * lat.size) + 0.5f;
+            precise float hi = float(lat.offset[a] + lat.upper[a] * lat.size) + 0.5f;
+            if (!(o[a] >= lo && o[a] <= hi)) return false;
+            continue;
+        }
+        float t_lo = plane_t(lat, a, lat.lower[a], o, d);
+        float t_hi = plane_t(lat, a, lat.upper[a], o, d);
+        if (d[a] < 0.0f) {
+            float s = t_lo;
+            t_lo = t_hi;
+            t_hi = s;
+        }
+        a0 = cl_fmax(a0, t_lo);
+        a1 = cl_fmin(a1, t_hi);
+    }
+    if (!(a0 < a1)) return false;
+    t0 = a0;
+    t1 = a1;
+    return true;
+}
+
+void walk_init(out Walk w, Lattice lat, float o[3], float d[3], float t_start, float t_stop) {
+    w.lat = lat;
+    w.done = 1;
+    for (int a = 0; a < 3; ++a) {
+        LOOP_TICK;
+        w.o[a] = o[a];
+        w.d[a] = d[a];
+        w.t_next[a] = INF_F;
+        w.step[a] = 0;
+        w.exit[a] = 0;
+        w.cell[a] = 0;
+    }
+    float t0 = t_start, t1 = t_stop;
+    if (!clip_lattice(lat, o, d, t0, t1)) return;
+    w.t_in = t0;
+    w.t_stop = t1;
+    for (int a = 0; a < 3; ++a) {
+        LOOP_TICK;
+        int lower = lat.lower[a], upper = lat.upper[a];
+        if (d[a] == 0.0f) {
+            precise float i = floor((o[a] - 0.5f - float(lat.offset[a])) / float(lat.size));
+            w.cell[a] = int(clamp(i, float(lower), float(upper - 1)));
+        } else {
+        precise float x = o[a] + t0 * d[a];
+        precise float i = floor((x - 0.5f - float(lat.offset[a])) / float(lat.size));
+        int c = int(clamp(i, float(lower), float(upper - 1)));
+        if (d[a] > 0.0f) {
+            w.step[a] = 1;
+            w.exit[a] = upper;
+            while (c + 1 < upper && plane_t(lat, a, c + 1, o, d) <= t0) {
+                LOOP_TICK;
+                ++c;
+            }
+            while (c > lower && plane_t(lat, a, c, o, d) > t0) {
+                LOOP_TICK;
+                --c;
+            }
+            w.t_next[a] = plane_t(lat, a, c + 1, o, d);
+        } else {
+            w.step[a] = -1;
+            w.exit[a] = lower - 1;
+            while (c > lower && plane_t(lat, a, c, o, d) <= t0) {
+                LOOP_TICK;
+                --c;
+            }
+            while (c + 1 < upper && plane_t(lat, a, c + 1, o, d) > t0) {
+                LOOP_TICK;
+                ++c;
+            }
+            w.t_next[a] = plane_t(lat, a, c, o, d);
+        }
+        w.cell[a] = c;
+        }
+    }
+    w.t_out = cl_fmin(cl_fmin(w.t_next[0], w.t_next[1]), cl_fmin(w.t_next[2], w.t_stop));
+    w.done = 0;
+}
+
+// One axis of walk_advance: steps it if its next plane is at t; true when that leaves the lattice.
+bool walk_axis(inout Walk w, int a, float t) {
+    if (w.t_next[a] != t) return false;
+    w.cell[a] += w.step[a];
+    if (w.cell[a] == w.exit[a]) {
+        w.done = 1;
+        return true;
+    }
+    w.t_next[a] = plane_t(w.lat, a, w.step[a] > 0 ? w.cell[a] + 1 : w.cell[a], w.o, w.d);
+    return false;
+}
+
+void walk_advance(inout Walk w) {
+    if (w.done != 0) return;
+    if (w.t_out >= w.t_stop) {
+        w.done = 1;
+        return;
+    }
+    float t = w.t_out;
+    // The axes in order, unrolled (base.glsl, "the loop guard"); || stops at the axis that
+    // leaves the lattice, as the CL loop's return does.
+    if (walk_axis(w, 0, t) || walk_axis(w, 1, t) || walk_axis(w, 2, t)) return;
+    w.t_in = t;
+    w.t_out = cl_fmin(cl_fmin(w.t_next[0], w.t_next[1]), cl_fmin(w.t_next[2], w.t_stop));
+}

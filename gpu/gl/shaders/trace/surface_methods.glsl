@@ -1,0 +1,231 @@
+// GLSL translation of gpu/cl/kernels/trace/surface_methods.cl: the liquid's surface by the chosen
+// method, its normals, the cast method, the exact method's walk and root, and the dispatch.
+// Reference counterparts: reference/render/surface_methods.h (the methods),
+// reference/render/normals.h, reference/render/volume_cast.h,
+// reference/render/liquid_intersector.h (the exact method's walk and its events).
+//
+// Differs from surface_methods.cl: the volume and the min/max blocks are the global SSBOs;
+// results and the sink through inout parameters; fmin/fmax/isfinite are base.glsl's cl_* forms.
+
+#if WITH_LIQUID
+vec3 to_cells(real3 world) {
+    precise real3 cells =
+        (world - real3(VOLUME_ORIGIN_X, VOLUME_ORIGIN_Y, VOLUME_ORIGIN_Z)) / real(CELL_SIZE);
+    return vec3(cells);
+}
+
+bool liquid_contains(real3 world) {
+    return sample_volume(to_cells(world)) >= ISO;
+}
+
+// normals.h: the gradient of the interpolant (NORMALS_SMOOTH: of the central differences).
+vec3 gradient_at(ivec3 cell, vec3 p) {
+    float c[8];
+    dual_corners(cell, c);
+    precise vec3 l = p - dual_origin(cell);
+#if NORMALS_SMOOTH
+    precise float gx[8], gy[8], gz[8];
+    for (int n = 0; n < 8; ++n) {
+        LOOP_TICK;
+        int i = cell.x + (n & 1), j = cell.y + ((n >> 1) & 1), k = cell.z + ((n >> 2) & 1);
+        gx[n] = 0.5f * (cell_value(i + 1, j, k) - cell_value(i - 1, j, k));
+        gy[n] = 0.5f * (cell_value(i, j + 1, k) - cell_value(i, j - 1, k));
+        gz[n] = 0.5f * (cell_value(i, j, k + 1) - cell_value(i, j, k - 1));
+    }
+    return vec3(trilinear8(gx, l), trilinear8(gy, l), trilinear8(gz, l));
+#else
+    float x = l.x, y = l.y, z = l.z;
+    precise float dx = (1.0f - y) * (1.0f - z) * (c[1] - c[0]) + y * (1.0f - z) * (c[3] - c[2]) +
+                       (1.0f - y) * z * (c[5] - c[4]) + y * z * (c[7] - c[6]);
+    precise float dy = (1.0f - x) * (1.0f - z) * (c[2] - c[0]) + x * (1.0f - z) * (c[3] - c[1]) +
+                       (1.0f - x) * z * (c[6] - c[4]) + x * z * (c[7] - c[5]);
+    precise float dz = (1.0f - x) * (1.0f - y) * (c[4] - c[0]) + x * (1.0f - y) * (c[5] - c[1]) +
+                       (1.0f - x) * y * (c[6] - c[2]) + x * y * (c[7] - c[3]);
+    return vec3(dx, dy, dz);
+#endif
+}
+
+#if METHOD_CAST
+// volume_cast.h: samples every CAST_STEP cells from the dual grid's entry to its exit, the first
+// sign change bracketed, CAST_BISECTION bisections, then one secant step; central-difference
+// normals of half a cell.
+bool cast_cells(vec3 o, vec3 d, float t_min, float t_max, out float t, out vec3 normal,
+                out int inside_out) {
+    Lattice grid = Lattice(int[3](0, 0, 0), 1, int[3](-1, -1, -1), int[3](NX, NY, NZ));
+    float of[3] = float[3](o.x, o.y, o.z), df[3] = float[3](d.x, d.y, d.z);
+    float t_in = t_min, t_out = t_max;
+    if (!clip_lattice(grid, of, df, t_in, t_out)) return false;
+    precise float dt = float(CAST_STEP) / length3(d);
+    precise float span = t_out - t_in;
+    precise float steps_real = ceil(span / dt);
+    int steps = max(1, int(steps_real));
+    precise float t_a = t_in;
+    precise vec3 p_a = o + t_a * d;
+    precise float v_a = sample_volume(p_a) - ISO;
+    bool inside = v_a >= 0.0f;
+    inside_out = int(inside);
+    for (int k = 1; k <= steps; ++k) {
+        LOOP_TICK;
+        precise float t_b = k >= steps ? t_out : t_in + float(k) * dt;
+        precise vec3 p_b = o + t_b * d;
+        precise float v_b = sample_volume(p_b) - ISO;
+        if ((v_b >= 0.0f) == inside) {
+            t_a = t_b;
+            v_a = v_b;
+            continue;
+        }
+        precise float lo = t_a, hi = t_b;
+        for (int n = 0; n < CAST_BISECTION; ++n) {
+            LOOP_TICK;
+            precise float mid = lo + (hi - lo) / 2.0f;
+            if (!(mid > lo && mid < hi)) break;
+            precise vec3 p_mid = o + mid * d;
+            precise float v_mid = sample_volume(p_mid) - ISO;
+            if ((v_mid >= 0.0f) == inside) {
+                lo = mid;
+                v_a = v_mid;
+            } else {
+                hi = mid;
+                v_b = v_mid;
+            }
+        }
+        precise float weight = clamp(v_a / (v_a - v_b), 0.0f, 1.0f);
+        precise float t_root = clamp(lo + (hi - lo) * weight, lo, hi);
+        t = t_root;
+        precise vec3 p = o + t_root * d;
+        float h = 0.5f;
+        precise vec3 px = p + vec3(h, 0, 0), mx = p - vec3(h, 0, 0);
+        precise vec3 py = p + vec3(0, h, 0), my = p - vec3(0, h, 0);
+        precise vec3 pz = p + vec3(0, 0, h), mz = p - vec3(0, 0, h);
+        precise vec3 g = vec3(sample_volume(px) - sample_volume(mx),
+                              sample_volume(py) - sample_volume(my),
+                              sample_volume(pz) - sample_volume(mz)) /
+                         (2.0f * h);
+        float len = length3(g);
+        normal = len > 0.0f && cl_isfinite(len) ? -g / len : vec3(0.0f);
+        return true;
+    }
+    return false;
+}
+#endif
+
+#if !METHOD_CAST && !METHOD_MESH
+// The exact method (liquid_intersector.h): the min/max blocks, then the dual cells of a block
+// that may hold the iso value, each cell's cubic along the ray and its first root. Tells the sink
+// each dual cell and the root. t_root the root, inside the side at t_min, normal the outward
+// gradient (0 where it vanishes).
+bool trace_cells(vec3 o, vec3 d, float t_min, float t_max, out float t_root,
+                 out vec3 normal, out int inside, inout Events sink, int level) {
+    float of[3] = float[3](o.x, o.y, o.z), df[3] = float[3](d.x, d.y, d.z);
+    Lattice grid = Lattice(int[3](0, 0, 0), 1, int[3](-1, -1, -1), int[3](NX, NY, NZ));
+    Lattice blocks = Lattice(int[3](-1, -1, -1), BLOCK, int[3](0, 0, 0), int[3](BX, BY, BZ));
+    float seg_in = t_min, seg_out = t_max;
+    if (!clip_lattice(grid, of, df, seg_in, seg_out)) return false;
+    precise float tolerance = ROOT_TOLERANCE / length3(d);
+    bool found = false;
+    precise float t;
+    ivec3 found_cell = ivec3(0);
+    Walk block;
+    for (walk_init(block, blocks, of, df, seg_in, seg_out); block.done == 0 && !found;
+         walk_advance(block)) {
+        LOOP_TICK;
+        int b = block.cell[0] + BX * (block.cell[1] + BY * block.cell[2]);
+        vec2 range = ranges[b];
+        if (!(range.x <= ISO && ISO <= range.y)) continue;
+        Lattice cells = grid;
+        for (int a = 0; a < 3; ++a) {
+            LOOP_TICK;
+            cells.lower[a] = -1 + BLOCK * block.cell[a];
+            cells.upper[a] = min(cells.lower[a] + BLOCK, grid.upper[a]);
+        }
+        Walk walk;
+        for (walk_init(walk, cells, of, df, block.t_in, block.t_out); walk.done == 0;
+             walk_advance(walk)) {
+            LOOP_TICK;
+            ivec3 c = ivec3(walk.cell[0], walk.cell[1], walk.cell[2]);
+            float corners[8];
+            dual_corners(c, corners);
+            float lo = corners[0], hi = corners[0];
+            // Unrolled (base.glsl, "the loop guard").
+#define CORNER_RANGE(n)               \
+    lo = cl_fmin(lo, corners[n]);     \
+    hi = cl_fmax(hi, corners[n])
+            CORNER_RANGE(1);
+            CORNER_RANGE(2);
+            CORNER_RANGE(3);
+            CORNER_RANGE(4);
+            CORNER_RANGE(5);
+            CORNER_RANGE(6);
+            CORNER_RANGE(7);
+            bool candidate = lo <= ISO && ISO <= hi;
+            on_dual_cell(sink, level, c, walk.t_in, walk.t_out, corners, candidate);
+            if (!candidate) continue;
+            precise vec3 entry_local = (o + walk.t_in * d) - dual_origin(c);
+            float f[4];
+            ray_cubic(corners, entry_local, d, f);
+            precise float scale = 0.0f;
+#define CORNER_SCALE(n) scale = cl_fmax(scale, abs(corners[n] - ISO))
+            CORNER_SCALE(0);
+            CORNER_SCALE(1);
+            CORNER_SCALE(2);
+            CORNER_SCALE(3);
+            CORNER_SCALE(4);
+            CORNER_SCALE(5);
+            CORNER_SCALE(6);
+            CORNER_SCALE(7);
+            float s;
+            precise float s_end = walk.t_out - walk.t_in;
+            int kind = first_root(f, s_end, tolerance, scale, s);
+            if (kind == ROOT_NONE) continue;
+            t = walk.t_in + cl_fmin(s, s_end);
+            found = true;
+            found_cell = c;
+            on_root(sink, level, c, t, kind);
+            break;
+        }
+    }
+    if (!found) return false;
+    t_root = t;
+    precise vec3 start = o + t_min * d;
+    inside = int(sample_volume(start) >= ISO);
+    precise vec3 at = o + t * d;
+    vec3 g = gradient_at(found_cell, at);
+    float len = length3(g);
+    normal = len > 0.0f ? -g / len : vec3(0.0f);
+    return true;
+}
+#endif
+
+// The first hit of the world ray over [t_min, t_max] with the liquid, by the chosen method. The
+// normal is the outward one (against the ray on entry where it vanishes).
+bool intersect_liquid(real3 origin, real3 direction, float t_min, float t_max, out Hit hit,
+                      inout Events sink, int level) {
+    vec3 o = to_cells(origin);
+    precise real3 d_cells = direction / real(CELL_SIZE);
+    vec3 d = vec3(d_cells);
+    float t;
+    vec3 normal;
+    int inside;
+#if METHOD_CAST
+    if (!cast_cells(o, d, t_min, t_max, t, normal, inside)) return false;
+    t = clamp(t, t_min, t_max);
+#elif METHOD_MESH
+    if (!mesh_walk(origin, direction, o, d, t_min, t_max, t, normal, inside)) return false;
+#else
+    if (!trace_cells(o, d, t_min, t_max, t, normal, inside, sink, level)) return false;
+#endif
+    if (!(t >= t_min && t <= t_max)) return false;
+    if (!(dot3(normal, normal) > 0.0f)) {
+        vec3 along = normalize3(vec3(direction));
+        normal = inside != 0 ? along : -along;
+    }
+    hit.kind = HIT_LIQUID;
+    hit.t = t;
+    precise real3 position = origin + real(t) * direction;
+    hit.position = position;
+    hit.normal = normal;
+    hit.inside = inside;
+    hit.box = -1;
+    return true;
+}
+#endif
