@@ -4,7 +4,8 @@
 // median of --repeats runs (cast: one), every method's preparation counted in its frame time.
 // Errors are RMSE against trace in double at depth 32. Target: trace's frame time at most mesh's
 // total frame time, at lower error. With --backend opencl, also the OpenCL tracer on the same
-// frame and the port's HistoPyramid extraction beside the reference's marching cubes.
+// frame and the port's HistoPyramid extraction beside the reference's marching cubes; with
+// --backend gl, the GL tracer on the same frame.
 #include <algorithm>
 #include <memory>
 #include <string>
@@ -51,9 +52,11 @@ Timed time_method(const Scene& scene, const RenderSettings& settings, const Snap
     return out;
 }
 
-/// The OpenCL tracer on the same frame, beside the reference's trace in double and in float.
-void bench_opencl(const Scene& scene, const RenderSettings& settings, const Snapshot& snapshot,
-                  const Image& reference, const Timed& trace, const BenchRenderOptions& o) {
+/// The OpenCL or GL tracer on the same frame, beside the reference's trace in double and in
+/// float (and for OpenCL its extraction beside the reference's marching cubes).
+void bench_gpu(const Scene& scene, const RenderSettings& settings, const Snapshot& snapshot,
+               const Image& reference, const Timed& trace, const BenchRenderOptions& o) {
+    const bool gl = o.backend == "gl";
     const Timed trace_float{
         render_frame(scene, settings, snapshot, "", Precision::single, {o.repeats, false})};
     // One float volume for the OpenCL tracer and both extractions.
@@ -61,7 +64,7 @@ void bench_opencl(const Scene& scene, const RenderSettings& settings, const Snap
     const std::vector<float>& values = volume.values();
     // One more run than asked: the first launch also compiles the kernel's work-group code
     // (PoCL), which is setup, not frame time.
-    OpenClFrame cl = render_opencl_frame(settings, values, o.device, o.repeats + 1);
+    GpuFrame cl = render_gpu_frame(o.backend, settings, values, o.device, o.repeats + 1);
     const double first = cl.run_seconds.front();
     cl.run_seconds.erase(cl.run_seconds.begin());
     const double seconds = median(cl.run_seconds);
@@ -76,16 +79,21 @@ void bench_opencl(const Scene& scene, const RenderSettings& settings, const Snap
         trace_float.total() * 1e3, trace_float.frame.trace_seconds * 1e3, float_rays / 1e6,
         compare_images(trace_float.frame.image, reference).rms_error);
     fmt::print(
-        "  opencl    {:8.1f} ms/frame on {} (median of {} runs after a first of {:.1f} ms; "
+        "  {:<9} {:8.1f} ms/frame on {} (median of {} runs after a first of {:.1f} ms; "
         "setup {:.1f} ms, of it compile {:.1f} ms), {} rays, {:.2f} Mrays/s, RMSE {:.4f}\n",
-        seconds * 1e3, cl.device, cl.run_seconds.size(), first * 1e3, cl.setup_seconds * 1e3,
-        cl.compile_seconds * 1e3, cl.stats.rays.total(), cl_rays / 1e6, rmse);
+        o.backend, seconds * 1e3, cl.device, cl.run_seconds.size(), first * 1e3,
+        cl.setup_seconds * 1e3, cl.compile_seconds * 1e3, cl.stats.rays.total(), cl_rays / 1e6,
+        rmse);
     fmt::print(
-        "  target (issue 4): OpenCL rays/s >= 0.5 x the reference tracer's: {:.2f} / {:.2f} = "
+        "  target (issue {}): {} rays/s >= 0.5 x the reference tracer's: {:.2f} / {:.2f} = "
         "{:.2f}x: {} (against the reference in float: {:.2f}x)\n",
-        cl_rays / 1e6, ref_rays / 1e6, cl_rays / ref_rays,
+        gl ? 11 : 4, gl ? "GL" : "OpenCL", cl_rays / 1e6, ref_rays / 1e6, cl_rays / ref_rays,
         cl_rays >= 0.5 * ref_rays ? "met" : "NOT met", cl_rays / float_rays);
 
+    if (gl) {
+        fmt::print("  extraction: the GL HistoPyramid is not built yet (issue 11)\n");
+        return;
+    }
     // The port's HistoPyramid extraction beside the reference's marching cubes on the same
     // volume (the port's kernel compile is excluded: one more run than asked, the first dropped).
     for (const int refine : {1, 2, 4}) {
@@ -190,7 +198,7 @@ int bench_render(const BenchRenderOptions& o, const GlobalOptions& g) {
         "<= {:.1f} ms: {}; trace error below mesh's: {:.4f} < {:.4f}: {}\n",
         trace.total() * 1e3, mesh.total() * 1e3, faster ? "met" : "NOT met", trace.rmse, mesh.rmse,
         better ? "met" : "NOT met");
-    if (o.backend == "opencl") bench_opencl(scene, trace_settings, snapshot, reference, trace, o);
+    if (o.backend != "reference") bench_gpu(scene, trace_settings, snapshot, reference, trace, o);
     return 0;
 }
 
@@ -208,9 +216,12 @@ void register_bench_render(CLI::App& bench, const GlobalOptions& global, Command
     sub->add_option("--repeats", o->repeats, "runs per figure; the median is shown")
         ->check(CLI::Range(1, 100));
     sub->add_option("--backend", o->backend,
-                    "opencl: also time the OpenCL tracer on the same frame (default reference)")
-        ->check(CLI::IsMember({"reference", "opencl"}));
-    sub->add_option("--device", o->device, "opencl: device index or name substring");
+                    "opencl or gl: also time that GPU tracer on the same frame (default "
+                    "reference)")
+        ->check(CLI::IsMember({"reference", "opencl", "gl"}));
+    sub->add_option("--device", o->device,
+                    "opencl: device index or name substring; gl: EGL device index or "
+                    "'surfaceless'");
     sub->fallthrough();
     sub->callback(
         [o, &global, &action] { action = [o, &global] { return bench_render(*o, global); }; });

@@ -250,9 +250,10 @@ json read_meta(const fs::path& file) {
     }
 }
 
-/// Whether every frame of one scene passes; prints a line per frame.
+/// Whether every frame of one scene passes; prints a line per frame. Frames the backend cannot
+/// render (mesh on GL) are counted in `skipped`.
 bool check_scene(const GoldenScene& golden, const fs::path& dir, const GoldenOptions& o,
-                 const GlobalOptions& g) {
+                 const GlobalOptions& g, int& skipped) {
     const Scene scene = load_scene(dir / "scene.json");
     const fs::path meta_file = dir / "meta.json";
     const json meta = read_meta(meta_file);
@@ -274,7 +275,17 @@ bool check_scene(const GoldenScene& golden, const fs::path& dir, const GoldenOpt
             if (g.verbose)
                 fmt::print(stderr, "{} {}: {}", scene.name, kind.name,
                            describe(plan_render(settings, true, false)));
-            const bool opencl = o.backend == "opencl";
+            // The GPU ports (OpenCL, GL) are gated alike: both are float implementations of
+            // the same specification (gpu/trace_host.h), written apart from the reference.
+            const bool opencl = o.backend != "reference";
+            const std::string on = o.backend == "gl" ? " on GL" : " on OpenCL";
+            if (o.backend == "gl" && kind.method == SurfaceMethod::mesh) {
+                ++skipped;
+                if (!g.quiet)
+                    fmt::print("{} {}{}: skipped (the GL HistoPyramid mesh is not built yet)\n",
+                               golden.name, frame.at("file").get<std::string>(), on);
+                continue;
+            }
             Image image;
             double seconds = 0.0;
             std::string extra;
@@ -284,14 +295,19 @@ bool check_scene(const GoldenScene& golden, const fs::path& dir, const GoldenOpt
                     values = liquid_volume<float>(scene, settings, volumes[volume],
                                                   (dir / volume).string())
                                  .values();
-                OpenClFrame cl = render_opencl_frame(settings, values, o.device);
+                GpuFrame cl = render_gpu_frame(o.backend, settings, values, o.device);
                 image = std::move(cl.image);
                 seconds = cl.stats.seconds;
-                extra = fmt::format(" (setup {:.0f} ms: compile {:.0f} ms{})",
-                                    cl.setup_seconds * 1e3, cl.compile_seconds * 1e3,
-                                    cl.stats.caustics ? fmt::format(", photons {:.0f} ms",
-                                                                    cl.stats.photons.seconds * 1e3)
-                                                      : std::string());
+                extra = fmt::format(
+                    " (setup {:.0f} ms: compile {:.0f} ms{}{})", cl.setup_seconds * 1e3,
+                    cl.compile_seconds * 1e3,
+                    cl.stats.caustics
+                        ? fmt::format(", photons {:.0f} ms", cl.stats.photons.seconds * 1e3)
+                        : std::string(),
+                    cl.loop_iterations ? fmt::format("; at most {} loop iterations an "
+                                                     "invocation, llvmpipe's limit 65535",
+                                                     cl.loop_iterations)
+                                       : std::string());
             } else {
                 FrameResult now = render_frame(scene, settings, volumes[volume],
                                                (dir / volume).string(), Precision::dual);
@@ -306,8 +322,8 @@ bool check_scene(const GoldenScene& golden, const fs::path& dir, const GoldenOpt
             CompareOptions options;  // the verdict: visible pixels only (RMSE is checked below)
             options.fail = 1.0;
             options.max_visible_fraction = max_visible;
-            const ImageComparison c =
-                compare_images(image, stored, options, opencl ? "opencl" : "render", file.string());
+            const ImageComparison c = compare_images(image, stored, options,
+                                                     opencl ? o.backend : "render", file.string());
             // On OpenCL the RMSE is taken over the pixels that do not differ visibly: those are
             // silhouette flips (a near-tangent root decided the other way in float), bounded by
             // their count above, and one of them alone can carry a 256^2 frame's RMSE past 1e-3.
@@ -339,7 +355,7 @@ bool check_scene(const GoldenScene& golden, const fs::path& dir, const GoldenOpt
                 fmt::print(
                     "{} {}{}: RMSE {:.2e}{} (tolerance {:.2e}: {}), {:.3f}% of pixels over 0.05 "
                     "(at most {:.1f}%), {:.0f} ms{}: {}\n",
-                    golden.name, name, opencl ? " on OpenCL" : "", gated_rmse,
+                    golden.name, name, opencl ? on : "", gated_rmse,
                     opencl ? fmt::format(" without the pixels over 0.05 ({:.2e} with them)",
                                          c.rms_error)
                            : std::string(),
@@ -357,9 +373,11 @@ int run_golden(const GoldenOptions& o, const GlobalOptions& g) {
     if (o.update == o.check) throw InputError("golden: give exactly one of --update and --check");
     check_render_backend(o.backend, "", o.device);
     if (o.update && o.backend != "reference")
-        throw InputError("golden --update: the goldens are the reference's (no --backend opencl)");
+        throw InputError(
+            "golden --update: the goldens are the reference's (no --backend opencl or gl)");
     const std::vector<GoldenScene> scenes = chosen_scenes(o);
     bool all = true;
+    int skipped = 0;
     Stopwatch total;
     for (const GoldenScene& scene : scenes) {
         const fs::path dir = fs::path(o.dir) / scene.name;
@@ -372,14 +390,17 @@ int run_golden(const GoldenOptions& o, const GlobalOptions& g) {
         if (o.update) {
             update_scene(scene, dir, g);
         } else {
-            all = check_scene(scene, dir, o, g) && all;
+            all = check_scene(scene, dir, o, g, skipped) && all;
         }
     }
     if (o.check) {
         fmt::print(
-            "golden --check: {} scenes in {:.1f} s: {}\n", scenes.size(), total.seconds(),
+            "golden --check: {} scenes in {:.1f} s: {}{}\n", scenes.size(), total.seconds(),
             all ? (o.backend == "reference" ? "all volumes and frames pass" : "all frames pass")
-                : "FAILED");
+                : "FAILED",
+            skipped
+                ? fmt::format(" ({} mesh frames skipped: the GL mesh is not built yet)", skipped)
+                : std::string());
     }
     return all ? 0 : 1;
 }
@@ -396,11 +417,13 @@ void register_golden(CLI::App& app, const GlobalOptions& global, CommandAction& 
     sub->add_option("scenes", o->scenes, "golden scenes (default: all)");
     sub->add_option("--dir", o->dir, "the golden folder (default: golden)");
     sub->add_option("--backend", o->backend,
-                    "--check with opencl: compare the OpenCL renderer's frames (RMSE within 2x the "
-                    "frame's noise floor, 16x with caustics and no flips in the floor, mesh "
-                    "10x measured; 0.4% of pixels over 0.05)")
-        ->check(CLI::IsMember({"reference", "opencl"}));
-    sub->add_option("--device", o->device, "opencl: device index or name substring");
+                    "--check with opencl or gl: compare the GPU renderer's frames (RMSE within 2x "
+                    "the frame's noise floor, 16x with caustics and no flips in the floor, mesh "
+                    "10x measured (OpenCL only; GL skips mesh frames); 0.4% of pixels over 0.05)")
+        ->check(CLI::IsMember({"reference", "opencl", "gl"}));
+    sub->add_option("--device", o->device,
+                    "opencl: device index or name substring; gl: EGL device index or "
+                    "'surfaceless'");
     sub->callback(
         [o, &global, &action] { action = [o, &global] { return run_golden(*o, global); }; });
 }

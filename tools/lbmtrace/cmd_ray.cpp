@@ -75,11 +75,13 @@ RayRecording record_reference(const Scene& scene, const RenderSettings& settings
     return tracer.record(px, py, o.sample, o.max_events);
 }
 
-RayRecording record_opencl(const Scene& scene, const RenderSettings& settings,
-                           const Snapshot* snapshot, const RayOptions& o, int px, int py) {
+/// The sample's path through the OpenCL (`gl` false) or GL tracer.
+RayRecording record_gpu(const Scene& scene, const RenderSettings& settings,
+                        const Snapshot* snapshot, const RayOptions& o, int px, int py, bool gl) {
     std::vector<float> values;
     if (snapshot) values = liquid_volume<float>(scene, settings, *snapshot, o.volume).values();
-    return record_opencl_ray(settings, values, o.device, px, py, o.sample);
+    return gl ? record_gl_ray(settings, values, o.device, px, py, o.sample)
+              : record_opencl_ray(settings, values, o.device, px, py, o.sample);
 }
 
 void print_radiance(const char* who, const RayRecording& r) {
@@ -140,7 +142,7 @@ int trace_ray(const Scene& scene, const RenderSettings& settings, const RayOptio
     };
     if (o.backend == "both") {
         const RayRecording ref = reference();
-        const RayRecording cl = record_opencl(scene, settings, fill, o, px, py);
+        const RayRecording cl = record_gpu(scene, settings, fill, o, px, py, false);
         const double tolerance = ray_log_t_tolerance_cells * settings.volume.cell_size;
         const RayLogComparison c = compare_ray_logs(ref.events, cl.events, tolerance);
         if (o.json) {
@@ -156,8 +158,9 @@ int trace_ray(const Scene& scene, const RenderSettings& settings, const RayOptio
             o.precision.empty() ? "double" : o.precision);
         return print_both(ref, cl, c, tolerance);
     }
+    const bool gpu = o.backend == "opencl" || o.backend == "gl";
     const RayRecording r =
-        o.backend == "opencl" ? record_opencl(scene, settings, fill, o, px, py) : reference();
+        gpu ? record_gpu(scene, settings, fill, o, px, py, o.backend == "gl") : reference();
     if (o.json) {
         for (const RayEvent& e : r.events) fmt::print("{}\n", ray_event_json(e));
         return 0;
@@ -166,6 +169,7 @@ int trace_ray(const Scene& scene, const RenderSettings& settings, const RayOptio
                o.sample, settings.camera.samples_per_pixel, settings.camera.width,
                settings.camera.height, settings.tracer.max_depth,
                o.backend == "opencl" ? std::string("OpenCL float")
+               : o.backend == "gl"   ? std::string("GL float")
                                      : (o.precision.empty() ? "double" : o.precision),
                fill ? "" : ", liquid not traced (IOR 1, no absorption)");
     fmt::print("{}", format_ray_log(r.events));
@@ -255,9 +259,12 @@ void register_ray(CLI::App& app, const GlobalOptions& global, CommandAction& act
                     "the reference's precision: float or double (default double; OpenCL is float)")
         ->check(CLI::IsMember({"float", "double"}));
     sub->add_option("--backend", o->backend,
-                    "reference, opencl, or both side by side with the first event where they part")
-        ->check(CLI::IsMember({"reference", "opencl", "both"}));
-    sub->add_option("--device", o->device, "opencl: device index or name substring");
+                    "reference, opencl, gl, or both (reference and opencl) side by side with the "
+                    "first event where they part")
+        ->check(CLI::IsMember({"reference", "opencl", "gl", "both"}));
+    sub->add_option("--device", o->device,
+                    "opencl: device index or name substring; gl: EGL device index or "
+                    "'surfaceless'");
     sub->add_option("--max-memory", o->max_memory, max_memory_help);
     sub->callback([o, &global, &action] { action = [o, &global] { return run_ray(*o, global); }; });
 }

@@ -102,25 +102,27 @@ int render(const Scene& scene, const RenderSettings& settings, const Snapshot& s
     return 0;
 }
 
-int render_opencl(const Scene& scene, const RenderSettings& settings, const Snapshot& snapshot,
-                  const RenderOptions& o, const GlobalOptions& g) {
+int render_gpu(const Scene& scene, const RenderSettings& settings, const Snapshot& snapshot,
+               const RenderOptions& o, const GlobalOptions& g) {
     std::vector<float> values;
     if (settings.needs_liquid_tracing()) {
         values = liquid_volume<float>(scene, settings, snapshot,
                                       o.grid.empty() ? o.volume : o.volume + ":" + o.grid)
                      .values();
     }
-    const OpenClFrame frame = render_opencl_frame(settings, values, o.device);
+    const GpuFrame frame = render_gpu_frame(o.backend, settings, values, o.device);
+    const bool gl = o.backend == "gl";
     write_image(o.out, frame.image);
     if (!g.quiet) {
         const render::RayCounts& r = frame.stats.rays;
         fmt::print(
-            "{}: {}x{}, {} spp, depth {}, {}, OpenCL float on {}: frame {:.1f} ms (setup {:.1f} "
-            "ms, of it kernel compile {:.1f} ms{}), {} rays ({} camera, {} secondary, {} shadow, "
+            "{}: {}x{}, {} spp, depth {}, {}, {} float on {}: frame {:.1f} ms (setup {:.1f} "
+            "ms, of it {} compile {:.1f} ms{}), {} rays ({} camera, {} secondary, {} shadow, "
             "{} contact), {:.2f} Mrays/s -> {}\n",
             scene.name, frame.image.width, frame.image.height, settings.camera.samples_per_pixel,
-            settings.tracer.max_depth, method_text(settings.tracer), frame.device,
-            frame.stats.seconds * 1e3, frame.setup_seconds * 1e3, frame.compile_seconds * 1e3,
+            settings.tracer.max_depth, method_text(settings.tracer), gl ? "GL" : "OpenCL",
+            frame.device, frame.stats.seconds * 1e3, frame.setup_seconds * 1e3,
+            gl ? "shader" : "kernel", frame.compile_seconds * 1e3,
             frame.stats.caustics
                 ? fmt::format(", photon map {:.1f} ms", frame.stats.photons.seconds * 1e3)
                 : std::string(),
@@ -170,7 +172,7 @@ int run_render(const RenderOptions& o, const GlobalOptions& g) {
     MemoryEstimate memory;
     if (o.step) add_lattice(memory, scene, 8);
     add_snapshot(memory, scene);
-    add_render(memory, scene, settings, o.precision == "float" || o.backend == "opencl" ? 4 : 8);
+    add_render(memory, scene, settings, o.precision == "float" || o.backend != "reference" ? 4 : 8);
     check_memory(scene, memory, o.max_memory.empty() ? 0 : parse_memory_size(o.max_memory));
     Snapshot snapshot;
     if (!o.grid.empty()) {
@@ -194,7 +196,8 @@ int run_render(const RenderOptions& o, const GlobalOptions& g) {
         snapshot = fill_snapshot(scene, o.volume, o.step, g.full_pipeline);
     }
     check_render_backend(o.backend, o.precision, o.device);
-    if (o.backend == "opencl") return render_opencl(scene, settings, snapshot, o, g);
+    if (o.backend == "opencl" || o.backend == "gl")
+        return render_gpu(scene, settings, snapshot, o, g);
     if (o.precision == "float") return render<float>(scene, settings, snapshot, o, g);
     return render<double>(scene, settings, snapshot, o, g);
 }
@@ -220,13 +223,15 @@ void register_render(CLI::App& app, const GlobalOptions& global, CommandAction& 
                     "OpenVDB file; voxel (i,j,k) is cell (i,j,k))");
     sub->add_option("--iso", o->iso, "with --grid: the grid's level to render (default 0.5)");
     sub->add_option("--out", o->out, "output image (.exr linear, .png sRGB)")->required();
-    sub->add_option("--precision", o->precision,
-                    "tracer precision: float or double (default: double; OpenCL: float only)")
+    sub->add_option(
+           "--precision", o->precision,
+           "tracer precision: float or double (default: double; OpenCL and GL: float only)")
         ->check(CLI::IsMember({"float", "double"}));
-    sub->add_option("--backend", o->backend, "reference (CPU, Embree) or opencl")
-        ->check(CLI::IsMember({"reference", "opencl"}));
+    sub->add_option("--backend", o->backend, "reference (CPU, Embree), opencl or gl (headless EGL)")
+        ->check(CLI::IsMember({"reference", "opencl", "gl"}));
     sub->add_option("--device", o->device,
-                    "opencl: device index or name substring (default $LBMTRACE_CL_DEVICE)");
+                    "opencl: device index or name substring (default $LBMTRACE_CL_DEVICE); gl: "
+                    "EGL device index or 'surfaceless' (default $LBMTRACE_GL_DEVICE)");
     sub->add_option("--max-memory", o->max_memory, max_memory_help);
     sub->callback(
         [o, &global, &action] { action = [o, &global] { return run_render(*o, global); }; });

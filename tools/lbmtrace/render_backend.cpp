@@ -1,5 +1,8 @@
 #include "tools/lbmtrace/render_backend.h"
 
+#include <algorithm>
+#include <stdexcept>
+
 #include <fmt/format.h>
 
 #include "common/errors.h"
@@ -8,6 +11,9 @@
 #include "gpu/cl/cl_mesh.h"
 #include "gpu/cl/cl_renderer.h"
 #endif
+#if LBMTRACE_WITH_GL
+#include "gpu/gl/gl_renderer.h"
+#endif
 
 namespace lbmtrace::cli {
 
@@ -15,8 +21,22 @@ void throw_no_opencl() {
     throw InputError("--backend opencl: this build has no OpenCL (LBMTRACE_OPENCL=OFF)");
 }
 
+void throw_no_gl() {
+    throw InputError("--backend gl: this build has no GL (LBMTRACE_GL=OFF)");
+}
+
 void check_render_backend(const std::string& backend, const std::string& precision,
                           const std::string& device) {
+    if (backend == "gl") {
+        if (precision == "double")
+            throw InputError(
+                "--precision double: the GL backend renders in float only (use --backend "
+                "reference for double)");
+#if !LBMTRACE_WITH_GL
+        throw_no_gl();
+#endif
+        return;
+    }
     if (backend == "opencl") {
         if (precision == "double")
             throw InputError(
@@ -28,20 +48,17 @@ void check_render_backend(const std::string& backend, const std::string& precisi
         return;
     }
     if (backend != "reference")
-        throw InputError(fmt::format("--backend {}: expected reference or opencl", backend));
+        throw InputError(fmt::format("--backend {}: expected reference, opencl or gl", backend));
     if (!device.empty())
-        throw InputError("--device " + device + ": only the opencl backend takes a device");
+        throw InputError("--device " + device + ": only the opencl and gl backends take a device");
 }
 
-OpenClFrame render_opencl_frame(const RenderSettings& settings, std::span<const float> values,
-                                const std::string& device, int runs) {
-#if LBMTRACE_WITH_OPENCL
-    OpenClFrame frame;
-    Stopwatch setup;
-    gpu::ClRenderer renderer(settings, values, device);
-    frame.setup_seconds = setup.seconds();
+namespace {
+
+/// Renders `runs` frames on a constructed GPU renderer, keeping the first.
+template <class Renderer>
+void render_runs(Renderer& renderer, int runs, GpuFrame& frame) {
     frame.compile_seconds = renderer.compile_seconds();
-    frame.device = renderer.device().device;
     for (int run = 0; run < std::max(1, runs); ++run) {
         render::RenderStats stats;
         Image image = renderer.render(&stats);
@@ -50,6 +67,19 @@ OpenClFrame render_opencl_frame(const RenderSettings& settings, std::span<const 
         frame.image = std::move(image);
         frame.stats = stats;
     }
+}
+
+}  // namespace
+
+GpuFrame render_opencl_frame(const RenderSettings& settings, std::span<const float> values,
+                             const std::string& device, int runs) {
+#if LBMTRACE_WITH_OPENCL
+    GpuFrame frame;
+    Stopwatch setup;
+    gpu::ClRenderer renderer(settings, values, device);
+    frame.setup_seconds = setup.seconds();
+    frame.device = renderer.device().device;
+    render_runs(renderer, runs, frame);
     return frame;
 #else
     (void)settings;
@@ -58,6 +88,33 @@ OpenClFrame render_opencl_frame(const RenderSettings& settings, std::span<const 
     (void)runs;
     throw_no_opencl();
 #endif
+}
+
+GpuFrame render_gl_frame(const RenderSettings& settings, std::span<const float> values,
+                         const std::string& device, int runs) {
+#if LBMTRACE_WITH_GL
+    GpuFrame frame;
+    Stopwatch setup;
+    gpu::GlRenderer renderer(settings, values, device);
+    frame.setup_seconds = setup.seconds();
+    frame.device = renderer.device().renderer;
+    render_runs(renderer, runs, frame);
+    frame.loop_iterations = renderer.most_loop_iterations();
+    return frame;
+#else
+    (void)settings;
+    (void)values;
+    (void)device;
+    (void)runs;
+    throw_no_gl();
+#endif
+}
+
+GpuFrame render_gpu_frame(const std::string& backend, const RenderSettings& settings,
+                          std::span<const float> values, const std::string& device, int runs) {
+    if (backend == "gl") return render_gl_frame(settings, values, device, runs);
+    if (backend == "opencl") return render_opencl_frame(settings, values, device, runs);
+    throw std::logic_error("render_gpu_frame: backend " + backend);
 }
 
 OpenClExtraction time_opencl_extraction(const glm::ivec3& cells, std::span<const float> values,
@@ -99,6 +156,22 @@ RayRecording record_opencl_ray(const RenderSettings& settings, std::span<const f
     (void)py;
     (void)sample;
     throw_no_opencl();
+#endif
+}
+
+RayRecording record_gl_ray(const RenderSettings& settings, std::span<const float> values,
+                           const std::string& device, int px, int py, int sample) {
+#if LBMTRACE_WITH_GL
+    gpu::GlRenderer renderer(settings, values, device);
+    return renderer.record(px, py, sample);
+#else
+    (void)settings;
+    (void)values;
+    (void)device;
+    (void)px;
+    (void)py;
+    (void)sample;
+    throw_no_gl();
 #endif
 }
 

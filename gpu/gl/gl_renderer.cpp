@@ -1,0 +1,299 @@
+#include "gpu/gl/gl_renderer.h"
+
+#include <algorithm>
+#include <array>
+#include <cstdlib>
+#include <optional>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "common/camera.h"
+#include "common/errors.h"
+#include "common/timing.h"
+#include "gpu/gl/gl_shaders.h"
+#include "gpu/trace_host.h"
+
+namespace lbmtrace::gpu {
+
+namespace {
+
+/// The storage buffer bindings of gpu/gl/shaders/README.md.
+enum Binding : int {
+    volume_binding = 0,
+    ranges_binding = 1,
+    boxes_binding = 2,
+    environment_binding = 3,
+    caustic_binding = 4,
+    image_binding = 5,
+    counts_binding = 6,
+    photon_map_binding = 7,
+    photon_stats_binding = 8,
+    log_events_binding = 9,
+    log_count_binding = 10,
+    log_result_binding = 11,
+    record_ids_binding = 13,
+    record_out_binding = 14,
+    sums_binding = 15,
+    loop_guard_binding = 16,
+};
+
+/// gallivm's LP_MAX_TGSI_LOOP_ITERATIONS: llvmpipe ends every loop of an invocation after this
+/// many iterations of all its loops together (base.glsl, "the loop guard").
+constexpr int llvmpipe_loop_limit = 65535;
+
+unsigned groups_for(std::int64_t items, int size) {
+    return unsigned((items + size - 1) / size);
+}
+
+}  // namespace
+
+struct GlRenderer::Impl {
+    RenderSettings settings;
+    Camera camera;
+    GlContext context;
+    TraceScene scene;
+    std::string header;  ///< #version, extensions and the scene's defines
+    std::optional<GlProgram> frame, recorder, photon_recorder;
+    GlBuffer volume, ranges, boxes, environment, map, image, counts, sums;
+    GlBuffer loop_guard;  ///< llvmpipe: invocations at the loop limit, the largest count
+    bool guard = false;   ///< the driver is llvmpipe: the shaders count their loops
+    int loop_limit = llvmpipe_loop_limit;
+    std::uint32_t most_loop_iterations = 0;
+    GlBuffer log_events, log_count, log_result;  ///< record()'s, made at its first call
+    render::PhotonStats photons;
+    double compile_seconds = 0;
+    bool reverse_photons = false;
+
+    Impl(const RenderSettings& s, const std::string& device, bool reverse)
+        : settings(s), camera(s.camera), context(device), reverse_photons(reverse) {}
+
+    GlProgram program(const char* entry) {
+        GlProgram p = context.compile(entry, header, gl_trace_program(entry));
+        compile_seconds += p.build_seconds();
+        return p;
+    }
+    GlBuffer upload(std::span<const float> values, const std::string& what) {
+        GlBuffer buffer =
+            context.allocate(std::max<std::size_t>(values.size(), 1) * sizeof(float), what);
+        if (!values.empty()) context.write(buffer, values.data(), values.size() * sizeof(float));
+        return buffer;
+    }
+    /// Throws when an invocation of `what` since the last check reached llvmpipe's loop limit.
+    void check_loop_guard(const char* what) {
+        if (!guard) return;
+        std::uint32_t values[2] = {0, 0};
+        context.read(loop_guard, values, sizeof(values));
+        most_loop_iterations = std::max(most_loop_iterations, values[1]);
+        if (values[0] == 0) return;
+        const std::uint32_t zero[2] = {0, 0};
+        context.write(loop_guard, zero, sizeof(zero));
+        // The device cannot render this scene as asked: refused like a missing device (exit 2).
+        throw InputError(fmt::format(
+            "--backend gl on {}: {} invocations of {} reached the limit of {} loop iterations "
+            "per invocation (llvmpipe silently ends every loop of an invocation after 65535, "
+            "Mesa gallivm's LP_MAX_TGSI_LOOP_ITERATIONS); the result would be wrong, so none "
+            "is returned. Lower the depth (--depth), the volume's resolution or the samples per "
+            "pixel, or use --backend opencl",
+            context.info().renderer, values[0], what, loop_limit));
+    }
+    void bind_scene() {
+        if (guard) context.bind(loop_guard, loop_guard_binding);
+        context.bind(volume, volume_binding);
+        context.bind(ranges, ranges_binding);
+        context.bind(boxes, boxes_binding);
+        context.bind(environment, environment_binding);
+        context.bind(map, caustic_binding);
+    }
+    void build_photon_map();
+};
+
+void GlRenderer::Impl::build_photon_map() {
+    Stopwatch watch;
+    const render::CausticMap& m = *scene.caustic_map;
+    const std::int64_t photon_count = settings.caustics.photons;
+    const std::size_t texels = std::size_t(m.texels().x) * m.texels().y;
+    GlBuffer fixed = context.allocate(texels * 3 * sizeof(std::uint64_t), "the caustic map");
+    GlBuffer stats = context.allocate(8 * sizeof(std::uint32_t), "the photon counters");
+    GlProgram kernel = program("trace_photons.comp");
+    bind_scene();
+    context.bind(fixed, photon_map_binding);
+    context.bind(stats, photon_stats_binding);
+    for (std::int64_t first = 0; first < photon_count; first += photons_per_launch) {
+        const std::int64_t count = std::min(photons_per_launch, photon_count - first);
+        context.uniform(kernel, 0, std::int64_t(first));
+        context.uniform(kernel, 1, std::int64_t(count));
+        context.uniform(kernel, 2, std::int64_t(photon_count));
+        context.uniform(kernel, 3, std::int32_t(reverse_photons));
+        context.run(kernel, {groups_for(count, 64), 1, 1});
+    }
+    check_loop_guard("the photon tracer");
+    std::vector<std::uint64_t> words(texels * 3);
+    context.read(fixed, words.data(), words.size() * sizeof(std::uint64_t));
+    std::array<std::uint32_t, 8> counters{};
+    context.read(stats, counters.data(), sizeof(counters));
+    std::vector<float> irradiance;
+    decode_photon_map(settings, scene, words, counters, irradiance, photons);
+    map = upload(irradiance, "the caustic map");
+    photons.seconds = watch.seconds();
+}
+
+GlRenderer::GlRenderer(const RenderSettings& settings, std::span<const float> values,
+                       const std::string& device, bool reverse_photons) {
+    if (settings.tracer.method == SurfaceMethod::mesh && !values.empty()) {
+        throw InputError(
+            "--backend gl --method mesh: the GL HistoPyramid extraction is not built yet; use "
+            "--backend opencl or reference for the mesh method");
+    }
+    impl_ = std::make_unique<Impl>(settings, device, reverse_photons);
+    Impl& m = *impl_;
+    const RenderSettings& s = m.settings;
+    m.scene = prepare_trace_scene(s, values, "GL");
+    const char* float_only = std::getenv("LBMTRACE_GL_FLOAT_ONLY");
+    const bool force_float = float_only && *float_only && std::string(float_only) != "0";
+    m.guard = m.context.info().renderer.find("llvmpipe") != std::string::npos;
+    // LBMTRACE_GL_LOOP_LIMIT lowers the limit the guard checks, for the test of the refusal.
+    if (const char* limit = std::getenv("LBMTRACE_GL_LOOP_LIMIT"); limit && m.guard) {
+        m.loop_limit = std::max(1, std::atoi(limit));
+    }
+    m.loop_guard = m.context.allocate(2 * sizeof(std::uint32_t), "the loop guard");
+    m.header = gl_trace_header() + (force_float ? "#define LBMTRACE_FLOAT_ONLY 1\n" : "") +
+               (m.guard ? fmt::format("#define LOOP_GUARD 1\n#define LOOP_LIMIT {}\n", m.loop_limit)
+                        : std::string()) +
+               trace_defines(s, m.camera, m.scene, ShaderDialect::glsl);
+
+    m.volume = m.upload(values, "the fill levels");
+    const glm::ivec3 blocks = m.scene.blocks;
+    m.ranges = m.context.allocate(std::size_t(blocks.x) * blocks.y * blocks.z * 2 * sizeof(float),
+                                  "the min/max grid");
+    m.boxes = m.upload(m.scene.boxes, "the boxes");
+    m.environment = m.upload(m.scene.environment_rgb, "the environment map");
+    m.map = m.upload({}, "the caustic map");
+    if (m.scene.liquid) {
+        GlProgram min_max = m.program("build_min_max.comp");
+        m.bind_scene();
+        m.context.run(min_max,
+                      {groups_for(blocks.x, 4), groups_for(blocks.y, 4), groups_for(blocks.z, 4)});
+    }
+    if (m.scene.caustics) m.build_photon_map();
+
+    const std::size_t pixels = std::size_t(m.camera.width()) * m.camera.height();
+    m.image = m.context.allocate(pixels * 3 * sizeof(float), "the frame");
+    m.counts = m.context.allocate(pixels * 4 * sizeof(std::int32_t), "the ray counts");
+    m.sums = m.context.allocate(pixels * 3 * sizeof(float), "the pixels' sums of samples");
+    m.frame = m.program("trace_frame.comp");
+    m.context.finish();
+}
+
+GlRenderer::~GlRenderer() = default;
+
+Image GlRenderer::render(render::RenderStats* stats) {
+    Impl& m = *impl_;
+    Stopwatch watch;
+    const int w = m.camera.width(), h = m.camera.height();
+    m.bind_scene();
+    m.context.bind(m.image, image_binding);
+    m.context.bind(m.counts, counts_binding);
+    m.context.bind(m.sums, sums_binding);
+    // One dispatch per sample, in order (trace_frame.comp says why).
+    for (int sample = 0; sample < m.camera.samples_per_pixel(); ++sample) {
+        m.context.uniform(*m.frame, 0, std::int32_t(sample));
+        m.context.run(*m.frame, {groups_for(w, 8), groups_for(h, 8), 1});
+    }
+    m.check_loop_guard("the frame");
+    Image image;
+    image.width = w;
+    image.height = h;
+    image.channels = 3;
+    image.pixels.resize(std::size_t(w) * h * 3);
+    m.context.read(m.image, image.pixels.data(), image.pixels.size() * sizeof(float));
+    if (stats) {
+        std::vector<std::int32_t> counts(std::size_t(w) * h * 4);
+        m.context.read(m.counts, counts.data(), counts.size() * sizeof(std::int32_t));
+        stats->seconds = watch.seconds();
+        stats->rays = {};
+        add_ray_counts(counts, *stats);
+        stats->caustics = m.scene.caustics;
+        stats->photons = m.photons;
+    }
+    return image;
+}
+
+RayRecording GlRenderer::record(int px, int py, int sample) {
+    Impl& m = *impl_;
+    if (px < 0 || py < 0 || px >= m.camera.width() || py >= m.camera.height())
+        throw std::out_of_range(fmt::format("pixel ({}, {}) is outside the {}x{} image", px, py,
+                                            m.camera.width(), m.camera.height()));
+    if (sample < 0 || sample >= m.camera.samples_per_pixel())
+        throw std::out_of_range(
+            fmt::format("sample {} is outside 0 to {}", sample, m.camera.samples_per_pixel() - 1));
+    if (!m.recorder) {
+        m.recorder = m.program("record_ray.comp");
+        m.log_events = m.context.allocate(
+            std::size_t(trace_log_capacity) * trace_log_floats * sizeof(float), "the ray log");
+        m.log_count = m.context.allocate(sizeof(std::int32_t), "the ray log's length");
+        m.log_result = m.context.allocate(4 * sizeof(float), "the sample's radiance");
+    }
+    m.bind_scene();
+    m.context.bind(m.log_events, log_events_binding);
+    m.context.bind(m.log_count, log_count_binding);
+    m.context.bind(m.log_result, log_result_binding);
+    m.context.uniform(*m.recorder, 0, std::int32_t(px));
+    m.context.uniform(*m.recorder, 1, std::int32_t(py));
+    m.context.uniform(*m.recorder, 2, std::int32_t(sample));
+    m.context.uniform(*m.recorder, 3, std::int32_t(trace_log_capacity));
+    m.context.run(*m.recorder, {1, 1, 1});
+    m.check_loop_guard("the ray recorder");
+    std::int32_t n = 0;
+    m.context.read(m.log_count, &n, sizeof(n));
+    float radiance[3];
+    m.context.read(m.log_result, radiance, sizeof(radiance));
+    const int kept = std::min(n, trace_log_capacity);
+    std::vector<float> raw(std::size_t(std::max(kept, 0)) * trace_log_floats);
+    if (kept > 0) m.context.read(m.log_events, raw.data(), raw.size() * sizeof(float));
+    return decode_ray_log(n, raw, radiance, "GL shader");
+}
+
+std::vector<render::PhotonRecord> GlRenderer::record_photons(
+    std::span<const std::int64_t> photons) {
+    Impl& m = *impl_;
+    if (!m.scene.caustics)
+        throw std::logic_error("GlRenderer::record_photons: this renderer traces no photons");
+    if (photons.empty()) return {};
+    if (!m.photon_recorder) m.photon_recorder = m.program("record_photons.comp");
+    GlBuffer list = m.context.allocate(photons.size() * sizeof(std::int64_t), "photon indices");
+    m.context.write(list, photons.data(), photons.size() * sizeof(std::int64_t));
+    GlBuffer records =
+        m.context.allocate(photons.size() * photon_record_floats * sizeof(float), "photon records");
+    m.bind_scene();
+    m.context.bind(list, record_ids_binding);
+    m.context.bind(records, record_out_binding);
+    m.context.uniform(*m.photon_recorder, 0, std::int64_t(photons.size()));
+    m.context.run(*m.photon_recorder, {groups_for(std::int64_t(photons.size()), 64), 1, 1});
+    m.check_loop_guard("the photon recorder");
+    std::vector<float> values(photons.size() * photon_record_floats);
+    m.context.read(records, values.data(), values.size() * sizeof(float));
+    return decode_photon_records(values);
+}
+
+const render::CausticMap* GlRenderer::caustic_map() const {
+    return impl_->scene.caustic_map && impl_->scene.caustics ? &*impl_->scene.caustic_map : nullptr;
+}
+
+const render::PhotonStats& GlRenderer::photon_stats() const {
+    return impl_->photons;
+}
+
+std::uint32_t GlRenderer::most_loop_iterations() const {
+    return impl_->most_loop_iterations;
+}
+
+double GlRenderer::compile_seconds() const {
+    return impl_->compile_seconds;
+}
+
+const GlInfo& GlRenderer::device() const {
+    return impl_->context.info();
+}
+
+}  // namespace lbmtrace::gpu

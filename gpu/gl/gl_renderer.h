@@ -1,0 +1,65 @@
+#pragma once
+// The GL port of the renderer (gpu/gl/shaders/trace/*.glsl, compute shaders): the same frames as
+// the reference tracer (reference/render/tracer.h) and the OpenCL port from the same render
+// settings and fill levels, one invocation per pixel; the photon map traced and splatted with
+// integer atomics; one sample's path as ray_log.h events, recorded by the tracer shader itself.
+//
+// What it covers: methods trace and cast (the mesh method needs the GL HistoPyramid extraction,
+// not built yet: InputError), gradient and smooth normals, point and directional lights, boxes,
+// absorption, the environment map and the caustic map. Precision as the OpenCL port's: the walk,
+// roots, normals and optics in float, positions between bounces in double (GLSL 4.50 has
+// doubles); LBMTRACE_GL_FLOAT_ONLY=1 in the environment takes the float path.
+//
+// On Mesa's llvmpipe an invocation runs at most 65535 loop iterations in all (the driver then
+// ends every loop silently); the shaders count theirs there, and a result that reached the
+// limit is refused with InputError (gpu/gl/shaders/trace/base.glsl, "the loop guard").
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "common/caustic_map.h"
+#include "common/image_io.h"
+#include "common/ray_log.h"
+#include "common/render_settings.h"
+#include "common/render_stats.h"
+#include "gpu/gl/gl_adapter.h"
+
+namespace lbmtrace::gpu {
+
+class GlRenderer {
+  public:
+    /// `volume`: the fill levels of settings.volume.cells, x fastest (empty: no liquid).
+    /// `device` as for GlContext. Throws InputError for a volume of the wrong size, the mesh
+    /// method or no usable context, std::runtime_error with the named log when a shader does not
+    /// compile. `reverse_photons`: invocation k traces photon N - 1 - k (the test that the map
+    /// does not depend on the order in which photons arrive).
+    GlRenderer(const RenderSettings& settings, std::span<const float> volume,
+               const std::string& device = "", bool reverse_photons = false);
+    ~GlRenderer();
+    GlRenderer(const GlRenderer&) = delete;
+    GlRenderer& operator=(const GlRenderer&) = delete;
+
+    /// The frame, RGB linear, camera.width x camera.height; stats as the OpenCL port's.
+    Image render(render::RenderStats* stats = nullptr);
+    /// Sample `sample` of pixel (px, py) as events; std::out_of_range outside the image.
+    RayRecording record(int px, int py, int sample = 0);
+    /// The paths of the photons with these indices, as the shader traces them for the map.
+    std::vector<render::PhotonRecord> record_photons(std::span<const std::int64_t> photons);
+    const render::CausticMap* caustic_map() const;
+    const render::PhotonStats& photon_stats() const;
+    /// On llvmpipe, the most loop iterations one invocation has run so far (the shaders count
+    /// them: past 65535 the driver ends every loop, and render, record and the photon map
+    /// throw InputError instead of returning a wrong result); 0 on other drivers.
+    std::uint32_t most_loop_iterations() const;
+    /// Seconds the driver took to compile and link this scene's programs so far.
+    double compile_seconds() const;
+    const GlInfo& device() const;
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace lbmtrace::gpu

@@ -1,0 +1,166 @@
+// The EGL/GL adapter (gpu/gl/gl_adapter.h) on this machine's driver (Mesa llvmpipe in CI): a
+// headless 4.3+ core context with the limits the stages need, device choice and its errors, a
+// compile error that names the file and line, buffers and a dispatch; the llvmpipe loop limit
+// that the tracer's loop guard exists for; the guard's refusal; and `lbmtrace info`'s GL section.
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "common/errors.h"
+#include "gpu/gl/gl_adapter.h"
+#include "tests/support/cli.h"
+
+namespace lbmtrace {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string version_line = "#version 450\n";
+
+TEST(GlAdapter, OpensAHeadlessCoreContextWithTheStagesLimits) {
+    const GlContext context("");
+    const GlInfo& info = context.info();
+    std::printf(
+        "%s (EGL %s): %s / %s, %s, GLSL %s; 3D texture %d, SSBO %lld bytes, %d "
+        "invocations a group\n",
+        info.display.c_str(), info.egl_version.c_str(), info.vendor.c_str(), info.renderer.c_str(),
+        info.version.c_str(), info.glsl_version.c_str(), info.max_3d_texture_size,
+        (long long)info.max_ssbo_bytes, info.max_work_group_invocations);
+    // GL 4.3's minimums: compute shaders with 1024 invocations a group, 128 MiB storage blocks
+    // (16 MiB in the spec; Mesa offers 128), 3D textures of 256^3 at least.
+    ASSERT_GE(info.version.size(), 3u);
+    const int major = info.version[0] - '0', minor = info.version[2] - '0';
+    EXPECT_TRUE(major > 4 || (major == 4 && minor >= 3)) << info.version;
+    EXPECT_GE(info.max_work_group_invocations, 1024);
+    EXPECT_GE(info.max_ssbo_bytes, std::int64_t(16) << 20);
+    EXPECT_GE(info.max_3d_texture_size, 256);
+    EXPECT_TRUE(info.fp64);
+}
+
+TEST(GlAdapter, ADeviceIsChosenByIndexOrSurfacelessAndABadOneIsNamed) {
+    EXPECT_NO_THROW(GlContext("surfaceless"));
+    for (const char* bad : {"abc", "-1", "99"}) {
+        try {
+            GlContext context(bad);
+            ADD_FAILURE() << "--device " << bad << " opened a context";
+        } catch (const InputError& e) {
+            std::printf("--device %s: %s\n", bad, e.what());
+            EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
+        }
+    }
+    setenv("LBMTRACE_GL_DEVICE", "abc", 1);
+    try {
+        GlContext context("");
+        ADD_FAILURE() << "LBMTRACE_GL_DEVICE was not used";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("LBMTRACE_GL_DEVICE"), std::string::npos) << e.what();
+    }
+    EXPECT_NO_THROW(GlContext("surfaceless"));  // --device wins
+    unsetenv("LBMTRACE_GL_DEVICE");
+}
+
+TEST(GlAdapter, ACompileErrorNamesTheFileAndLine) {
+    GlContext context("");
+    const std::vector<GlSource> parts = {{"gpu/gl/shaders/a.glsl",
+                                          "float twice(float x) {\n"
+                                          "    return 2.0 * x;\n}\n"},
+                                         {"gpu/gl/shaders/b.comp",
+                                          "layout(local_size_x = 1) in;\n"
+                                          "void main() {\n    float y = undefined_name;\n}\n"}};
+    try {
+        context.compile("b.comp", version_line, parts);
+        FAIL() << "a broken shader compiled";
+    } catch (const std::runtime_error& e) {
+        const std::string message = e.what();
+        std::printf("%s\n", message.c_str());
+        EXPECT_NE(message.find("gpu/gl/shaders/b.comp:3:"), std::string::npos);
+        EXPECT_NE(message.find("undefined_name"), std::string::npos);  // the driver's log
+    }
+}
+
+TEST(GlAdapter, BuffersRoundTripThroughADispatch) {
+    GlContext context("");
+    const GlProgram program =
+        context.compile("double.comp", version_line,
+                        {{"double.comp",
+                          "layout(local_size_x = 64) in;\n"
+                          "layout(std430, binding = 0) buffer B { float v[]; };\n"
+                          "void main() { uint i = gl_GlobalInvocationID.x;\n"
+                          "    if (i < 1000u) v[i] = 2.0 * v[i] + 1.0; }\n"}});
+    std::vector<float> values(1000);
+    for (std::size_t i = 0; i < values.size(); ++i) values[i] = float(i);
+    GlBuffer buffer = context.allocate(values.size() * sizeof(float), "the test values");
+    context.write(buffer, values.data(), values.size() * sizeof(float));
+    context.bind(buffer, 0);
+    context.run(program, {16, 1, 1});
+    std::vector<float> back(values.size());
+    context.read(buffer, back.data(), back.size() * sizeof(float));
+    int wrong = 0;
+    for (std::size_t i = 0; i < values.size(); ++i) wrong += back[i] != 2.0f * float(i) + 1.0f;
+    EXPECT_EQ(wrong, 0);
+    EXPECT_THROW(context.read(buffer, back.data(), 8 * sizeof(float), 996 * sizeof(float)),
+                 std::logic_error);
+}
+
+// Why the tracer's shaders count their loops (gpu/gl/shaders/trace/base.glsl, "the loop
+// guard"): llvmpipe ends every loop of an invocation after 65535 iterations of all its loops,
+// without a word. If a Mesa release lifts the limit, this test says so.
+TEST(GlAdapter, LlvmpipeEndsAnInvocationsLoopsAfter65535Iterations) {
+    GlContext context("");
+    if (context.info().renderer.find("llvmpipe") == std::string::npos)
+        GTEST_SKIP() << "not llvmpipe: " << context.info().renderer;
+    const GlProgram program =
+        context.compile("loops.comp", version_line,
+                        {{"loops.comp",
+                          "layout(local_size_x = 1) in;\n"
+                          "layout(std430, binding = 0) buffer B { uint n[]; };\n"
+                          "void main() { uint a = 0u, b = 0u;\n"
+                          "    for (uint i = 0u; i < 50000u; ++i) a += 1u;\n"
+                          "    for (uint i = 0u; i < 50000u; ++i) b += 1u;\n"
+                          "    n[0] = a; n[1] = b; }\n"}});
+    GlBuffer buffer = context.allocate(2 * sizeof(std::uint32_t), "the counts");
+    context.bind(buffer, 0);
+    context.run(program, {1, 1, 1});
+    std::uint32_t n[2] = {0, 0};
+    context.read(buffer, n, sizeof(n));
+    std::printf("two loops of 50000 iterations on %s: %u and %u iterations ran (together %u)\n",
+                context.info().renderer.c_str(), n[0], n[1], n[0] + n[1]);
+    EXPECT_EQ(n[0], 50000u);
+    EXPECT_LT(n[1], 50000u);
+    EXPECT_LE(n[0] + n[1], 65536u);
+}
+
+TEST(GlAdapter, TheTracersLoopGuardRefusesAFrameAtTheLimit) {
+    // A limit of 100 iterations (LBMTRACE_GL_LOOP_LIMIT, for this test) is reached by every pixel
+    // that meets the sphere: the frame is refused, exit 2, and no image is written.
+    const fs::path out = fs::temp_directory_path() / "lbmtrace_gl_loop_guard.exr";
+    fs::remove(out);
+    const test::CommandResult r = test::run_command(
+        "LBMTRACE_GL_LOOP_LIMIT=100 " + std::string(LBMTRACE_BINARY) + " render " +
+        test::quoted(fs::path(LBMTRACE_SOURCE_DIR) / "golden" / "sphere" / "scene.json") +
+        " --step 0 --backend gl --out " + test::quoted(out));
+    std::printf("exit %d: %s", r.status, r.output.c_str());
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.output.find("reached the limit of 100 loop iterations"), std::string::npos);
+    EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(GlAdapter, InfoPrintsTheContextAndItsLimits) {
+    const test::CommandResult r = test::run_command(std::string(LBMTRACE_BINARY) + " info");
+    std::printf("%s", r.output.c_str());
+    EXPECT_EQ(r.status, 0);
+    const std::size_t gl = r.output.find("OpenGL\n");
+    ASSERT_NE(gl, std::string::npos);
+    for (const char* row : {"display", "renderer", "version", "limits", "extensions"})
+        EXPECT_NE(r.output.find(row, gl), std::string::npos) << row;
+    EXPECT_EQ(r.output.find("error", gl), std::string::npos);
+}
+
+}  // namespace
+}  // namespace lbmtrace
