@@ -389,13 +389,36 @@ std::vector<render::PhotonRecord> decode_photon_records(std::span<const float> v
     return out;
 }
 
-void add_ray_counts(std::span<const std::int32_t> counts, render::RenderStats& stats) {
+Image frame_image(const Camera& camera) {
+    Image image;
+    image.width = camera.width();
+    image.height = camera.height();
+    image.channels = 3;
+    image.pixels.resize(std::size_t(image.width) * image.height * 3);
+    return image;
+}
+
+void frame_stats(std::span<const std::int32_t> counts, double seconds, const TraceScene& scene,
+                 const render::PhotonStats& photons, render::RenderStats& stats) {
+    stats.seconds = seconds;
+    stats.rays = {};
     for (std::size_t p = 0; p + 3 < counts.size(); p += 4) {
         stats.rays.camera += counts[p];
         stats.rays.secondary += counts[p + 1];
         stats.rays.shadow += counts[p + 2];
         stats.rays.contact += counts[p + 3];
     }
+    stats.caustics = scene.caustics;
+    stats.photons = photons;
+}
+
+void check_recorded_pixel(const Camera& camera, int px, int py, int sample) {
+    if (px < 0 || py < 0 || px >= camera.width() || py >= camera.height())
+        throw std::out_of_range(fmt::format("pixel ({}, {}) is outside the {}x{} image", px, py,
+                                            camera.width(), camera.height()));
+    if (sample < 0 || sample >= camera.samples_per_pixel())
+        throw std::out_of_range(
+            fmt::format("sample {} is outside 0 to {}", sample, camera.samples_per_pixel() - 1));
 }
 
 }  // namespace lbmtrace::gpu

@@ -84,7 +84,15 @@ RayRecording decode_ray_log(int count, std::span<const float> events, const floa
 
 std::vector<render::PhotonRecord> decode_photon_records(std::span<const float> values);
 
-/// Adds the per-pixel counters (camera, secondary, shadow, contact) to `stats`.
-void add_ray_counts(std::span<const std::int32_t> counts, render::RenderStats& stats);
+/// An RGB frame of the camera's size for the frame program's read-back.
+Image frame_image(const Camera& camera);
+
+/// The frame's stats: `seconds`, the rays summed from the per-pixel counters (camera,
+/// secondary, shadow, contact), and the photon map's.
+void frame_stats(std::span<const std::int32_t> counts, double seconds, const TraceScene& scene,
+                 const render::PhotonStats& photons, render::RenderStats& stats);
+
+/// std::out_of_range unless (px, py) is in the camera's image and `sample` one of its samples.
+void check_recorded_pixel(const Camera& camera, int px, int py, int sample);
 
 }  // namespace lbmtrace::gpu

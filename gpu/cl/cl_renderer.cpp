@@ -164,32 +164,19 @@ Image ClRenderer::render(render::RenderStats* stats) {
     constexpr std::size_t tile = 8;
     const auto round_up = [](int n) { return (std::size_t(n) + tile - 1) / tile * tile; };
     m.context.run(m.frame, {round_up(w), round_up(h), 1}, {tile, tile, 1});
-    Image image;
-    image.width = w;
-    image.height = h;
-    image.channels = 3;
-    image.pixels.resize(std::size_t(w) * h * 3);
+    Image image = frame_image(m.camera);
     m.context.read(m.image, image.pixels.data(), image.pixels.size() * sizeof(float));
     if (stats) {
         std::vector<std::int32_t> counts(std::size_t(w) * h * 4);
         m.context.read(m.counts, counts.data(), counts.size() * sizeof(std::int32_t));
-        stats->seconds = watch.seconds();
-        stats->rays = {};
-        add_ray_counts(counts, *stats);
-        stats->caustics = m.scene.caustics;
-        stats->photons = m.photons;
+        frame_stats(counts, watch.seconds(), m.scene, m.photons, *stats);
     }
     return image;
 }
 
 RayRecording ClRenderer::record(int px, int py, int sample) {
     Impl& m = *impl_;
-    if (px < 0 || py < 0 || px >= m.camera.width() || py >= m.camera.height())
-        throw std::out_of_range(fmt::format("pixel ({}, {}) is outside the {}x{} image", px, py,
-                                            m.camera.width(), m.camera.height()));
-    if (sample < 0 || sample >= m.camera.samples_per_pixel())
-        throw std::out_of_range(
-            fmt::format("sample {} is outside 0 to {}", sample, m.camera.samples_per_pixel() - 1));
+    check_recorded_pixel(m.camera, px, py, sample);
     // The log's buffers, once per renderer (the kernel writes every event it counts, so they
     // need no clearing between samples).
     ClBuffer& events = m.log_events;

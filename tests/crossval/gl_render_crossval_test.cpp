@@ -43,18 +43,7 @@ TEST(CausticMapOnGl, IsTheSameWhateverTheOrderOfArrival) {
     const test::GoldenStep g = test::golden_step("sphere", 0);
     gpu::GlRenderer first(g.settings, g.volume.values(), "", false);
     gpu::GlRenderer second(g.settings, g.volume.values(), "", true);
-    ASSERT_NE(first.caustic_map(), nullptr);
-    ASSERT_NE(second.caustic_map(), nullptr);
-    std::size_t differ = 0, lit = 0;
-    for (std::size_t t = 0; t < first.caustic_map()->values().size(); ++t) {
-        differ += first.caustic_map()->values()[t] != second.caustic_map()->values()[t];
-        lit += first.caustic_map()->values()[t] != glm::dvec3(0.0);
-    }
-    std::printf("GL photons by index and reversed: %zu of %zu texels differ (%zu lit; bound 0)\n",
-                differ, first.caustic_map()->values().size(), lit);
-    EXPECT_GT(lit, 0u);
-    EXPECT_EQ(differ, 0u);
-    EXPECT_EQ(first.photon_stats().on_floor, second.photon_stats().on_floor);
+    test::check_same_photon_map(first, second, "GL");
 }
 
 class RayLogsOnGl : public ::testing::TestWithParam<std::pair<std::string, int>> {};
@@ -63,15 +52,8 @@ TEST_P(RayLogsOnGl, HundredPixelsFollowTheSamePath) {
     test::check_ray_logs<gpu::GlRenderer>(GetParam().first, GetParam().second, "gl");
 }
 
-INSTANTIATE_TEST_SUITE_P(GoldenTraceFrames, RayLogsOnGl,
-                         ::testing::Values(std::pair{std::string("drop_splash"), 500},
-                                           std::pair{std::string("drop_splash"), 700},
-                                           std::pair{std::string("dam_break"), 600},
-                                           std::pair{std::string("gas_bubble"), 600},
-                                           std::pair{std::string("sphere"), 0}),
-                         [](const auto& info) {
-                             return info.param.first + "_" + std::to_string(info.param.second);
-                         });
+INSTANTIATE_TEST_SUITE_P(GoldenTraceFrames, RayLogsOnGl, test::golden_trace_steps(),
+                         test::golden_step_name);
 
 }  // namespace
 }  // namespace lbmtrace

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -31,6 +32,35 @@ namespace fs = std::filesystem;
 
 inline fs::path golden_dir(const std::string& scene) {
     return fs::path(LBMTRACE_SOURCE_DIR) / "golden" / scene;
+}
+
+/// The golden trace frames' (scene, step), for the parameterised ray log tests, and their names.
+inline auto golden_trace_steps() {
+    return ::testing::Values(
+        std::pair{std::string("drop_splash"), 500}, std::pair{std::string("drop_splash"), 700},
+        std::pair{std::string("dam_break"), 600}, std::pair{std::string("gas_bubble"), 600},
+        std::pair{std::string("sphere"), 0});
+}
+inline std::string golden_step_name(
+    const ::testing::TestParamInfo<std::pair<std::string, int>>& info) {
+    return info.param.first + "_" + std::to_string(info.param.second);
+}
+
+/// Two renderers' caustic maps (photons taken by index and in reverse) are bitwise the same.
+template <class Renderer>
+void check_same_photon_map(const Renderer& first, const Renderer& second, const char* backend) {
+    ASSERT_NE(first.caustic_map(), nullptr);
+    ASSERT_NE(second.caustic_map(), nullptr);
+    std::size_t differ = 0, lit = 0;
+    for (std::size_t t = 0; t < first.caustic_map()->values().size(); ++t) {
+        differ += first.caustic_map()->values()[t] != second.caustic_map()->values()[t];
+        lit += first.caustic_map()->values()[t] != glm::dvec3(0.0);
+    }
+    std::printf("%s photons by index and reversed: %zu of %zu texels differ (%zu lit; bound 0)\n",
+                backend, differ, first.caustic_map()->values().size(), lit);
+    EXPECT_GT(lit, 0u);
+    EXPECT_EQ(differ, 0u);
+    EXPECT_EQ(first.photon_stats().on_floor, second.photon_stats().on_floor);
 }
 
 /// `lbmtrace golden --check --backend B SCENE` passes every frame it renders.

@@ -69,18 +69,7 @@ TEST(CausticMapOnOpenCl, IsTheSameWhateverTheOrderOfArrival) {
     const GoldenStep g = golden_step("gas_bubble", 600);
     gpu::ClRenderer first(g.settings, g.volume.values(), "", gpu::ClPhotonOrder::by_index);
     gpu::ClRenderer second(g.settings, g.volume.values(), "", gpu::ClPhotonOrder::reversed);
-    ASSERT_NE(first.caustic_map(), nullptr);
-    ASSERT_NE(second.caustic_map(), nullptr);
-    std::size_t differ = 0, lit = 0;
-    for (std::size_t t = 0; t < first.caustic_map()->values().size(); ++t) {
-        differ += first.caustic_map()->values()[t] != second.caustic_map()->values()[t];
-        lit += first.caustic_map()->values()[t] != glm::dvec3(0.0);
-    }
-    std::printf("photons by index and reversed: %zu of %zu texels differ (%zu lit)\n", differ,
-                first.caustic_map()->values().size(), lit);
-    EXPECT_GT(lit, 0u);
-    EXPECT_EQ(differ, 0u);
-    EXPECT_EQ(first.photon_stats().on_floor, second.photon_stats().on_floor);
+    test::check_same_photon_map(first, second, "OpenCL");
 }
 
 using test::beyond_the_board_settings;
@@ -140,15 +129,8 @@ TEST_P(RayLogsOnOpenCl, HundredPixelsFollowTheSamePath) {
     test::check_ray_logs<gpu::ClRenderer>(GetParam().first, GetParam().second, "opencl");
 }
 
-INSTANTIATE_TEST_SUITE_P(GoldenTraceFrames, RayLogsOnOpenCl,
-                         ::testing::Values(std::pair{std::string("drop_splash"), 500},
-                                           std::pair{std::string("drop_splash"), 700},
-                                           std::pair{std::string("dam_break"), 600},
-                                           std::pair{std::string("gas_bubble"), 600},
-                                           std::pair{std::string("sphere"), 0}),
-                         [](const auto& info) {
-                             return info.param.first + "_" + std::to_string(info.param.second);
-                         });
+INSTANTIATE_TEST_SUITE_P(GoldenTraceFrames, RayLogsOnOpenCl, test::golden_trace_steps(),
+                         test::golden_step_name);
 
 }  // namespace
 }  // namespace lbmtrace

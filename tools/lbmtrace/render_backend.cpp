@@ -90,8 +90,9 @@ GpuFrame render_opencl_frame(const RenderSettings& settings, std::span<const flo
 #endif
 }
 
-GpuFrame render_gl_frame(const RenderSettings& settings, std::span<const float> values,
-                         const std::string& device, int runs) {
+GpuFrame render_gl_frame([[maybe_unused]] const RenderSettings& settings,
+                         [[maybe_unused]] std::span<const float> values,
+                         [[maybe_unused]] const std::string& device, [[maybe_unused]] int runs) {
 #if LBMTRACE_WITH_GL
     GpuFrame frame;
     Stopwatch setup;
@@ -102,10 +103,6 @@ GpuFrame render_gl_frame(const RenderSettings& settings, std::span<const float> 
     frame.loop_iterations = renderer.most_loop_iterations();
     return frame;
 #else
-    (void)settings;
-    (void)values;
-    (void)device;
-    (void)runs;
     throw_no_gl();
 #endif
 }
@@ -159,18 +156,14 @@ RayRecording record_opencl_ray(const RenderSettings& settings, std::span<const f
 #endif
 }
 
-RayRecording record_gl_ray(const RenderSettings& settings, std::span<const float> values,
-                           const std::string& device, int px, int py, int sample) {
+RayRecording record_gl_ray([[maybe_unused]] const RenderSettings& settings,
+                           [[maybe_unused]] std::span<const float> values,
+                           [[maybe_unused]] const std::string& device, [[maybe_unused]] int px,
+                           [[maybe_unused]] int py, [[maybe_unused]] int sample) {
 #if LBMTRACE_WITH_GL
     gpu::GlRenderer renderer(settings, values, device);
     return renderer.record(px, py, sample);
 #else
-    (void)settings;
-    (void)values;
-    (void)device;
-    (void)px;
-    (void)py;
-    (void)sample;
     throw_no_gl();
 #endif
 }
