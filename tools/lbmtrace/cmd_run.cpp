@@ -1,6 +1,8 @@
 // lbmtrace run: simulate a scene and render it with the CPU reference tracer at step 0 and every
 // K steps: DIR/frame_NNNNNN.png (sRGB) and .exr (linear), the snapshots fill_NNNNNN.vdb and
-// stats.csv as simulate writes them, and DIR/contact_sheet.png of all frames in order.
+// stats.csv as simulate writes them, and DIR/contact_sheet.png of all frames in order. With
+// --backend gpu, the paper's whole pipeline: the simulation in OpenCL (float), each frame by the
+// GL tracer from the OpenCL simulation's fill levels (a host copy: the snapshot the run writes).
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -28,7 +30,11 @@
 #include "reference/render/tracer.h"
 #include "tools/lbmtrace/checkpointing.h"
 #include "tools/lbmtrace/commands.h"
+#include "tools/lbmtrace/render_backend.h"
 #include "tools/lbmtrace/render_input.h"
+#if LBMTRACE_WITH_OPENCL
+#include "gpu/cl/lbm_simulation.h"
+#endif
 #include "tools/lbmtrace/run_outputs.h"
 
 namespace lbmtrace::cli {
@@ -42,6 +48,7 @@ struct RunOptions {
     std::optional<int> every;
     std::optional<int> cells;
     std::string precision = "float";
+    std::string backend = "reference";
     std::optional<int> spp;
     std::optional<int> depth;
     bool strict = false;
@@ -49,16 +56,17 @@ struct RunOptions {
     CheckpointOptions checkpoints;
 };
 
-/// Renders snapshots with the double-precision reference tracer and writes each output step.
+/// Renders snapshots with the double-precision reference tracer (or the GL tracer) and writes
+/// each output step.
 class FrameWriter {
   public:
     FrameWriter(const Scene& scene, const RenderSettings& settings, std::filesystem::path out,
-                int frames)
-        : scene_(scene), settings_(settings), out_(std::move(out)), frames_(frames) {}
+                int frames, bool gl)
+        : scene_(scene), settings_(settings), out_(std::move(out)), frames_(frames), gl_(gl) {}
 
     /// Writes the snapshot, stats.csv and the frame for the simulation's current step.
-    template <class T>
-    void write(const lbm::Simulation<T>& sim, double mlups) {
+    template <class Sim>
+    void write(const Sim& sim, double mlups) {
         const Snapshot snapshot = sim.snapshot();
         const std::string step = fmt::format("{:06d}", sim.steps_done());
         csv_ += stats_csv_row(sim.stats(), mlups);
@@ -66,11 +74,19 @@ class FrameWriter {
         write_file_atomically(out_ / "stats.csv", csv_);
 
         Stopwatch clock;
-        std::optional<render::Volume<double>> volume;
-        if (settings_.needs_liquid_tracing())
-            volume.emplace(liquid_volume<double>(scene_, settings_, snapshot, ""));
-        const render::Tracer<double> tracer(settings_, std::move(volume));
-        const Image frame = tracer.render();
+        Image frame;
+        if (gl_) {
+            std::vector<float> values;
+            if (settings_.needs_liquid_tracing())
+                values = liquid_volume<float>(scene_, settings_, snapshot, "").values();
+            frame = render_gl_frame(settings_, values, "").image;
+        } else {
+            std::optional<render::Volume<double>> volume;
+            if (settings_.needs_liquid_tracing())
+                volume.emplace(liquid_volume<double>(scene_, settings_, snapshot, ""));
+            const render::Tracer<double> tracer(settings_, std::move(volume));
+            frame = tracer.render();
+        }
         render_seconds_ += clock.seconds();
         write_image(out_ / ("frame_" + step + ".png"), frame);
         write_image(out_ / ("frame_" + step + ".exr"), frame);
@@ -136,37 +152,36 @@ class FrameWriter {
     std::string csv_ = stats_csv_header();
     std::vector<Image> tiles_;
     double render_seconds_ = 0.0;
+    bool gl_ = false;
 };
 
-template <class T>
-int run(const Scene& scene, const RenderSettings& settings, const RunOptions& o,
+template <class Sim>
+int run(Sim& sim, const Scene& scene, const RenderSettings& settings, const RunOptions& o,
         const GlobalOptions& g) {
     const int steps = o.steps.value_or(scene.steps);
     const int every = o.every.value_or(scene.output_every);
     const std::filesystem::path out = output_folder(o.checkpoints, o.out, o.out);
     // The output steps: 0, every K, and the last.
     const int frames = 1 + steps / every + (steps % every != 0 ? 1 : 0);
-
-    lbm::SimulationOptions options = plausibility_options(o.strict);
-    options.full_pipeline = g.full_pipeline;
-    lbm::Simulation<T> sim(scene, options);
+    const bool gpu = o.backend == "gpu";
     if (g.verbose) {
         fmt::print(stderr, "scene {} ({}x{}x{} cells, {} precision, tau {:.6g})\n", scene.name,
                    scene.cells.x, scene.cells.y, scene.cells.z, o.precision, scene.physics.tau);
         fmt::print(stderr, "simulation {}", describe(sim.plan()));
         fmt::print(stderr, "{}", describe(plan_render(settings, true, g.full_pipeline)));
-        fmt::print(stderr, "{} frames of {}x{}, {} spp, depth {} (double-precision tracer)\n",
-                   frames, settings.camera.width, settings.camera.height,
-                   settings.camera.samples_per_pixel, settings.tracer.max_depth);
+        fmt::print(
+            stderr, "{} frames of {}x{}, {} spp, depth {} ({})\n", frames, settings.camera.width,
+            settings.camera.height, settings.camera.samples_per_pixel, settings.tracer.max_depth,
+            gpu ? "simulated in OpenCL, rendered by the GL tracer" : "double-precision tracer");
     }
 
     const std::string settings_text =
         fmt::format("steps {} every {} spp {} depth {}", steps, every,
                     settings.camera.samples_per_pixel, settings.tracer.max_depth);
     RunCheckpoints checkpoints(
-        out, checkpoint_identity("run", scene, o.precision, "reference", settings_text),
+        out, checkpoint_identity("run", scene, o.precision, o.backend, settings_text),
         o.checkpoints.every);
-    FrameWriter writer(scene, settings, out, frames);
+    FrameWriter writer(scene, settings, out, frames, gpu);
     // Everything is checked before anything is written: a refused checkpoint changes nothing.
     const bool resumed = resume_or_start(checkpoints, o.checkpoints, out, scene.name, g.quiet,
                                          [&](const Checkpoint& checkpoint) {
@@ -232,10 +247,31 @@ int run_command(const RunOptions& o, const GlobalOptions& g) {
     MemoryEstimate memory;
     add_lattice(memory, scene, o.precision == "double" ? 8 : 4);
     add_snapshot(memory, scene);
-    add_render(memory, scene, settings, 8);  // the frames use the double-precision tracer
+    // The reference's frames use the double-precision tracer, the GL tracer float.
+    add_render(memory, scene, settings, o.backend == "gpu" ? 4 : 8);
     check_memory(scene, memory, o.max_memory.empty() ? 0 : parse_memory_size(o.max_memory));
-    if (o.precision == "double") return run<double>(scene, settings, o, g);
-    return run<float>(scene, settings, o, g);
+    lbm::SimulationOptions options = plausibility_options(o.strict);
+    options.full_pipeline = g.full_pipeline;
+    if (o.backend == "gpu") {
+        if (o.precision != "float")
+            throw InputError(
+                fmt::format("--precision {}: the gpu backend simulates in float "
+                            "only (OpenCL)",
+                            o.precision));
+#if LBMTRACE_WITH_OPENCL
+        check_render_backend("gl", "", "");
+        gpu::ClSimulation sim(scene, options, "");
+        return run(sim, scene, settings, o, g);
+#else
+        throw_no_opencl();
+#endif
+    }
+    if (o.precision == "double") {
+        lbm::Simulation<double> sim(scene, options);
+        return run(sim, scene, settings, o, g);
+    }
+    lbm::Simulation<float> sim(scene, options);
+    return run(sim, scene, settings, o, g);
 }
 
 }  // namespace
@@ -255,6 +291,11 @@ void register_run(CLI::App& app, const GlobalOptions& global, CommandAction& act
         ->check(CLI::Range(2, 4096));
     sub->add_option("--precision", o->precision, "simulation precision: float or double")
         ->check(CLI::IsMember({"float", "double"}));
+    sub->add_option("--backend", o->backend,
+                    "reference (CPU simulation, double-precision tracer) or gpu (simulation in "
+                    "OpenCL, frames by the GL tracer: the paper's pipeline; devices from "
+                    "$LBMTRACE_CL_DEVICE and $LBMTRACE_GL_DEVICE)")
+        ->check(CLI::IsMember({"reference", "gpu"}));
     sub->add_option("--spp", o->spp, "samples per pixel (default: the scene's)");
     sub->add_option("--depth", o->depth, "max tracer depth, 1 to 32 (camera ray = level 1)");
     sub->add_flag("--strict", o->strict,
