@@ -9,6 +9,7 @@
 //   photons in reverse (integer atomics);
 // - ray logs of 100 pixels spread over each golden trace frame, recorded by the trace shader.
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <utility>
 
@@ -19,6 +20,8 @@
 
 namespace lbmtrace {
 namespace {
+
+namespace fs = std::filesystem;
 
 class GoldenOnGl : public ::testing::TestWithParam<std::string> {};
 
@@ -54,6 +57,20 @@ TEST_P(RayLogsOnGl, HundredPixelsFollowTheSamePath) {
 
 INSTANTIATE_TEST_SUITE_P(GoldenTraceFrames, RayLogsOnGl, test::golden_trace_steps(),
                          test::golden_step_name);
+
+TEST(RayOnAllBackends, TheThreeTracersAgreePairByPair) {
+    // `lbmtrace ray --backend all`: reference (float), OpenCL and GL on one golden pixel whose
+    // path refracts through the sphere, compared pair by pair.
+    const test::CommandResult r = test::run_command(
+        std::string(LBMTRACE_BINARY) + " ray " +
+        test::quoted(fs::path(LBMTRACE_SOURCE_DIR) / "golden" / "sphere" / "scene.json") +
+        " --step 0 --pixel 128,128 --backend all --precision float");
+    std::printf("exit %d:\n%s", r.status, r.output.c_str());
+    EXPECT_EQ(r.status, 0);
+    for (const char* pair :
+         {"reference | opencl: agree", "reference | gl: agree", "opencl | gl: agree"})
+        EXPECT_NE(r.output.find(pair), std::string::npos) << pair;
+}
 
 }  // namespace
 }  // namespace lbmtrace

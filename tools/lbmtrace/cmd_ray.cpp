@@ -89,14 +89,16 @@ void print_radiance(const char* who, const RayRecording& r) {
                r.radiance.y, r.radiance.z, r.events.size());
 }
 
-/// Both logs side by side, up to and including the first event where they part.
+/// Two logs side by side (`left_name` and `right_name` say whose), up to and including the first
+/// event where they part.
 int print_both(const RayRecording& reference, const RayRecording& opencl, const RayLogComparison& c,
-               double tolerance) {
+               double tolerance, const std::string& left_name = "reference",
+               const std::string& right_name = "opencl") {
     const auto line = [](const std::vector<RayEvent>& events, std::size_t k) {
         return k < events.size() ? format_ray_event(events[k]) : std::string("(end of log)");
     };
     std::size_t i = 0, j = 0;
-    fmt::print("{:<96} | {}\n", "reference", "opencl");
+    fmt::print("{:<96} | {}\n", left_name, right_name);
     const std::size_t stop_i = c.agree ? reference.events.size() : c.first;
     const std::size_t stop_j = c.agree ? opencl.events.size() : c.second;
     while (i < stop_i || j < stop_j) {
@@ -113,8 +115,8 @@ int print_both(const RayRecording& reference, const RayRecording& opencl, const 
             fmt::print("{:<96} | {}\n", "", line(opencl.events, j++));
         }
     }
-    print_radiance("reference: ", reference);
-    print_radiance("opencl:    ", opencl);
+    print_radiance(fmt::format("{:<11}", left_name + ":").c_str(), reference);
+    print_radiance(fmt::format("{:<11}", right_name + ":").c_str(), opencl);
     if (c.agree) {
         fmt::print(
             "agree: {} events alike (kinds, levels, dual cells, roots, hits; t within {:.3g}, "
@@ -122,11 +124,44 @@ int print_both(const RayRecording& reference, const RayRecording& opencl, const 
             c.matched, tolerance, c.max_t_difference, c.skipped);
         return 0;
     }
-    fmt::print("PART at reference event {} / opencl event {}: {}\n", c.first, c.second, c.reason);
-    fmt::print("  reference: {}\n  opencl:    {}\n", line(reference.events, c.first),
-               line(opencl.events, c.second));
+    fmt::print("PART at {} event {} / {} event {}: {}\n", left_name, c.first, right_name, c.second,
+               c.reason);
+    fmt::print("  {:<10} {}\n  {:<10} {}\n", left_name + ":", line(reference.events, c.first),
+               right_name + ":", line(opencl.events, c.second));
     fmt::print("(the {} events before agree; t within {:.3g})\n", c.matched, tolerance);
     return 1;
+}
+
+/// The three tracers' logs compared pair by pair: a line per pair, then the pair that parts
+/// first (the earliest event on its first side) side by side; 0 when all three agree.
+int print_all(const RayRecording& reference, const RayRecording& opencl, const RayRecording& gl,
+              double tolerance) {
+    struct Pair {
+        const char *left_name, *right_name;
+        const RayRecording *left, *right;
+        RayLogComparison c;
+    };
+    Pair pairs[] = {{"reference", "opencl", &reference, &opencl, {}},
+                    {"reference", "gl", &reference, &gl, {}},
+                    {"opencl", "gl", &opencl, &gl, {}}};
+    const Pair* first = nullptr;
+    for (Pair& p : pairs) {
+        p.c = compare_ray_logs(p.left->events, p.right->events, tolerance);
+        fmt::print("{} | {}: {}\n", p.left_name, p.right_name,
+                   p.c.agree ? fmt::format("agree ({} events alike, largest t difference {:.3g})",
+                                           p.c.matched, p.c.max_t_difference)
+                             : fmt::format("PART at events {} / {}: {}", p.c.first, p.c.second,
+                                           p.c.reason));
+        if (!p.c.agree && (!first || p.c.first < first->c.first)) first = &p;
+    }
+    if (!first) {
+        print_radiance("reference: ", reference);
+        print_radiance("opencl:    ", opencl);
+        print_radiance("gl:        ", gl);
+        return 0;
+    }
+    return print_both(*first->left, *first->right, first->c, tolerance, first->left_name,
+                      first->right_name);
 }
 
 int trace_ray(const Scene& scene, const RenderSettings& settings, const RayOptions& o, int px,
@@ -140,23 +175,31 @@ int trace_ray(const Scene& scene, const RenderSettings& settings, const RayOptio
         return o.precision == "float" ? record_reference<float>(scene, settings, fill, o, px, py)
                                       : record_reference<double>(scene, settings, fill, o, px, py);
     };
-    if (o.backend == "both") {
+    if (o.backend == "both" || o.backend == "all") {
+        const bool all = o.backend == "all";
         const RayRecording ref = reference();
         const RayRecording cl = record_gpu(scene, settings, fill, o, px, py, false);
+        std::optional<RayRecording> gl;
+        if (all) gl = record_gpu(scene, settings, fill, o, px, py, true);
         const double tolerance = ray_log_t_tolerance_cells * settings.volume.cell_size;
-        const RayLogComparison c = compare_ray_logs(ref.events, cl.events, tolerance);
         if (o.json) {
-            for (const RayEvent& e : ref.events) fmt::print("{}\n", ray_event_json(e));
-            for (const RayEvent& e : cl.events) fmt::print("{}\n", ray_event_json(e));
-            return c.agree ? 0 : 1;
+            bool agree = true;
+            for (const RayRecording* r :
+                 std::initializer_list<const RayRecording*>{&ref, &cl, gl ? &*gl : nullptr}) {
+                if (!r) continue;
+                for (const RayEvent& e : r->events) fmt::print("{}\n", ray_event_json(e));
+                agree = agree && compare_ray_logs(ref.events, r->events, tolerance).agree;
+            }
+            return agree ? 0 : 1;
         }
         fmt::print(
             "{}: pixel ({}, {}) sample {} of {}, {}x{}, depth {}; reference {} against "
-            "OpenCL float\n",
+            "OpenCL float{}\n",
             scene.name, px, py, o.sample, settings.camera.samples_per_pixel, settings.camera.width,
             settings.camera.height, settings.tracer.max_depth,
-            o.precision.empty() ? "double" : o.precision);
-        return print_both(ref, cl, c, tolerance);
+            o.precision.empty() ? "double" : o.precision, all ? " and GL float" : "");
+        if (all) return print_all(ref, cl, *gl, tolerance);
+        return print_both(ref, cl, compare_ray_logs(ref.events, cl.events, tolerance), tolerance);
     }
     const bool gpu = o.backend == "opencl" || o.backend == "gl";
     const RayRecording r =
@@ -215,8 +258,9 @@ int run_ray(const RayOptions& o, const GlobalOptions& g) {
         throw InputError(fmt::format("--sample {}: must be 0 to {} ({} samples per pixel)",
                                      o.sample, spp - 1, spp));
     }
-    check_render_backend(o.backend == "both" ? "opencl" : o.backend,
-                         o.backend == "both" ? "" : o.precision, o.device);
+    const bool several = o.backend == "both" || o.backend == "all";
+    check_render_backend(several ? "opencl" : o.backend, several ? "" : o.precision, o.device);
+    if (o.backend == "all") check_render_backend("gl", "", o.device);
     // --step simulates in double; the snapshot and the tracer's volume; what is left of the
     // limit holds the reference's log (OpenCL's has a fixed capacity, cl_renderer.cpp).
     MemoryEstimate memory;
@@ -259,9 +303,9 @@ void register_ray(CLI::App& app, const GlobalOptions& global, CommandAction& act
                     "the reference's precision: float or double (default double; OpenCL is float)")
         ->check(CLI::IsMember({"float", "double"}));
     sub->add_option("--backend", o->backend,
-                    "reference, opencl, gl, or both (reference and opencl) side by side with the "
-                    "first event where they part")
-        ->check(CLI::IsMember({"reference", "opencl", "gl", "both"}));
+                    "reference, opencl, gl, both (reference and opencl) side by side with the "
+                    "first event where they part, or all three, pair by pair")
+        ->check(CLI::IsMember({"reference", "opencl", "gl", "both", "all"}));
     sub->add_option("--device", o->device,
                     "opencl: device index or name substring; gl: EGL device index or "
                     "'surfaceless'");
