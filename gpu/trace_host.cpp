@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
@@ -387,6 +388,57 @@ std::vector<render::PhotonRecord> decode_photon_records(std::span<const float> v
         r.power = glm::dvec3(v[7], v[8], v[9]);
     }
     return out;
+}
+
+PyramidLayout pyramid_layout(std::int64_t base) {
+    PyramidLayout p;
+    p.size = {base};
+    p.at = {0};
+    do {
+        p.at.push_back(p.sums);
+        p.size.push_back((p.size.back() + 7) / 8);
+        p.sums += p.size.back();
+    } while (p.size.back() > 1);
+    return p;
+}
+
+MeshBufferLayout mesh_buffer_layout(std::int64_t fill_values, std::int64_t dual_cells,
+                                    std::int64_t triangles, const std::string& backend) {
+    MeshBufferLayout m;
+    m.cells_at = fill_values;
+    m.triangles_at = m.cells_at + 2 * dual_cells;
+    m.floats = m.triangles_at + mesh_triangle_floats * triangles;
+    if (m.floats > std::numeric_limits<std::int32_t>::max())
+        throw InputError(fmt::format("the {} mesh of {} triangles is too large for 32-bit offsets",
+                                     backend, triangles));
+    return m;
+}
+
+MeshSoup decode_mesh_soup(std::span<const float> floats, std::int64_t dual_cells,
+                          std::int64_t triangles) {
+    if (floats.size() < std::size_t(2 * dual_cells + mesh_triangle_floats * triangles)) {
+        throw std::logic_error(
+            fmt::format("decode_mesh_soup: {} floats for {} dual cells and {} "
+                        "triangles",
+                        floats.size(), dual_cells, triangles));
+    }
+    MeshSoup soup;
+    soup.first.resize(std::size_t(dual_cells));
+    soup.count.resize(std::size_t(dual_cells));
+    for (std::int64_t d = 0; d < dual_cells; ++d) {
+        std::memcpy(&soup.first[std::size_t(d)], &floats[std::size_t(2 * d)], 4);
+        std::memcpy(&soup.count[std::size_t(d)], &floats[std::size_t(2 * d + 1)], 4);
+    }
+    soup.positions.resize(std::size_t(3 * triangles));
+    soup.normals.resize(std::size_t(3 * triangles));
+    for (std::int64_t t = 0; t < triangles; ++t) {
+        const float* f = floats.data() + 2 * dual_cells + mesh_triangle_floats * t;
+        for (int r = 0; r < 3; ++r) {
+            soup.positions[std::size_t(3 * t + r)] = {f[3 * r], f[3 * r + 1], f[3 * r + 2]};
+            soup.normals[std::size_t(3 * t + r)] = {f[9 + 3 * r], f[10 + 3 * r], f[11 + 3 * r]};
+        }
+    }
+    return soup;
 }
 
 Image frame_image(const Camera& camera) {

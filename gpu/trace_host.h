@@ -32,6 +32,43 @@ inline constexpr int photon_record_floats = 10;
 /// Photons per launch: bounds one dispatch's run time on a GPU with a watchdog.
 inline constexpr std::int64_t photons_per_launch = std::int64_t{1} << 20;
 
+/// Floats per triangle in the mesh soup the ports' marching cubes write: 3 positions, then 3 unit
+/// outward vertex normals (cells).
+inline constexpr int mesh_triangle_floats = 18;
+
+/// A host copy of an extraction, for tests.
+struct MeshSoup {
+    std::vector<std::int32_t> first, count;  ///< per dual cell
+    std::vector<glm::vec3> positions;        ///< 3 per triangle
+    std::vector<glm::vec3> normals;          ///< 3 per triangle
+    std::int64_t centre_vertices = 0;
+    double seconds = 0;  ///< the extraction (pyramid and triangles), the compile excluded
+
+    std::size_t triangles() const { return positions.size() / 3; }
+};
+
+/// The HistoPyramid's levels over `base` entries: level 0 the entries, each next one the sums of
+/// 8 up to a single top; `at` the offset of each level from 1 on in the sums buffer.
+struct PyramidLayout {
+    std::vector<std::int64_t> size, at;
+    std::int64_t sums = 0;  ///< entries of the sums buffer (levels 1 on)
+};
+PyramidLayout pyramid_layout(std::int64_t base);
+
+/// Where the tracer's liquid buffer holds what for the mesh method: the fill levels, then from
+/// `cells_at` two ints per dual cell, then from `triangles_at` the triangles; InputError (naming
+/// `backend`) past 32-bit offsets.
+struct MeshBufferLayout {
+    std::int64_t cells_at = 0, triangles_at = 0, floats = 0;
+};
+MeshBufferLayout mesh_buffer_layout(std::int64_t fill_values, std::int64_t dual_cells,
+                                    std::int64_t triangles, const std::string& backend);
+
+/// The soup from its buffer as the extractions write it: per dual cell two ints (by their
+/// bits), then the triangles.
+MeshSoup decode_mesh_soup(std::span<const float> floats, std::int64_t dual_cells,
+                          std::int64_t triangles);
+
 /// The literal syntax the #defines are written in.
 enum class ShaderDialect { opencl_c, glsl };
 

@@ -46,14 +46,9 @@ ClMesh::ClMesh(ClContext& context, const glm::ivec3& cells, const ClBuffer& valu
 
     // Level 0: one count per sub-cell; then sums of 8 up to a single entry.
     const std::int64_t sub = std::int64_t(refine) * refine * refine;
-    std::vector<std::int64_t> size = {dual_cells() * sub};
-    std::vector<std::int64_t> at = {0};
-    std::int64_t sums = 0;
-    do {
-        at.push_back(sums);
-        size.push_back((size.back() + 7) / 8);
-        sums += size.back();
-    } while (size.back() > 1);
+    const PyramidLayout pyramid = pyramid_layout(dual_cells() * sub);
+    const std::vector<std::int64_t>&size = pyramid.size, &at = pyramid.at;
+    const std::int64_t sums = pyramid.sums;
     levels_ = int(size.size());
     base_ = context_.allocate(std::size_t(size[0]), "the mesh's sub-cell counts");
     sums_ = context_.allocate(std::size_t(sums) * sizeof(std::uint32_t), "the mesh's pyramid");
@@ -139,22 +134,10 @@ MeshSoup extract_mesh_soup(ClContext& context, const glm::ivec3& cells,
     soup.seconds = mesh.pyramid_seconds() + watch.seconds();
     std::vector<float> host(static_cast<std::size_t>(floats));
     context.read(out, host.data(), host.size() * sizeof(float));
-    soup.first.resize(std::size_t(dual));
-    soup.count.resize(std::size_t(dual));
-    for (std::int64_t d = 0; d < dual; ++d) {
-        std::memcpy(&soup.first[std::size_t(d)], &host[std::size_t(2 * d)], 4);
-        std::memcpy(&soup.count[std::size_t(d)], &host[std::size_t(2 * d + 1)], 4);
-    }
-    soup.positions.resize(std::size_t(3 * triangles));
-    soup.normals.resize(std::size_t(3 * triangles));
-    for (std::int64_t t = 0; t < triangles; ++t) {
-        const float* f = host.data() + 2 * dual + mesh_triangle_floats * t;
-        for (int r = 0; r < 3; ++r) {
-            soup.positions[std::size_t(3 * t + r)] = {f[3 * r], f[3 * r + 1], f[3 * r + 2]};
-            soup.normals[std::size_t(3 * t + r)] = {f[9 + 3 * r], f[10 + 3 * r], f[11 + 3 * r]};
-        }
-    }
-    return soup;
+    MeshSoup decoded = decode_mesh_soup(host, dual, triangles);
+    decoded.centre_vertices = soup.centre_vertices;
+    decoded.seconds = soup.seconds;
+    return decoded;
 }
 
 }  // namespace gpu

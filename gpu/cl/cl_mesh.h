@@ -10,11 +10,9 @@
 
 #include "common/render_settings.h"  // NormalMode
 #include "gpu/cl/opencl_adapter.h"
+#include "gpu/trace_host.h"  // mesh_triangle_floats, MeshSoup
 
 namespace lbmtrace::gpu {
-
-/// Floats per triangle in the soup: 3 positions, then 3 unit outward vertex normals (cells).
-inline constexpr int mesh_triangle_floats = 18;
 
 /// One extraction: the pyramid is built by the constructor (so the triangle count is known
 /// before the caller allocates the output), the triangles are written by write().
@@ -50,17 +48,6 @@ class ClMesh {
     int levels_ = 0;
     std::int64_t triangles_ = 0;
     double pyramid_seconds_ = 0;
-};
-
-/// A host copy of an extraction, for tests.
-struct MeshSoup {
-    std::vector<std::int32_t> first, count;  ///< per dual cell
-    std::vector<glm::vec3> positions;        ///< 3 per triangle
-    std::vector<glm::vec3> normals;          ///< 3 per triangle
-    std::int64_t centre_vertices = 0;
-    double seconds = 0;  ///< the extraction (pyramid and triangles), the compile excluded
-
-    std::size_t triangles() const { return positions.size() / 3; }
 };
 
 /// Extracts on `context` and reads the result back.

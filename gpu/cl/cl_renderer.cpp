@@ -102,19 +102,13 @@ ClRenderer::ClRenderer(const RenderSettings& settings, std::span<const float> va
         ClBuffer fill =
             m.upload(std::vector<float>(values.begin(), values.end()), "the fill levels");
         ClMesh mesh(m.context, cells, fill, s.tracer.iso, s.tracer.mesh_refine, s.tracer.normals);
-        const std::int64_t cells_at = std::int64_t(values.size());
-        const std::int64_t triangles_at = cells_at + 2 * mesh.dual_cells();
-        const std::int64_t floats = triangles_at + mesh_triangle_floats * mesh.triangles();
-        if (floats > std::numeric_limits<std::int32_t>::max())
-            throw InputError(
-                fmt::format("the OpenCL mesh of {} triangles is too large for 32-bit "
-                            "offsets",
-                            mesh.triangles()));
-        m.volume =
-            m.context.allocate(std::size_t(floats) * sizeof(float), "the fill levels and the mesh");
+        const MeshBufferLayout layout = mesh_buffer_layout(
+            std::int64_t(values.size()), mesh.dual_cells(), mesh.triangles(), "OpenCL");
+        m.volume = m.context.allocate(std::size_t(layout.floats) * sizeof(float),
+                                      "the fill levels and the mesh");
         m.context.write(m.volume, values.data(), values.size() * sizeof(float));
-        mesh.write(m.volume, cells_at, triangles_at);
-        m.scene.mesh_at = cells_at;
+        mesh.write(m.volume, layout.cells_at, layout.triangles_at);
+        m.scene.mesh_at = layout.cells_at;
         m.scene.mesh_triangles = mesh.triangles();
         m.mesh_compile_seconds = mesh.compile_seconds();
     } else {

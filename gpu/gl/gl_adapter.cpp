@@ -392,6 +392,11 @@ void GlContext::uniform(const GlProgram& program, int location, std::int32_t val
     check_gl(fmt::format("{}: setting uniform {}", program.name_, location));
 }
 
+void GlContext::uniform(const GlProgram& program, int location, std::uint32_t value) {
+    glProgramUniform1ui(program.impl_->name, location, value);
+    check_gl(fmt::format("{}: setting uniform {}", program.name_, location));
+}
+
 void GlContext::uniform(const GlProgram& program, int location, std::int64_t value) {
     if (!impl_->info.int64) {
         throw std::runtime_error(

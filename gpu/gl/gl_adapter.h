@@ -86,6 +86,7 @@ class GlContext {
     /// Binds `buffer` to the SSBO binding point `binding` for the runs that follow.
     void bind(const GlBuffer& buffer, int binding);
     void uniform(const GlProgram& program, int location, std::int32_t value);
+    void uniform(const GlProgram& program, int location, std::uint32_t value);
     void uniform(const GlProgram& program, int location, std::int64_t value);
     /// Dispatches `groups` work groups of `program` and orders its writes before later reads.
     void run(const GlProgram& program, const std::array<unsigned, 3>& groups);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdlib>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 
@@ -11,6 +12,7 @@
 #include "common/camera.h"
 #include "common/errors.h"
 #include "common/timing.h"
+#include "gpu/gl/gl_mesh.h"
 #include "gpu/gl/gl_shaders.h"
 #include "gpu/trace_host.h"
 
@@ -140,15 +142,29 @@ void GlRenderer::Impl::build_photon_map() {
 
 GlRenderer::GlRenderer(const RenderSettings& settings, std::span<const float> values,
                        const std::string& device, bool reverse_photons) {
-    if (settings.tracer.method == SurfaceMethod::mesh && !values.empty()) {
-        throw InputError(
-            "--backend gl --method mesh: the GL HistoPyramid extraction is not built yet; use "
-            "--backend opencl or reference for the mesh method");
-    }
     impl_ = std::make_unique<Impl>(settings, device, reverse_photons);
     Impl& m = *impl_;
     const RenderSettings& s = m.settings;
     m.scene = prepare_trace_scene(s, values, "GL");
+    // The liquid's buffer: the fill levels, then for the mesh method its triangles by dual cell
+    // (shaders/trace/mesh_intersect.glsl), extracted by the GL HistoPyramid into it (gl_mesh.h),
+    // before the tracer's defines, which say where the mesh is.
+    if (m.scene.liquid && s.tracer.method == SurfaceMethod::mesh) {
+        const GlBuffer fill = m.upload(values, "the fill levels");
+        GlMesh mesh(m.context, s.volume.cells, fill, s.tracer.iso, s.tracer.mesh_refine,
+                    s.tracer.normals);
+        const MeshBufferLayout layout = mesh_buffer_layout(
+            std::int64_t(values.size()), mesh.dual_cells(), mesh.triangles(), "GL");
+        m.volume = m.context.allocate(std::size_t(layout.floats) * sizeof(float),
+                                      "the fill levels and the mesh");
+        m.context.write(m.volume, values.data(), values.size() * sizeof(float));
+        mesh.write(m.volume, layout.cells_at, layout.triangles_at);
+        m.scene.mesh_at = layout.cells_at;
+        m.scene.mesh_triangles = mesh.triangles();
+        m.compile_seconds += mesh.compile_seconds();
+    } else {
+        m.volume = m.upload(values, "the fill levels");
+    }
     const char* float_only = std::getenv("LBMTRACE_GL_FLOAT_ONLY");
     const bool force_float = float_only && *float_only && std::string(float_only) != "0";
     m.guard = m.context.info().renderer.find("llvmpipe") != std::string::npos;
@@ -162,7 +178,6 @@ GlRenderer::GlRenderer(const RenderSettings& settings, std::span<const float> va
                         : std::string()) +
                trace_defines(s, m.camera, m.scene, ShaderDialect::glsl);
 
-    m.volume = m.upload(values, "the fill levels");
     const glm::ivec3 blocks = m.scene.blocks;
     m.ranges = m.context.allocate(std::size_t(blocks.x) * blocks.y * blocks.z * 2 * sizeof(float),
                                   "the min/max grid");

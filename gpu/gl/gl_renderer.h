@@ -4,9 +4,10 @@
 // settings and fill levels, one invocation per pixel; the photon map traced and splatted with
 // integer atomics; one sample's path as ray_log.h events, recorded by the tracer shader itself.
 //
-// What it covers: methods trace and cast (the mesh method needs the GL HistoPyramid extraction,
-// not built yet: InputError), gradient and smooth normals, point and directional lights, boxes,
-// absorption, the environment map and the caustic map. Precision as the OpenCL port's: the walk,
+// What it covers: methods trace, cast and mesh (the mesh is the GL port's own marching cubes,
+// gl_mesh.h, extracted in compute shaders by dual cell and traced there, as the OpenCL port
+// does), gradient and smooth normals, point and directional lights, boxes, absorption, the
+// environment map and the caustic map. Precision as the OpenCL port's: the walk,
 // roots, normals and optics in float, positions between bounces in double (GLSL 4.50 has
 // doubles); LBMTRACE_GL_FLOAT_ONLY=1 in the environment takes the float path.
 //
@@ -31,10 +32,10 @@ namespace lbmtrace::gpu {
 class GlRenderer {
   public:
     /// `volume`: the fill levels of settings.volume.cells, x fastest (empty: no liquid).
-    /// `device` as for GlContext. Throws InputError for a volume of the wrong size, the mesh
-    /// method or no usable context, std::runtime_error with the named log when a shader does not
-    /// compile. `reverse_photons`: invocation k traces photon N - 1 - k (the test that the map
-    /// does not depend on the order in which photons arrive).
+    /// `device` as for GlContext. Throws InputError for a volume of the wrong size or no usable
+    /// context, std::runtime_error with the named log when a shader does not compile.
+    /// `reverse_photons`: invocation k traces photon N - 1 - k (the test that the map does not
+    /// depend on the order in which photons arrive).
     GlRenderer(const RenderSettings& settings, std::span<const float> volume,
                const std::string& device = "", bool reverse_photons = false);
     ~GlRenderer();

@@ -27,6 +27,10 @@ constexpr const char* trace_entries[] = {"build_min_max.comp", "trace_frame.comp
                                          "record_ray.comp", "trace_photons.comp",
                                          "record_photons.comp"};
 
+constexpr const char* mesh_entries[] = {"mesh/count_triangles.comp", "mesh/sum_base.comp",
+                                        "mesh/sum_level.comp", "mesh/dual_cell_ranges.comp",
+                                        "mesh/write_triangles.comp"};
+
 const ShaderFile& embedded(std::string_view path) {
     for (const ShaderFile& file : gl_shader_files()) {
         if (path == file.path) return file;
@@ -51,6 +55,15 @@ std::vector<GlSource> gl_trace_program(std::string_view entry) {
     }
     sources.push_back({fmt::format("gpu/gl/shaders/{}", entry), embedded(entry).text});
     return sources;
+}
+
+std::vector<GlSource> gl_mesh_program(std::string_view entry) {
+    return {{"gpu/gl/shaders/mesh/mesh.glsl", embedded("mesh/mesh.glsl").text},
+            {fmt::format("gpu/gl/shaders/{}", entry), embedded(entry).text}};
+}
+
+std::span<const char* const> gl_mesh_entries() {
+    return mesh_entries;
 }
 
 std::string gl_trace_header() {

@@ -31,6 +31,13 @@ std::span<const char* const> gl_trace_entries();
 /// "gpu/gl/shaders/<path>" for compile errors; std::logic_error if a file is not embedded.
 std::vector<GlSource> gl_trace_program(std::string_view entry);
 
+/// The sources of the marching cubes program ending in `entry` (under gpu/gl/shaders/, e.g.
+/// "mesh/count_triangles.comp"): mesh/mesh.glsl, then the entry.
+std::vector<GlSource> gl_mesh_program(std::string_view entry);
+
+/// The mesh program's entries, in the order they run.
+std::span<const char* const> gl_mesh_entries();
+
 /// The `#version` line and extensions every tracer entry starts with (the defines follow).
 std::string gl_trace_header();
 

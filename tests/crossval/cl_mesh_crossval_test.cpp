@@ -1,4 +1,5 @@
-// The port's marching cubes on the device (gpu/cl/cl_mesh.h, mesh.cl) against the reference's
+// The ports' marching cubes on the device (gpu/cl/cl_mesh.h, mesh.cl; gpu/gl/gl_mesh.h,
+// shaders/mesh/) against the reference's
 // (reference/render/marching_cubes.h), on the same float volumes:
 // - a sphere, two spheres a fraction of a cell apart, a drop_splash-like field (pool, drop,
 //   droplets) and random values on a small grid (ambiguous faces, loop-centre vertices), for
@@ -10,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <random>
 #include <string>
 #include <vector>
@@ -19,6 +21,7 @@
 
 #include "gpu/cl/cl_mesh.h"
 #include "gpu/cl/opencl_adapter.h"
+#include "gpu/gl/gl_mesh.h"
 #include "reference/render/marching_cubes.h"
 
 namespace lbmtrace {
@@ -99,12 +102,14 @@ struct Comparison {
     std::size_t reference_centres = 0;
 };
 
-Comparison compare(ClContext& context, const Volume<float>& volume, int refine,
+/// A port's extraction of a volume at iso 0.5.
+using Extract = std::function<gpu::MeshSoup(const Volume<float>&, int refine, NormalMode)>;
+
+Comparison compare(const Extract& extract, const Volume<float>& volume, int refine,
                    NormalMode normals) {
     render::MarchingCubesStats stats;
     const render::TriangleMesh ref = render::marching_cubes(volume, {0.5, refine, normals}, &stats);
-    const gpu::MeshSoup soup =
-        gpu::extract_mesh_soup(context, volume.cells(), volume.values(), 0.5, refine, normals);
+    const gpu::MeshSoup soup = extract(volume, refine, normals);
     Comparison out;
     out.port = soup.triangles();
     out.reference = ref.triangles.size();
@@ -185,21 +190,21 @@ Comparison compare(ClContext& context, const Volume<float>& volume, int refine,
     return out;
 }
 
-TEST(ClMeshCrossval, MatchesTheReferenceTriangleForTriangle) {
-    ClContext context("");
+/// Every field, refine and normal mode through `extract` against the reference.
+void check_every_field(const Extract& extract, const char* backend) {
     std::size_t centres = 0;
     double worst_vertex = 0, worst_normal = 0;
     for (const Field& field : fields())
         for (const int refine : {1, 2, 4})
             for (const NormalMode normals : {NormalMode::smooth, NormalMode::gradient}) {
-                const Comparison c = compare(context, field.volume, refine, normals);
+                const Comparison c = compare(extract, field.volume, refine, normals);
                 std::printf(
-                    "%-12s refine %d %-8s: %7zu triangles (reference %7zu), unmatched %zu, "
+                    "%s %-12s refine %d %-8s: %7zu triangles (reference %7zu), unmatched %zu, "
                     "centre vertices %lld (reference %zu); max vertex error %.2e (bound %.0e), "
                     "max normal error %.2e (bound %.0e)\n",
-                    field.name.c_str(), refine, normal_mode_name(normals), c.port, c.reference,
-                    c.unmatched, (long long)c.port_centres, c.reference_centres, c.vertex_error,
-                    vertex_bound, c.normal_error, normal_bound);
+                    backend, field.name.c_str(), refine, normal_mode_name(normals), c.port,
+                    c.reference, c.unmatched, (long long)c.port_centres, c.reference_centres,
+                    c.vertex_error, vertex_bound, c.normal_error, normal_bound);
                 const std::string what = field.name + " refine " + std::to_string(refine) + " " +
                                          normal_mode_name(normals);
                 EXPECT_GT(c.port, 0u) << what;
@@ -219,9 +224,28 @@ TEST(ClMeshCrossval, MatchesTheReferenceTriangleForTriangle) {
                 worst_normal = std::max(worst_normal, c.normal_error);
             }
     std::printf(
-        "all fields: max vertex error %.2e cells (bound %.0e), max normal error %.2e (bound "
+        "%s, all fields: max vertex error %.2e cells (bound %.0e), max normal error %.2e (bound "
         "%.0e), %zu centre vertices matched\n",
-        worst_vertex, vertex_bound, worst_normal, normal_bound, centres);
+        backend, worst_vertex, vertex_bound, worst_normal, normal_bound, centres);
+}
+
+TEST(ClMeshCrossval, MatchesTheReferenceTriangleForTriangle) {
+    ClContext context("");
+    check_every_field(
+        [&](const Volume<float>& v, int refine, NormalMode normals) {
+            return gpu::extract_mesh_soup(context, v.cells(), v.values(), 0.5, refine, normals);
+        },
+        "OpenCL");
+}
+
+// The GL port's HistoPyramid (gpu/gl/gl_mesh.h, shaders/mesh/), the same checks and bounds.
+TEST(GlMeshCrossval, MatchesTheReferenceTriangleForTriangle) {
+    GlContext context("");
+    check_every_field(
+        [&](const Volume<float>& v, int refine, NormalMode normals) {
+            return gpu::extract_gl_mesh_soup(context, v.cells(), v.values(), 0.5, refine, normals);
+        },
+        "GL");
 }
 
 }  // namespace

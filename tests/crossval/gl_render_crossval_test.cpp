@@ -1,9 +1,8 @@
 // The GL renderer (gpu/gl/gl_renderer.h, compute shaders on Mesa's llvmpipe in CI) against the CPU
 // reference, with the checks and bounds the OpenCL port passes (gpu_render_checks.h): both are
 // float implementations of the same specification, written apart from the reference:
-// - every golden trace, cast and look frame, rendered by GL from the golden's stored volume,
-//   against the golden EXR (`lbmtrace golden --check --backend gl`; mesh frames are skipped until
-//   the GL HistoPyramid exists, and the command says so);
+// - every golden frame (trace, cast, mesh, look), rendered by GL from the golden's stored
+//   volume, against the golden EXR (`lbmtrace golden --check --backend gl`);
 // - the shader's photons against the reference's in float, path by path for a sample, and the
 //   two caustic maps texel by texel; the map bitwise the same when the invocations take the
 //   photons in reverse (integer atomics);

@@ -116,6 +116,27 @@ TEST_F(GlShadersOffline, EveryEntryCompilesForEveryVariant) {
     std::printf("%d entry/variant pairs compiled with glslangValidator\n", compiled);
 }
 
+TEST_F(GlShadersOffline, EveryMeshEntryCompilesForEveryRefinementAndNormalMode) {
+    int compiled = 0;
+    for (const int refine : {1, 2, 4})
+        for (const int smooth : {0, 1})
+            for (const char* entry : gpu::gl_mesh_entries()) {
+                const std::string header =
+                    gpu::gl_trace_header() +
+                    "#define NX 16\n#define NY 12\n#define NZ 9\n#define ISO (5.0e-01f)\n" +
+                    "#define REFINE " + std::to_string(refine) + "\n#define NORMALS_SMOOTH " +
+                    std::to_string(smooth) + "\n";
+                std::vector<GlSource> sources{{std::string(entry) + " (header)", header}};
+                for (const GlSource& part : gpu::gl_mesh_program(entry)) sources.push_back(part);
+                const test::CommandResult r = validate(sources, directory_ / "mesh_check.comp");
+                EXPECT_EQ(r.status, 0)
+                    << entry << " refine " << refine << " smooth " << smooth << ":\n"
+                    << r.output;
+                compiled += r.status == 0;
+            }
+    std::printf("%d mesh entry/variant pairs compiled with glslangValidator\n", compiled);
+}
+
 TEST_F(GlShadersOffline, ASyntaxErrorNamesThePartAndItsLine) {
     const std::vector<GlSource> sources =
         program(variants[0], "trace_frame.comp", "this is not GLSL;\n");

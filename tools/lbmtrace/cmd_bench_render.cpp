@@ -90,10 +90,6 @@ void bench_gpu(const Scene& scene, const RenderSettings& settings, const Snapsho
         gl ? 11 : 4, gl ? "GL" : "OpenCL", cl_rays / 1e6, ref_rays / 1e6, cl_rays / ref_rays,
         cl_rays >= 0.5 * ref_rays ? "met" : "NOT met", cl_rays / float_rays);
 
-    if (gl) {
-        fmt::print("  extraction: the GL HistoPyramid is not built yet (issue 11)\n");
-        return;
-    }
     // The port's HistoPyramid extraction beside the reference's marching cubes on the same
     // volume (the port's kernel compile is excluded: one more run than asked, the first dropped).
     for (const int refine : {1, 2, 4}) {
@@ -106,15 +102,19 @@ void bench_gpu(const Scene& scene, const RenderSettings& settings, const Snapsho
             reference_triangles = render::marching_cubes(volume, mc, &stats).triangles.size();
             reference_seconds.push_back(stats.extract_seconds);
         }
-        OpenClExtraction port = time_opencl_extraction(volume.cells(), volume.values(), mc.iso,
-                                                       refine, mc.normals, o.device, o.repeats + 1);
+        GpuExtraction port =
+            gl ? time_gl_extraction(volume.cells(), volume.values(), mc.iso, refine, mc.normals,
+                                    o.device, o.repeats + 1)
+               : time_opencl_extraction(volume.cells(), volume.values(), mc.iso, refine, mc.normals,
+                                        o.device, o.repeats + 1);
         port.run_seconds.erase(port.run_seconds.begin());
         const double ref_ms = median(reference_seconds) * 1e3;
         const double port_ms = median(port.run_seconds) * 1e3;
         fmt::print(
-            "  extraction refine {}: opencl HistoPyramid {:.1f} ms ({} triangles), reference "
+            "  extraction refine {}: {} HistoPyramid {:.1f} ms ({} triangles), reference "
             "marching cubes {:.1f} ms ({} triangles); port / reference {:.2f}x{}\n",
-            refine, port_ms, port.triangles, ref_ms, reference_triangles, port_ms / ref_ms,
+            refine, o.backend, port_ms, port.triangles, ref_ms, reference_triangles,
+            port_ms / ref_ms,
             port.triangles == reference_triangles ? "" : " (TRIANGLE COUNTS DIFFER)");
     }
 }

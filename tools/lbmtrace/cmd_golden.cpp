@@ -250,10 +250,9 @@ json read_meta(const fs::path& file) {
     }
 }
 
-/// Whether every frame of one scene passes; prints a line per frame. Frames the backend cannot
-/// render (mesh on GL) are counted in `skipped`.
+/// Whether every frame of one scene passes; prints a line per frame.
 bool check_scene(const GoldenScene& golden, const fs::path& dir, const GoldenOptions& o,
-                 const GlobalOptions& g, int& skipped) {
+                 const GlobalOptions& g) {
     const Scene scene = load_scene(dir / "scene.json");
     const fs::path meta_file = dir / "meta.json";
     const json meta = read_meta(meta_file);
@@ -279,13 +278,6 @@ bool check_scene(const GoldenScene& golden, const fs::path& dir, const GoldenOpt
             // the same specification (gpu/trace_host.h), written apart from the reference.
             const bool opencl = o.backend != "reference";
             const std::string on = o.backend == "gl" ? " on GL" : " on OpenCL";
-            if (o.backend == "gl" && kind.method == SurfaceMethod::mesh) {
-                ++skipped;
-                if (!g.quiet)
-                    fmt::print("{} {}{}: skipped (the GL HistoPyramid mesh is not built yet)\n",
-                               golden.name, frame.at("file").get<std::string>(), on);
-                continue;
-            }
             Image image;
             double seconds = 0.0;
             std::string extra;
@@ -377,7 +369,6 @@ int run_golden(const GoldenOptions& o, const GlobalOptions& g) {
             "golden --update: the goldens are the reference's (no --backend opencl or gl)");
     const std::vector<GoldenScene> scenes = chosen_scenes(o);
     bool all = true;
-    int skipped = 0;
     Stopwatch total;
     for (const GoldenScene& scene : scenes) {
         const fs::path dir = fs::path(o.dir) / scene.name;
@@ -390,17 +381,14 @@ int run_golden(const GoldenOptions& o, const GlobalOptions& g) {
         if (o.update) {
             update_scene(scene, dir, g);
         } else {
-            all = check_scene(scene, dir, o, g, skipped) && all;
+            all = check_scene(scene, dir, o, g) && all;
         }
     }
     if (o.check) {
         fmt::print(
-            "golden --check: {} scenes in {:.1f} s: {}{}\n", scenes.size(), total.seconds(),
+            "golden --check: {} scenes in {:.1f} s: {}\n", scenes.size(), total.seconds(),
             all ? (o.backend == "reference" ? "all volumes and frames pass" : "all frames pass")
-                : "FAILED",
-            skipped
-                ? fmt::format(" ({} mesh frames skipped: the GL mesh is not built yet)", skipped)
-                : std::string());
+                : "FAILED");
     }
     return all ? 0 : 1;
 }
@@ -419,7 +407,7 @@ void register_golden(CLI::App& app, const GlobalOptions& global, CommandAction& 
     sub->add_option("--backend", o->backend,
                     "--check with opencl or gl: compare the GPU renderer's frames (RMSE within 2x "
                     "the frame's noise floor, 16x with caustics and no flips in the floor, mesh "
-                    "10x measured (OpenCL only; GL skips mesh frames); 0.4% of pixels over 0.05)")
+                    "10x measured on PoCL; 0.4% of pixels over 0.05)")
         ->check(CLI::IsMember({"reference", "opencl", "gl"}));
     sub->add_option("--device", o->device,
                     "opencl: device index or name substring; gl: EGL device index or "

@@ -12,6 +12,7 @@
 #include "gpu/cl/cl_renderer.h"
 #endif
 #if LBMTRACE_WITH_GL
+#include "gpu/gl/gl_mesh.h"
 #include "gpu/gl/gl_renderer.h"
 #endif
 
@@ -114,12 +115,34 @@ GpuFrame render_gpu_frame(const std::string& backend, const RenderSettings& sett
     throw std::logic_error("render_gpu_frame: backend " + backend);
 }
 
-OpenClExtraction time_opencl_extraction(const glm::ivec3& cells, std::span<const float> values,
-                                        double iso, int refine, NormalMode normals,
-                                        const std::string& device, int runs) {
+GpuExtraction time_gl_extraction([[maybe_unused]] const glm::ivec3& cells,
+                                 [[maybe_unused]] std::span<const float> values,
+                                 [[maybe_unused]] double iso, [[maybe_unused]] int refine,
+                                 [[maybe_unused]] NormalMode normals,
+                                 [[maybe_unused]] const std::string& device,
+                                 [[maybe_unused]] int runs) {
+#if LBMTRACE_WITH_GL
+    GlContext context(device);
+    GpuExtraction out;
+    out.device = context.info().renderer;
+    for (int run = 0; run < std::max(1, runs); ++run) {
+        const gpu::MeshSoup soup =
+            gpu::extract_gl_mesh_soup(context, cells, values, iso, refine, normals);
+        out.run_seconds.push_back(soup.seconds);
+        out.triangles = soup.triangles();
+    }
+    return out;
+#else
+    throw_no_gl();
+#endif
+}
+
+GpuExtraction time_opencl_extraction(const glm::ivec3& cells, std::span<const float> values,
+                                     double iso, int refine, NormalMode normals,
+                                     const std::string& device, int runs) {
 #if LBMTRACE_WITH_OPENCL
     ClContext context(device);
-    OpenClExtraction out;
+    GpuExtraction out;
     out.device = context.device().device;
     for (int run = 0; run < std::max(1, runs); ++run) {
         const gpu::MeshSoup soup =

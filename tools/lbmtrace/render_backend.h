@@ -57,14 +57,19 @@ GpuFrame render_gpu_frame(const std::string& backend, const RenderSettings& sett
 /// The OpenCL HistoPyramid extraction of `values` at `iso`, `runs` times (>= 1) on one context:
 /// each run's seconds (the kernel compile excluded) and the triangles of the last. InputError
 /// when this build has no OpenCL.
-struct OpenClExtraction {
+struct GpuExtraction {
     std::string device;
     std::vector<double> run_seconds;
     std::size_t triangles = 0;
 };
-OpenClExtraction time_opencl_extraction(const glm::ivec3& cells, std::span<const float> values,
-                                        double iso, int refine, NormalMode normals,
-                                        const std::string& device, int runs);
+GpuExtraction time_opencl_extraction(const glm::ivec3& cells, std::span<const float> values,
+                                     double iso, int refine, NormalMode normals,
+                                     const std::string& device, int runs);
+
+/// The same for the GL HistoPyramid (gpu/gl/gl_mesh.h). InputError when this build has no GL.
+GpuExtraction time_gl_extraction(const glm::ivec3& cells, std::span<const float> values, double iso,
+                                 int refine, NormalMode normals, const std::string& device,
+                                 int runs);
 
 /// `ray --backend both` and the crossval compare t to this many cells (issue 4).
 inline constexpr double ray_log_t_tolerance_cells = 1e-4;

@@ -1,0 +1,24 @@
+// count_triangles (mesh.cl): one invocation per dual cell, over (DX, DY, DZ): the triangle
+// counts of its sub-cells, one uint each in `base` (the CL's uchar).
+// Dispatch ceil(DX / 4) x ceil(DY / 4) x ceil(DZ / 4) groups; the CL's global size is exactly
+// (DX, DY, DZ), so the guard below is new here.
+layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
+
+void main() {
+    const ivec3 cell = ivec3(gl_GlobalInvocationID);
+    if (cell.x >= DX || cell.y >= DY || cell.z >= DZ) return;
+    const int d = cell.x + DX * (cell.y + DY * cell.z);
+    float c[8];
+    mesh_dual_corners(cell - 1, c);
+    const int64_t out_at = int64_t(d) * SUB;  // the CL's `out` pointer: base + d SUB
+    if (!mesh_crosses(c)) {
+        for (int s = 0; s < SUB; ++s) base[uint(out_at + s)] = 0u;
+        return;
+    }
+    for (int s = 0; s < SUB; ++s) {
+        float w[8];
+        mesh_sub_cell_corners(c, ivec3(s % REFINE, (s / REFINE) % REFINE, s / (REFINE * REFINE)),
+                              w);
+        base[uint(out_at + s)] = uint(mesh_cube_triangles(w));
+    }
+}

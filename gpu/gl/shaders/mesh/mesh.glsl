@@ -1,0 +1,371 @@
+// Marching cubes on the device as a HistoPyramid: the GLSL 4.50 translation of the library part
+// of gpu/cl/kernels/mesh.cl (everything before its kernels), the same operations in the same
+// order. See mesh.cl's header for the method and README.md here for every difference.
+//
+// The host prepends "#version 450", "#extension GL_ARB_gpu_shader_int64 : enable" and the defines
+// of cl_mesh.cpp: NX NY NZ ISO REFINE NORMALS_SMOOTH; the entry follows this file.
+//
+// Names: the CL's functions and tables carry a mesh_ / MESH_ prefix here (mesh_dual_corners is
+// dual_corners, MESH_EDGE_LOWER is EDGE_LOWER, ...), so that this file can someday be joined
+// with the tracer's parts (which have their own dual_corners, dot3, cl_fmin). The derived
+// macros keep the CL's names.
+//
+// Unfused arithmetic: the CL has `#pragma OPENCL FP_CONTRACT OFF`; every float value computed
+// here is held in a `precise` variable (no fma, no reassociation).
+
+#define DX (NX + 1)
+#define DY (NY + 1)
+#define DZ (NZ + 1)
+#define DUAL_CELLS (DX * DY * DZ)
+#define SUB (REFINE * REFINE * REFINE)
+#define SAMPLES ((REFINE + 1) * (REFINE + 1) * (REFINE + 1))
+/// Enough triangles for any sub-cell: its loops use each of the 12 edges at most once, and a
+/// loop of m edges makes m - 2 triangles, or m around a centre.
+#define MAX_CUBE_TRIANGLES 12
+
+// ---- buffers (std430) ---------------------------------------------------------------------
+// The CL's kernel pointer arguments; GLSL has no pointers, so the functions read these.
+
+layout(std430, binding = 0) readonly buffer MeshVolume { float volume_values[]; };  // v
+// One uint per sub-cell (the CL's uchar buffer `base`: same indices, same values 0..12).
+layout(std430, binding = 1) buffer MeshBase { uint base[]; };
+layout(std430, binding = 2) buffer MeshSums { uint sums[]; };
+layout(std430, binding = 3) readonly buffer MeshLevelAt { int64_t level_at[]; };
+layout(std430, binding = 4) readonly buffer MeshLevelSize { int64_t level_size[]; };
+layout(std430, binding = 5) buffer MeshOut { float mesh_out[]; };  // out
+layout(std430, binding = 6) buffer MeshCentres { uint centres[]; };
+
+// ---- tables -------------------------------------------------------------------------------
+// Corner n at (n & 1, (n >> 1) & 1, n >> 2). Edge e runs along axis e / 4 from EDGE_LOWER[e]
+// (that axis's bit clear) to the corner with the bit set.
+const int MESH_EDGE_LOWER[12] = int[12](0, 2, 4, 6, 0, 1, 4, 5, 0, 1, 2, 3);
+// The faces -x, +x, -y, +y, -z, +z, corners counter-clockwise seen from outside the cube
+// (the CL's [6][4], flattened: face f's corner k at 4 f + k).
+const int MESH_FACE_CORNERS[24] =
+    int[24](0, 4, 6, 2, 1, 3, 7, 5, 0, 1, 5, 4, 2, 6, 7, 3, 0, 2, 3, 1, 4, 5, 7, 6);
+// Face edge k joins face corners k and k + 1 (flattened as above).
+const int MESH_FACE_EDGES[24] =
+    int[24](8, 6, 10, 4, 5, 11, 7, 9, 0, 9, 2, 8, 10, 3, 11, 1, 4, 1, 5, 0, 2, 7, 3, 6);
+// Each face's corners in ascending index order: what the CL's insertion sort of FACE_CORNERS[f]
+// yields (a constant, so a table here; the same corners in the same order).
+const int MESH_FACE_SORTED[24] =
+    int[24](0, 2, 4, 6, 1, 3, 5, 7, 0, 1, 4, 5, 2, 3, 6, 7, 0, 1, 2, 3, 4, 5, 6, 7);
+// Bit b of SHARE_FACE[a]: edges a and b lie on a common face (a on itself included).
+const int MESH_SHARE_FACE[12] =
+    int[12](0x337, 0xc3b, 0x3cd, 0xcce, 0x573, 0xab3, 0x5dc, 0xaec, 0x755, 0xba5, 0xd5a, 0xeaa);
+
+// ---- helpers ------------------------------------------------------------------------------
+
+// OpenCL's fmin/fmax: GLSL's min/max are undefined for a NaN operand, OpenCL's return the
+// other operand.
+float mesh_fmin(float a, float b) {
+    return (b < a || isnan(a)) ? b : a;
+}
+
+float mesh_fmax(float a, float b) {
+    return (b > a || isnan(a)) ? b : a;
+}
+
+// ---- the field ----------------------------------------------------------------------------
+
+float mesh_cell_value(int i, int j, int k) {
+    if (i < 0 || j < 0 || k < 0 || i >= NX || j >= NY || k >= NZ) return 0.0f;
+    return volume_values[i + NX * (j + NY * k)];
+}
+
+#define MESH_DUAL_CORNER(n) \
+    corners[n] = mesh_cell_value(c.x + ((n) & 1), c.y + (((n) >> 1) & 1), c.z + ((n) >> 2))
+
+void mesh_dual_corners(ivec3 c, out float corners[8]) {
+    if (c.x >= 0 && c.y >= 0 && c.z >= 0 && c.x + 1 < NX && c.y + 1 < NY && c.z + 1 < NZ) {
+        // Inside the domain: no bounds tests.
+        const int p = c.x + NX * (c.y + NY * c.z);
+        corners[0] = volume_values[p];
+        corners[1] = volume_values[p + 1];
+        corners[2] = volume_values[p + NX];
+        corners[3] = volume_values[p + NX + 1];
+        corners[4] = volume_values[p + NX * NY];
+        corners[5] = volume_values[p + NX * NY + 1];
+        corners[6] = volume_values[p + NX * NY + NX];
+        corners[7] = volume_values[p + NX * NY + NX + 1];
+        return;
+    }
+    MESH_DUAL_CORNER(0);
+    MESH_DUAL_CORNER(1);
+    MESH_DUAL_CORNER(2);
+    MESH_DUAL_CORNER(3);
+    MESH_DUAL_CORNER(4);
+    MESH_DUAL_CORNER(5);
+    MESH_DUAL_CORNER(6);
+    MESH_DUAL_CORNER(7);
+}
+
+// a + t (b - a), b itself at t = 1: a lattice point on a face that two dual cells share gets
+// the same bits from both (at t = 0 it is a already), so their face decisions agree.
+float mesh_lerp_exact(float a, float b, float t) {
+    precise float r = t == 1.0f ? b : a + t * (b - a);
+    return r;
+}
+
+float mesh_trilinear_exact(float c[8], float x, float y, float z) {
+    precise float c00 = mesh_lerp_exact(c[0], c[1], x), c10 = mesh_lerp_exact(c[2], c[3], x);
+    precise float c01 = mesh_lerp_exact(c[4], c[5], x), c11 = mesh_lerp_exact(c[6], c[7], x);
+    precise float r =
+        mesh_lerp_exact(mesh_lerp_exact(c00, c10, y), mesh_lerp_exact(c01, c11, y), z);
+    return r;
+}
+
+// volume.h's trilinear and normals.h's trilinear_gradient, in their order of operations.
+float mesh_trilinear(float c[8], vec3 q) {
+    precise float c00 = c[0] + q.x * (c[1] - c[0]), c10 = c[2] + q.x * (c[3] - c[2]);
+    precise float c01 = c[4] + q.x * (c[5] - c[4]), c11 = c[6] + q.x * (c[7] - c[6]);
+    precise float c0 = c00 + q.y * (c10 - c00), c1 = c01 + q.y * (c11 - c01);
+    precise float r = c0 + q.z * (c1 - c0);
+    return r;
+}
+
+vec3 mesh_trilinear_gradient(float c[8], vec3 q) {
+    precise float x = q.x, y = q.y, z = q.z;
+    precise float dx = (1 - y) * (1 - z) * (c[1] - c[0]) + y * (1 - z) * (c[3] - c[2]) +
+                       (1 - y) * z * (c[5] - c[4]) + y * z * (c[7] - c[6]);
+    precise float dy = (1 - x) * (1 - z) * (c[2] - c[0]) + x * (1 - z) * (c[3] - c[1]) +
+                       (1 - x) * z * (c[6] - c[4]) + x * z * (c[7] - c[5]);
+    precise float dz = (1 - x) * (1 - y) * (c[4] - c[0]) + x * (1 - y) * (c[5] - c[1]) +
+                       (1 - x) * y * (c[6] - c[2]) + x * y * (c[7] - c[3]);
+    return vec3(dx, dy, dz);
+}
+
+float mesh_dot3(vec3 a, vec3 b) {
+    precise float x = a.x * b.x, y = a.y * b.y, z = a.z * b.z;
+    precise float r = x + y + z;
+    return r;
+}
+
+#if NORMALS_SMOOTH
+#define MESH_CORNER_GRADIENT(n)                                                         \
+    {                                                                                   \
+        const int i = c.x + ((n) & 1), j = c.y + (((n) >> 1) & 1), k = c.z + ((n) >> 2); \
+        gx[n] = 0.5f * (mesh_cell_value(i + 1, j, k) - mesh_cell_value(i - 1, j, k));   \
+        gy[n] = 0.5f * (mesh_cell_value(i, j + 1, k) - mesh_cell_value(i, j - 1, k));   \
+        gz[n] = 0.5f * (mesh_cell_value(i, j, k + 1) - mesh_cell_value(i, j, k - 1));   \
+    }
+#endif
+
+// The outward unit normal at world point p (cells) in dual cell c; zero where the gradient is.
+vec3 mesh_surface_normal(ivec3 c, vec3 p) {
+    precise vec3 q = p - (vec3(c) + 0.5f);
+    precise vec3 g;
+#if NORMALS_SMOOTH
+    precise float gx[8], gy[8], gz[8];
+    MESH_CORNER_GRADIENT(0)
+    MESH_CORNER_GRADIENT(1)
+    MESH_CORNER_GRADIENT(2)
+    MESH_CORNER_GRADIENT(3)
+    MESH_CORNER_GRADIENT(4)
+    MESH_CORNER_GRADIENT(5)
+    MESH_CORNER_GRADIENT(6)
+    MESH_CORNER_GRADIENT(7)
+    g = vec3(mesh_trilinear(gx, q), mesh_trilinear(gy, q), mesh_trilinear(gz, q));
+#else
+    float corners[8];
+    mesh_dual_corners(c, corners);
+    g = mesh_trilinear_gradient(corners, q);
+#endif
+    precise float len = sqrt(mesh_dot3(g, g));  // the CL's `length`
+    precise vec3 n = -g / len;
+    return len > 0.0f ? n : vec3(0.0f);
+}
+
+// ---- one sub-cell -------------------------------------------------------------------------
+
+#define MESH_SUB_CORNER(n)                                                                  \
+    {                                                                                       \
+        precise float x = float(s.x + ((n) & 1)) * inv, y = float(s.y + (((n) >> 1) & 1)) * inv, \
+                      z = float(s.z + ((n) >> 2)) * inv;                                    \
+        w[n] = mesh_trilinear_exact(c, x, y, z);                                            \
+    }
+
+// The corner values of sub-cell s (x fastest) of a dual cell with corners c (the CL's `out`
+// is w: `out` is a GLSL keyword).
+void mesh_sub_cell_corners(float c[8], ivec3 s, out float w[8]) {
+    precise float inv = 1.0f / float(REFINE);
+    MESH_SUB_CORNER(0)
+    MESH_SUB_CORNER(1)
+    MESH_SUB_CORNER(2)
+    MESH_SUB_CORNER(3)
+    MESH_SUB_CORNER(4)
+    MESH_SUB_CORNER(5)
+    MESH_SUB_CORNER(6)
+    MESH_SUB_CORNER(7)
+}
+
+// Walking the corners counter-clockwise, an edge from outside to inside is where a segment
+// enters the face, the other way where one leaves; segments run entry -> exit.
+#define MESH_FACE_CROSSING(k)                  \
+    if (ins[k] != ins[((k) + 1) & 3]) {        \
+        ++crossings;                           \
+        if (ins[((k) + 1) & 3] != 0)           \
+            entry = k;                         \
+        else                                   \
+            exit = k;                          \
+    }
+
+#define MESH_SADDLE_SEGMENT(k)                                                              \
+    if (!(ins[k] != 0 || ins[((k) + 1) & 3] == 0))                                          \
+        next[MESH_FACE_EDGES[4 * f + (k)]] =                                                \
+            MESH_FACE_EDGES[4 * f + (joined ? ((k) + 3) & 3 : ((k) + 1) & 3)];
+
+// Face f of face_segments (the CL's loop body over f; `in` is ins, a GLSL keyword).
+void mesh_face_segment(int f, int inside, float w[8], inout int next[12]) {
+    int ins[4];
+    ins[0] = (inside >> MESH_FACE_CORNERS[4 * f]) & 1;
+    ins[1] = (inside >> MESH_FACE_CORNERS[4 * f + 1]) & 1;
+    ins[2] = (inside >> MESH_FACE_CORNERS[4 * f + 2]) & 1;
+    ins[3] = (inside >> MESH_FACE_CORNERS[4 * f + 3]) & 1;
+    int crossings = 0, entry = 0, exit = 0;
+    MESH_FACE_CROSSING(0)
+    MESH_FACE_CROSSING(1)
+    MESH_FACE_CROSSING(2)
+    MESH_FACE_CROSSING(3)
+    if (crossings == 2) {
+        next[MESH_FACE_EDGES[4 * f + entry]] = MESH_FACE_EDGES[4 * f + exit];
+    } else if (crossings == 4) {
+        // Inside corners on a diagonal: the asymptotic decider on the face's bilinear
+        // interpolant, its corners in ascending index order (the same order, so the same
+        // bits, in both cells that share the face).
+        const float a00 = w[MESH_FACE_SORTED[4 * f]], a10 = w[MESH_FACE_SORTED[4 * f + 1]],
+                    a01 = w[MESH_FACE_SORTED[4 * f + 2]], a11 = w[MESH_FACE_SORTED[4 * f + 3]];
+        precise float saddle = (a00 * a11 - a10 * a01) / (a00 + a11 - a10 - a01);
+        // Above ISO the inside corners join through the face's centre: each segment cuts
+        // off an outside corner (entry k to the exit before it); else each cuts off an
+        // inside corner (entry k to the exit after it).
+        const bool joined = saddle > ISO;
+        MESH_SADDLE_SEGMENT(0)
+        MESH_SADDLE_SEGMENT(1)
+        MESH_SADDLE_SEGMENT(2)
+        MESH_SADDLE_SEGMENT(3)
+    }
+}
+
+#define MESH_INSIDE_BIT(n) \
+    if (w[n] > ISO) inside |= 1 << (n);
+
+// The face segments of a cube: next[e] is the crossed edge where the segment that starts at
+// crossed edge e ends (-1: e not crossed). Inside is value > ISO. Returns the inside mask.
+int mesh_face_segments(float w[8], out int next[12]) {
+    int inside = 0;
+    MESH_INSIDE_BIT(0)
+    MESH_INSIDE_BIT(1)
+    MESH_INSIDE_BIT(2)
+    MESH_INSIDE_BIT(3)
+    MESH_INSIDE_BIT(4)
+    MESH_INSIDE_BIT(5)
+    MESH_INSIDE_BIT(6)
+    MESH_INSIDE_BIT(7)
+    next = int[12](-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1);
+    if (inside == 0 || inside == 255) return inside;
+    mesh_face_segment(0, inside, w, next);
+    mesh_face_segment(1, inside, w, next);
+    mesh_face_segment(2, inside, w, next);
+    mesh_face_segment(3, inside, w, next);
+    mesh_face_segment(4, inside, w, next);
+    mesh_face_segment(5, inside, w, next);
+    return inside;
+}
+
+// The fan apex of a loop: the first position s whose diagonals join no two edges on a common
+// face (a neighbour across that face could make the same diagonal, and that edge would carry
+// four triangles); -1 where there is none, and the loop goes around a centre vertex.
+int mesh_fan_apex(int loop[12], int m) {
+    for (int s = 0; s < m; ++s) {
+        bool ok = true;
+        for (int i = 2; i + 1 < m && ok; ++i)
+            ok = ((MESH_SHARE_FACE[loop[s]] >> loop[(s + i) % m]) & 1) == 0;
+        if (ok) return s;
+    }
+    return -1;
+}
+
+// The next loop of the face segments, from the lowest edge not yet used; its length, 0 when
+// none is left. Loops run in the segments' direction.
+int mesh_next_loop(int next[12], inout bool used[12], inout int loop[12]) {
+    for (int start = 0; start < 12; ++start) {
+        if (next[start] < 0 || used[start]) continue;
+        int m = 0;
+        for (int e = start; !used[e]; e = next[e]) {
+            used[e] = true;
+            loop[m++] = e;
+        }
+        return m;
+    }
+    return 0;
+}
+
+#define MESH_NO_EDGES bool[12](false, false, false, false, false, false, false, false, false, \
+                               false, false, false)
+#define MESH_ZERO_LOOP int[12](0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0)
+
+int mesh_cube_triangles(float w[8]) {
+    int next[12];
+    mesh_face_segments(w, next);
+    bool used[12] = MESH_NO_EDGES;
+    int loop[12] = MESH_ZERO_LOOP, count = 0, m;
+    while ((m = mesh_next_loop(next, used, loop)) > 0)
+        count += mesh_fan_apex(loop, m) >= 0 ? m - 2 : m;
+    return count;
+}
+
+// ---- level 0 and the sums -----------------------------------------------------------------
+
+ivec3 mesh_dual_cell_of(int d) {
+    return ivec3(d % DX - 1, (d / DX) % DY - 1, d / (DX * DY) - 1);
+}
+
+#define MESH_RANGE(n)              \
+    lo = mesh_fmin(lo, c[n]);      \
+    hi = mesh_fmax(hi, c[n]);
+
+bool mesh_crosses(float c[8]) {
+    float lo = c[0], hi = c[0];
+    MESH_RANGE(1)
+    MESH_RANGE(2)
+    MESH_RANGE(3)
+    MESH_RANGE(4)
+    MESH_RANGE(5)
+    MESH_RANGE(6)
+    MESH_RANGE(7)
+    // The interpolant stays in [lo, hi]: no crossing at any refinement outside it.
+    return hi > ISO && lo <= ISO;
+}
+
+// Entry i of level l: level 0 is `base`, level l > 0 starts at sums[level_at[l]].
+// (Indices are 64-bit as in the CL; GLSL indexes with 32 bits, so they go through uint.)
+uint mesh_level_entry(int l, int64_t i) {
+    if (l == 0) return base[uint(i)];
+    return sums[uint(level_at[l] + i)];
+}
+
+// ---- one invocation per triangle ----------------------------------------------------------
+
+// World position (cells) of refined lattice point g: dual cell c's corner 0 is lattice point
+// (c + 1) REFINE, at c + 0.5.
+vec3 mesh_lattice_position(ivec3 g) {
+    precise vec3 r = vec3(g) / float(REFINE) - 0.5f;
+    return r;
+}
+
+#define MESH_VERTEX_AXIS(a)                                                 \
+    {                                                                       \
+        const int q = c[a] / REFINE; /* g >= 0 */                           \
+        c[a] = (a) != axis && c[a] % REFINE == 0 ? q - 2 : q - 1;           \
+    }
+
+// The lowest dual cell (each axis, clamped to the grid) that holds the vertex on the edge from
+// lattice point g along `axis`: every dual cell that holds the edge makes that vertex.
+ivec3 mesh_vertex_cell(ivec3 g, int axis) {
+    int c[3] = int[3](g.x, g.y, g.z);
+    MESH_VERTEX_AXIS(0)
+    MESH_VERTEX_AXIS(1)
+    MESH_VERTEX_AXIS(2)
+    return clamp(ivec3(c[0], c[1], c[2]), ivec3(-1), ivec3(NX - 1, NY - 1, NZ - 1));
+}
