@@ -34,8 +34,14 @@ unsigned groups_for(std::int64_t items, int size) {
 
 }  // namespace
 
-GlProgram GlMesh::program(const char* entry) {
-    GlProgram p = context_.compile(entry, header_, gl_mesh_program(entry));
+GlProgram GlMesh::program(const char* entry, bool scene_free) {
+    // The sums' entries use no define: built with one fixed header, their source is the same for
+    // every volume, so the driver's shader cache serves them after the first extraction.
+    const std::string fixed =
+        gl_trace_header() +
+        "#define NX 1\n#define NY 1\n#define NZ 1\n#define ISO (5.0e-01f)\n#define REFINE 1\n"
+        "#define NORMALS_SMOOTH 0\n";
+    GlProgram p = context_.compile(entry, scene_free ? fixed : header_, gl_mesh_program(entry));
     compile_seconds_ += p.build_seconds();
     return p;
 }
@@ -55,8 +61,8 @@ GlMesh::GlMesh(GlContext& context, const glm::ivec3& cells, const GlBuffer& valu
             "#define REFINE {}\n#define NORMALS_SMOOTH {}\n",
             cells.x, cells.y, cells.z, float(iso), refine, int(normals == NormalMode::smooth));
     const GlProgram count = program("mesh/count_triangles.comp");
-    const GlProgram sum_base = program("mesh/sum_base.comp");
-    const GlProgram sum_level = program("mesh/sum_level.comp");
+    const GlProgram sum_base = program("mesh/sum_base.comp", true);
+    const GlProgram sum_level = program("mesh/sum_level.comp", true);
     Stopwatch watch;
 
     // Level 0: one count per sub-cell; then sums of 8 up to a single entry.

@@ -38,7 +38,8 @@ class GlMesh {
     double pyramid_seconds() const { return pyramid_seconds_; }
 
   private:
-    GlProgram program(const char* entry);
+    /// `scene_free`: an entry that uses none of the volume's defines (the sums).
+    GlProgram program(const char* entry, bool scene_free = false);
 
     GlContext& context_;
     glm::ivec3 cells_;

@@ -190,13 +190,18 @@ Comparison compare(const Extract& extract, const Volume<float>& volume, int refi
     return out;
 }
 
-/// Every field, refine and normal mode through `extract` against the reference.
-void check_every_field(const Extract& extract, const char* backend) {
+/// Every field, refine and normal mode through `extract` against the reference (`all_modes`
+/// false: every field at refine 1 in both normal modes, refine 2 and 4 on the random field
+/// with smooth normals, which still takes every code path).
+void check_every_field(const Extract& extract, const char* backend, bool all_modes = true) {
     std::size_t centres = 0;
     double worst_vertex = 0, worst_normal = 0;
     for (const Field& field : fields())
         for (const int refine : {1, 2, 4})
             for (const NormalMode normals : {NormalMode::smooth, NormalMode::gradient}) {
+                if (!all_modes && refine > 1 &&
+                    (!field.name.starts_with("random") || normals != NormalMode::smooth))
+                    continue;
                 const Comparison c = compare(extract, field.volume, refine, normals);
                 std::printf(
                     "%s %-12s refine %d %-8s: %7zu triangles (reference %7zu), unmatched %zu, "
@@ -238,14 +243,17 @@ TEST(ClMeshCrossval, MatchesTheReferenceTriangleForTriangle) {
         "OpenCL");
 }
 
-// The GL port's HistoPyramid (gpu/gl/gl_mesh.h, shaders/mesh/), the same checks and bounds.
+// The GL port's HistoPyramid (gpu/gl/gl_mesh.h, shaders/mesh/), the same checks and bounds, on
+// 10 of the 24 combinations: each combination is its own set of defines, which llvmpipe compiles
+// and JIT-compiles once (about 1.3 s a program with a cold shader cache: all 24 took 99 s in a
+// clean-clone CI, 16 took 66 s here).
 TEST(GlMeshCrossval, MatchesTheReferenceTriangleForTriangle) {
     GlContext context("");
     check_every_field(
         [&](const Volume<float>& v, int refine, NormalMode normals) {
             return gpu::extract_gl_mesh_soup(context, v.cells(), v.values(), 0.5, refine, normals);
         },
-        "GL");
+        "GL", false);
 }
 
 }  // namespace
