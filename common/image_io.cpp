@@ -185,6 +185,15 @@ void check_exr_header(const fs::path& path, std::int64_t max_pixels) {
                                             "expected 1 to {} pixels",
                                             x_min, y_min, x_max, y_max, width, height, max_pixels));
                 }
+                // OpenEXR sizes its decompression buffers by the width times the lines of a
+                // chunk (32 for piz): a 4128773 x 1 window in a 671-byte file made it allocate
+                // 8.4 GB. No frame lbmtrace renders is wider or taller than max_image_size.
+                if (width > max_image_size || height > max_image_size) {
+                    corrupt(at,
+                            fmt::format("dataWindow ({}, {})..({}, {}) is {} x {} pixels; "
+                                        "expected at most {} a side",
+                                        x_min, y_min, x_max, y_max, width, height, max_image_size));
+                }
             } else if (name == "compression" && type == "compression" && value_size == 1) {
                 lines_per_chunk = exr_lines_per_chunk(std::uint8_t(bytes_at(at, 1)[0]));
             } else if (name == "chunkCount" && type == "int" && value_size == 4) {

@@ -180,6 +180,19 @@ TEST_F(ImageIoTest, HeaderClaimingMoreThanTheLargestFrameIsRefusedBeforeAllocati
     EXPECT_NE(message.find("60000 x 60000 pixels with 3 channels"), std::string::npos) << message;
 }
 
+// Found with the image fuzz target (clean-clone CI): this 671-byte EXR (a mutated
+// rgba_half_piz.exr) has a data window of 4128773 x 1 pixels, within the pixel count allowed,
+// and OpenEXR's PIZ reader sized its buffers by the width times 32 lines: 8.4 GB under ASan.
+TEST_F(ImageIoTest, ExrWiderThanTheLargestFrameIsRefusedBeforeOpenExrAllocates) {
+    const fs::path wide = fs::path(LBMTRACE_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / "image" /
+                          "image_oom_wide_piz.exr";
+    const std::string message = input_error_message([&] { lbmtrace::read_image(wide); });
+    EXPECT_NE(message.find(wide.string()), std::string::npos) << message;
+    EXPECT_NE(message.find("is 4128773 x 1 pixels; expected at most 16384 a side"),
+              std::string::npos)
+        << message;
+}
+
 // Found with the image fuzz target (clean-clone CI): the tEXt chunk of this 361-byte PNG
 // claims 1869636974 bytes. libpng allocated them (1.87 GB, ASan's out-of-memory report) while
 // OpenImageIO opened the file. The chunk walk refuses it first, naming the chunk and the lengths.
