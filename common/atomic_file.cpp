@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cstdint>
 #include <fstream>
+#include <regex>
 #include <system_error>
 
 #include <fmt/format.h>
@@ -21,6 +22,21 @@ fs::path temporary_path_for(const fs::path& target) {
     const fs::path name = target.filename();
     return target.parent_path() /
            fmt::format(".{}.tmp-{}-{}{}", name.string(), ::getpid(), n, name.extension().string());
+}
+
+int remove_stale_temporaries(const fs::path& dir) {
+    // ".NAME.tmp-PID-N.EXT", as temporary_path_for makes them; this process's own are left.
+    static const std::regex temporary(R"(^\..+\.tmp-(\d+)-\d+.*$)");
+    int removed = 0;
+    std::error_code error;
+    for (const auto& entry : fs::directory_iterator(dir, error)) {
+        const std::string name = entry.path().filename().string();
+        std::smatch m;
+        if (!entry.is_regular_file(error) || !std::regex_match(name, m, temporary)) continue;
+        if (m[1].str() == std::to_string(::getpid())) continue;
+        removed += fs::remove(entry.path(), error) ? 1 : 0;
+    }
+    return removed;
 }
 
 void write_atomically(const fs::path& target,

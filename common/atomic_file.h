@@ -14,6 +14,10 @@ namespace lbmtrace {
 void write_atomically(const std::filesystem::path& target,
                       const std::function<void(const std::filesystem::path& temporary)>& write);
 
+/// Removes from `dir` the temporaries (temporary_path_for's names) that another process left
+/// there: a run killed during a write leaves its temporary behind. Returns how many were removed.
+int remove_stale_temporaries(const std::filesystem::path& dir);
+
 /// write_atomically for a whole text (or binary) file held in memory.
 void write_file_atomically(const std::filesystem::path& target, std::string_view contents);
 

@@ -60,6 +60,24 @@ TEST_F(AtomicFileTest, TemporaryIsHiddenBesideTargetAndKeepsExtension) {
     EXPECT_NE(first.string().find(std::to_string(::getpid())), std::string::npos);
 }
 
+// A run killed during a write leaves its temporary behind (CheckpointCli's SIGKILL test once
+// found 23 outputs where 22 belong): resuming removes another process's temporaries, keeps this
+// process's own and every other file.
+TEST_F(AtomicFileTest, StaleTemporariesOfOtherProcessesAreRemoved) {
+    write(directory_ / ".stats.csv.tmp-999999999-3.csv", "half");
+    write(directory_ / ".fill_000100.vdb.tmp-12-0.vdb", "half");
+    const fs::path own = lbmtrace::temporary_path_for(directory_ / "frame.exr");
+    write(own, "in flight");
+    write(directory_ / "stats.csv", "kept");
+    write(directory_ / ".hidden", "kept");
+    EXPECT_EQ(lbmtrace::remove_stale_temporaries(directory_), 2);
+    EXPECT_FALSE(fs::exists(directory_ / ".stats.csv.tmp-999999999-3.csv"));
+    EXPECT_FALSE(fs::exists(directory_ / ".fill_000100.vdb.tmp-12-0.vdb"));
+    EXPECT_TRUE(fs::exists(own));
+    EXPECT_TRUE(fs::exists(directory_ / "stats.csv"));
+    EXPECT_TRUE(fs::exists(directory_ / ".hidden"));
+}
+
 TEST_F(AtomicFileTest, WritesThroughTemporaryThenRenames) {
     const fs::path target = directory_ / "stats.csv";
     fs::path seen;

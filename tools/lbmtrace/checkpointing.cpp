@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "common/atomic_file.h"
 #include "common/errors.h"
 #include "common/interrupt.h"
 
@@ -120,6 +121,8 @@ bool resume_or_start(const RunCheckpoints& checkpoints, const CheckpointOptions&
         const Checkpoint checkpoint = checkpoints.newest_valid();
         restore(checkpoint);
         checkpoints.remove_newer_than(checkpoint.identity.step);
+        // A run killed in the middle of a write left that write's temporary in the folder.
+        remove_stale_temporaries(out);
         if (!quiet)
             fmt::print("resuming {} at step {} from {}\n", scene_name, checkpoint.identity.step,
                        checkpoint_path(checkpoints.folder(), checkpoint.identity.step).string());
