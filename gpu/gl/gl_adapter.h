@@ -63,6 +63,11 @@ class GlProgram {
     std::string name_;
 };
 
+/// Work groups of `size` invocations that cover `items` (a dispatch's count along one axis).
+inline unsigned groups_for(std::int64_t items, int size) {
+    return unsigned((items + size - 1) / size);
+}
+
 /// One headless context, current on the thread that made it (use it from that thread only).
 class GlContext {
   public:

@@ -28,16 +28,12 @@ enum Binding : int {
 
 constexpr int group = 64;
 
-unsigned groups_for(std::int64_t items, int size) {
-    return unsigned((items + size - 1) / size);
-}
-
 }  // namespace
 
 GlProgram GlMesh::program(const char* entry, bool scene_free) {
     // The sums' entries use no define: built with one fixed header, their source is the same for
     // every volume, so the driver's shader cache serves them after the first extraction.
-    const std::string fixed =
+    static const std::string fixed =
         gl_trace_header() +
         "#define NX 1\n#define NY 1\n#define NZ 1\n#define ISO (5.0e-01f)\n#define REFINE 1\n"
         "#define NORMALS_SMOOTH 0\n";

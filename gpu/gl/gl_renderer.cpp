@@ -44,10 +44,6 @@ enum Binding : int {
 /// many iterations of all its loops together (base.glsl, "the loop guard").
 constexpr int llvmpipe_loop_limit = 65535;
 
-unsigned groups_for(std::int64_t items, int size) {
-    return unsigned((items + size - 1) / size);
-}
-
 }  // namespace
 
 struct GlRenderer::Impl {

@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <utility>
 
 #include <fmt/format.h>
 
 #include "common/errors.h"
 #include "common/timing.h"
+#include "gpu/trace_host.h"  // MeshSoup
 #if LBMTRACE_WITH_OPENCL
 #include "gpu/cl/cl_mesh.h"
 #include "gpu/cl/cl_renderer.h"
@@ -70,6 +72,19 @@ void render_runs(Renderer& renderer, int runs, GpuFrame& frame) {
     }
 }
 
+/// `runs` (>= 1) extractions' seconds and the last one's triangles.
+template <class Extract>
+[[maybe_unused]] GpuExtraction time_extractions(std::string device, int runs, Extract&& extract) {
+    GpuExtraction out;
+    out.device = std::move(device);
+    for (int run = 0; run < std::max(1, runs); ++run) {
+        const gpu::MeshSoup soup = extract();
+        out.run_seconds.push_back(soup.seconds);
+        out.triangles = soup.triangles();
+    }
+    return out;
+}
+
 }  // namespace
 
 GpuFrame render_opencl_frame(const RenderSettings& settings, std::span<const float> values,
@@ -123,15 +138,9 @@ GpuExtraction time_gl_extraction([[maybe_unused]] const glm::ivec3& cells,
                                  [[maybe_unused]] int runs) {
 #if LBMTRACE_WITH_GL
     GlContext context(device);
-    GpuExtraction out;
-    out.device = context.info().renderer;
-    for (int run = 0; run < std::max(1, runs); ++run) {
-        const gpu::MeshSoup soup =
-            gpu::extract_gl_mesh_soup(context, cells, values, iso, refine, normals);
-        out.run_seconds.push_back(soup.seconds);
-        out.triangles = soup.triangles();
-    }
-    return out;
+    return time_extractions(context.info().renderer, runs, [&] {
+        return gpu::extract_gl_mesh_soup(context, cells, values, iso, refine, normals);
+    });
 #else
     throw_no_gl();
 #endif
@@ -142,15 +151,9 @@ GpuExtraction time_opencl_extraction(const glm::ivec3& cells, std::span<const fl
                                      const std::string& device, int runs) {
 #if LBMTRACE_WITH_OPENCL
     ClContext context(device);
-    GpuExtraction out;
-    out.device = context.device().device;
-    for (int run = 0; run < std::max(1, runs); ++run) {
-        const gpu::MeshSoup soup =
-            gpu::extract_mesh_soup(context, cells, values, iso, refine, normals);
-        out.run_seconds.push_back(soup.seconds);
-        out.triangles = soup.triangles();
-    }
-    return out;
+    return time_extractions(context.device().device, runs, [&] {
+        return gpu::extract_mesh_soup(context, cells, values, iso, refine, normals);
+    });
 #else
     (void)cells;
     (void)values;
