@@ -151,8 +151,11 @@ RenderPlan plan_render(const RenderSettings& settings, bool has_volume, bool ful
             run.push_back({"mesh_extraction",
                            fmt::format("method mesh, refine {}", settings.tracer.mesh_refine)});
         else
-            skip.push_back({"mesh_extraction", fmt::format("method {} traces the volume itself",
-                                                           surface_method_name(method))});
+            skip.push_back(
+                {"mesh_extraction", method == SurfaceMethod::analytic
+                                        ? std::string("method analytic traces the scene's shapes")
+                                        : fmt::format("method {} traces the volume itself",
+                                                      surface_method_name(method))});
         plan.absorption = settings.liquid.absorption != glm::dvec3(0.0) || full;
         if (plan.absorption)
             run.push_back({"absorption", settings.liquid.absorption != glm::dvec3(0.0)

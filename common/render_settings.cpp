@@ -73,6 +73,8 @@ const char* surface_method_name(SurfaceMethod method) {
             return "cast";
         case SurfaceMethod::mesh:
             return "mesh";
+        case SurfaceMethod::analytic:
+            return "analytic";
     }
     return "?";
 }
@@ -610,7 +612,11 @@ json vec3_json(const glm::dvec3& v) {
 }  // namespace
 
 RenderSettings parse_render_settings(const Scene& scene) {
-    return RenderReader(scene).read();
+    RenderSettings settings = RenderReader(scene).read();
+    settings.liquid_shapes = scene.liquid;
+    settings.gas_shapes = scene.gas;
+    settings.obstacle_shapes = scene.obstacles;
+    return settings;
 }
 
 nlohmann::json render_settings_to_json(const RenderSettings& s) {

@@ -184,7 +184,10 @@ enum class NormalMode { gradient, smooth };
 /// How the liquid's iso-surface is found (DESIGN.md, "The pipeline"): `trace` is the exact DDA
 /// and per-cell root, `cast` samples at fixed steps (volume_cast.h), `mesh` traces the marching
 /// cubes mesh with Embree (marching_cubes.h). All three share the shading.
-enum class SurfaceMethod { trace, cast, mesh };
+/// `analytic` (issue 13) renders the scene's shapes themselves (their step-0 liquid) instead of
+/// a volume: the truth the others are measured against. It is the reference's only, and no
+/// scene key: `render --method analytic --step 0` and `report` ask for it.
+enum class SurfaceMethod { trace, cast, mesh, analytic };
 
 struct TracerSettings {
     int max_depth = 8;  ///< the camera ray is level 1; past the limit a ray returns black
@@ -218,6 +221,9 @@ struct RenderSettings {
     /// --full-pipeline (not a scene key): the reference tracer runs every stage the frame does
     /// not need (common/planner.h, plan_render); the frame is bitwise the lean one's.
     bool full_pipeline = false;
+    /// The scene's shapes (not scene render keys; parse_render_settings copies them): what
+    /// the analytic method renders.
+    std::vector<Shape> liquid_shapes, gas_shapes, obstacle_shapes;
 
     /// False when the liquid cannot change a ray (IOR 1, no absorption): the planner skips it.
     bool needs_liquid_tracing() const;

@@ -180,6 +180,10 @@ TraceScene prepare_trace_scene(const RenderSettings& settings, std::span<const f
 std::string trace_defines(const RenderSettings& settings, const Camera& camera,
                           const TraceScene& scene, ShaderDialect dialect) {
     const RenderSettings& s = settings;
+    if (s.tracer.method == SurfaceMethod::analytic) {
+        throw std::invalid_argument(
+            "trace_defines: the analytic method is the reference's only (cli::check_analytic)");
+    }
     const Image* env = scene.environment ? &*scene.environment : nullptr;
     Defines d(dialect);
     d.integer("NX", scene.cells.x);

@@ -17,6 +17,7 @@
 #include <glm/geometric.hpp>
 
 #include "common/timing.h"
+#include "reference/render/analytic_surface.h"
 #include "reference/render/optics.h"
 
 namespace lbmtrace::render {
@@ -132,6 +133,12 @@ Tracer<T>::Tracer(const RenderSettings& settings, std::optional<Volume<T>> volum
                 surface_ = method_surface_.get();
                 break;
             }
+            case SurfaceMethod::analytic:
+                method_surface_ =
+                    std::make_unique<AnalyticSurface>(settings_.liquid_shapes, settings_.gas_shapes,
+                                                      settings_.obstacle_shapes, settings_.volume);
+                surface_ = method_surface_.get();
+                break;
         }
         callback = surface_->callback();
         if (!geometry.liquid_box) {

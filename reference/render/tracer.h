@@ -108,6 +108,7 @@ struct SurfaceStats {
             case SurfaceMethod::trace:
                 return exact_seconds;
             case SurfaceMethod::cast:
+            case SurfaceMethod::analytic:
                 return 0.0;
             case SurfaceMethod::mesh:
                 return mesh.prepare_seconds();

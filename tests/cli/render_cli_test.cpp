@@ -68,7 +68,7 @@ TEST_F(RenderCli, BadArgumentsExitTwo) {
 TEST_F(RenderCli, EveryMethodRendersAndNamesItself) {
     for (const std::string method :
          {"--method trace", "--method cast --cast-step 0.5 --cast-bisection 2",
-          "--method mesh --mesh-refine 2"}) {
+          "--method mesh --mesh-refine 2", "--method analytic"}) {
         const fs::path out = dir / "method.png";
         const Command r = run(render("--step 0 " + method + " --out '" + out.string() + "'"));
         std::printf("%s -> %d: %s", method.c_str(), r.status, r.output.c_str());
@@ -92,6 +92,19 @@ TEST_F(RenderCli, BadMethodOptionsExitTwoAndWriteNothing) {
         const Command r = run(render("--step 0 " + arguments + " --out '" + out.string() + "'"));
         std::printf("%s -> %d: %s", arguments.c_str(), r.status, r.output.c_str());
         EXPECT_EQ(r.status, 2) << arguments;
+        EXPECT_FALSE(fs::exists(out)) << arguments;
+    }
+}
+
+TEST_F(RenderCli, AnalyticIsTheReferencesAtStepZeroOnly) {
+    const fs::path out = dir / "analytic.png";
+    for (const std::string& arguments : {std::string("--step 1 --method analytic"),
+                                        std::string("--step 0 --method analytic --backend opencl"),
+                                        std::string("--step 0 --method analytic --backend gl")}) {
+        const Command r = run(render(arguments + " --out '" + out.string() + "'"));
+        std::printf("%s -> %d: %s", arguments.c_str(), r.status, r.output.c_str());
+        EXPECT_EQ(r.status, 2) << arguments;
+        EXPECT_NE(r.output.find("--method analytic"), std::string::npos) << arguments;
         EXPECT_FALSE(fs::exists(out)) << arguments;
     }
 }

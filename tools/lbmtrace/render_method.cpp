@@ -14,6 +14,7 @@ void apply_method_options(TracerSettings& tracer, const std::string& method,
     if (method == "trace") tracer.method = SurfaceMethod::trace;
     if (method == "cast") tracer.method = SurfaceMethod::cast;
     if (method == "mesh") tracer.method = SurfaceMethod::mesh;
+    if (method == "analytic") tracer.method = SurfaceMethod::analytic;
     if (cast_step) {
         if (!(std::isfinite(*cast_step) && *cast_step > 0 && *cast_step <= 4)) {
             throw InputError(
@@ -45,6 +46,32 @@ void apply_method_options(TracerSettings& tracer, const std::string& method,
     }
 }
 
+void check_analytic(const Scene& scene, bool at_step_zero, const std::string& backend) {
+    const std::string source = scene.file.empty() ? scene.name : scene.file.string();
+    if (!at_step_zero) {
+        throw InputError(fmt::format(
+            "--method analytic: {} describes its liquid by shapes at step 0 only; give --step 0 "
+            "(not --volume or --grid)",
+            source));
+    }
+    if (backend != "reference") {
+        throw InputError(
+            fmt::format("--method analytic: the reference's only (the truth the ports are measured "
+                        "against); --backend is {}",
+                        backend));
+    }
+    if (scene.liquid.empty()) {
+        throw InputError(fmt::format(
+            "--method analytic: {}: /liquid is empty; there is no shape to render", source));
+    }
+    if (!scene.obstacles.empty()) {
+        throw InputError(fmt::format(
+            "--method analytic: {}: /obstacles has {} shapes; obstacle cells are voxels, not an "
+            "analytic liquid boundary",
+            source, scene.obstacles.size()));
+    }
+}
+
 std::string method_text(const TracerSettings& tracer) {
     switch (tracer.method) {
         case SurfaceMethod::trace:
@@ -55,6 +82,8 @@ std::string method_text(const TracerSettings& tracer) {
                                          : fmt::format("cast step {}", tracer.cast_step);
         case SurfaceMethod::mesh:
             return fmt::format("mesh refine {}", tracer.mesh_refine);
+        case SurfaceMethod::analytic:
+            return "analytic";
     }
     return "?";
 }

@@ -14,6 +14,11 @@ void apply_method_options(TracerSettings& tracer, const std::string& method,
                           std::optional<double> cast_step, std::optional<int> cast_bisection,
                           std::optional<int> mesh_refine);
 
+/// For --method analytic: InputError unless the frame is the scene's step 0 (`at_step_zero`),
+/// on the reference backend, of a scene with liquid shapes and no obstacles (the errors name
+/// the scene file and field).
+void check_analytic(const Scene& scene, bool at_step_zero, const std::string& backend);
+
 /// "trace", "cast step 0.25, 4 bisections", "mesh refine 2".
 std::string method_text(const TracerSettings& tracer);
 
