@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Plots `lbmtrace report`'s CSV: error against time per frame, one curve per method.
 
-Usage: plot_report.py report.csv report.png
+Usage: plot_report.py report.csv OUTPUT FORMAT   (FORMAT: png or svg)
 
 Each point is one configuration (a depth, a cast step, a mesh refinement), its time and
 errors the means over the report's frames. Left: RMSE against the reference frame; right: the
@@ -18,7 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
-def main(csv_path, png_path):
+def main(csv_path, output, fmt):
     points = OrderedDict()  # (curve, parameter) -> [total_ms, rmse, disagree, count]
     with open(csv_path, newline="") as f:
         for row in csv.DictReader(f):
@@ -54,10 +54,10 @@ def main(csv_path, png_path):
         ax.legend(fontsize=8)
     fig.suptitle("lbmtrace report: error against time (reference: trace, double, depth 32)")
     fig.tight_layout()
-    fig.savefig(png_path, dpi=110)
+    fig.savefig(output, format=fmt, dpi=110)
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
+    if len(sys.argv) != 4 or sys.argv[3] not in ("png", "svg"):
         sys.exit(__doc__)
-    main(sys.argv[1], sys.argv[2])
+    main(sys.argv[1], sys.argv[2], sys.argv[3])

@@ -1,9 +1,12 @@
 // `lbmtrace golden --check`: every stored volume re-simulates to identical values and every
 // committed golden frame re-renders within its tolerance; a changed volume or frame fails with
-// exit 1; missing goldens and bad arguments exit 2.
+// exit 1 (with --report, on a page that names the failure); missing goldens and bad arguments
+// exit 2.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -11,6 +14,7 @@
 #include "common/image_io.h"
 #include "common/vdb_io.h"
 #include "tests/support/cli.h"
+#include "tests/support/page_links.h"
 
 namespace {
 
@@ -74,22 +78,38 @@ TEST(GoldenCli, AChangedFrameFails) {
     // A visible change in 1% of the pixels: over the 0.1% allowance.
     for (std::size_t p = 0; p < image.pixels.size(); p += 300) image.pixels[p] += 0.2f;
     lbmtrace::write_image(frame, image);
-    const auto r = run_command(golden("--check sphere --dir " + quoted(temp.path())));
+    const fs::path page = temp.path() / "page";
+    const auto r = run_command(
+        golden("--check sphere --dir " + quoted(temp.path()) + " --report " + quoted(page)));
     std::printf("%s", r.output.c_str());
     EXPECT_EQ(r.status, 1);
     EXPECT_NE(r.output.find("trace_0.exr"), std::string::npos);
     EXPECT_NE(r.output.find("FAIL"), std::string::npos);
+    // The failure names the page; the page has every frame's row, the failed frame's strip with
+    // the worst pixel's ray command, and resolves offline.
+    EXPECT_NE(r.output.find("golden --check: FAILED; open " + (page / "index.html").string()),
+              std::string::npos);
+    lbmtrace::test::expect_page_resolves(page, 4);
+    std::ifstream in(page / "index.html");
+    std::stringstream html;
+    html << in.rdbuf();
+    EXPECT_NE(html.str().find("FAIL: sphere trace_0.exr"), std::string::npos);
+    EXPECT_NE(html.str().find("lbmtrace ray "), std::string::npos);
+    for (const char* frame : {"sphere cast_0.exr", "sphere mesh_0.exr", "sphere look_0.exr"})
+        EXPECT_NE(html.str().find(frame), std::string::npos) << frame;
 }
 
 TEST(GoldenCli, MissingGoldensAndBadArgumentsExitTwo) {
     lbmtrace::test::TempDir temp{"golden_cli"};
     fs::create_directories(temp.path() / "sphere");
     fs::copy(golden_dir / "sphere" / "scene.json", temp.path() / "sphere" / "scene.json");
-    for (const std::string& arguments : {std::string("--dir ") + quoted(golden_dir),
-                                         "--check --update --dir " + quoted(golden_dir),
-                                         "--check nosuch --dir " + quoted(golden_dir),
-                                         "--check sphere --dir " + quoted(temp.path()),
-                                         "--check drop_splash --dir " + quoted(temp.path())}) {
+    for (const std::string& arguments :
+         {std::string("--dir ") + quoted(golden_dir),
+          "--check --update --dir " + quoted(golden_dir),
+          "--check nosuch --dir " + quoted(golden_dir),
+          "--check sphere --dir " + quoted(temp.path()),
+          "--check drop_splash --dir " + quoted(temp.path()),
+          "--update sphere --report x --dir " + quoted(temp.path())}) {
         const auto r = run_command(golden(arguments));
         std::printf("%s -> %d: %s", arguments.c_str(), r.status, r.output.c_str());
         EXPECT_EQ(r.status, 2) << arguments;

@@ -1,6 +1,9 @@
 // `lbmtrace report` on a small drop_splash (24 cells, 32 x 32 pixels, one run): the CSV has a
 // row per configuration and frame with finite figures, the reference's own method at depth 8
-// is the most accurate trace, the table lists every curve, and bad options exit 2.
+// is the most accurate trace, the table lists every curve, and bad options exit 2. The analytic
+// report of the sphere at a tiny size (issue 13): a row per scene, curve and truth, the
+// analytic method's own error zero. Both pages (index.html) are parsed: every image and link
+// must be a relative file that exists in the report's folder.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -13,10 +16,12 @@
 #include <gtest/gtest.h>
 
 #include "tests/support/cli.h"
+#include "tests/support/page_links.h"
 
 namespace {
 
 namespace fs = std::filesystem;
+using lbmtrace::test::expect_page_resolves;
 using lbmtrace::test::quoted;
 using lbmtrace::test::run_command;
 
@@ -41,16 +46,16 @@ TEST(ReportCli, SmallReportHasEveryCurveAndFiniteFigures) {
     std::ifstream csv(temp.path() / "report.csv");
     std::string line;
     std::getline(csv, line);
-    EXPECT_EQ(split(line).size(), 10u) << line;
+    EXPECT_EQ(split(line).size(), 12u) << line;
     std::map<std::string, int> rows_per_curve;
     std::map<std::string, double> trace_rmse;
     int rows = 0;
     while (std::getline(csv, line)) {
         const auto f = split(line);
-        ASSERT_EQ(f.size(), 10u) << line;
+        ASSERT_EQ(f.size(), 12u) << line;
         ++rows;
         ++rows_per_curve[f[0]];
-        for (int c = 4; c < 10; ++c) EXPECT_TRUE(std::isfinite(std::stod(f[std::size_t(c)])));
+        for (int c = 4; c < 12; ++c) EXPECT_TRUE(std::isfinite(std::stod(f[std::size_t(c)])));
         if (f[0] == "trace") trace_rmse[f[1]] += std::stod(f[7]);
     }
     // 18 configurations (4 + 1 trace, 5 + 5 cast, 3 mesh) on 3 frames.
@@ -72,7 +77,43 @@ TEST(ReportCli, SmallReportHasEveryCurveAndFiniteFigures) {
         EXPECT_NE(table.str().find(curve), std::string::npos) << curve;
     if (fs::exists("/usr/bin/python3")) {
         EXPECT_TRUE(fs::exists(temp.path() / "report.png"));
+        EXPECT_TRUE(fs::exists(temp.path() / "report.svg"));
     }
+    // The plot, the scale and 6 strips of 3 images, the CSV and the table.
+    expect_page_resolves(temp.path(), 1 + 1 + 18 + 2);
+}
+
+TEST(ReportCli, AnalyticReportOfTheSphereMeasuresEveryMethodAgainstTheShapes) {
+    lbmtrace::test::TempDir temp{"report_cli"};
+    const auto r =
+        run_command(report("--scene sphere --size 24 --runs 1 --resolutions 16,24 -q "
+                           "--out " +
+                           quoted(temp.path())));
+    std::printf("%s", r.output.c_str());
+    ASSERT_EQ(r.status, 0);
+    std::ifstream csv(temp.path() / "report.csv");
+    std::string line;
+    std::getline(csv, line);
+    ASSERT_EQ(split(line).size(), 16u) << line;
+    std::map<std::string, int> rows_per_scene;
+    int analytic_rows = 0;
+    while (std::getline(csv, line)) {
+        const auto f = split(line);
+        ASSERT_EQ(f.size(), 16u) << line;
+        ++rows_per_scene[f[0]];
+        for (int c = 8; c < 16; ++c) EXPECT_TRUE(std::isfinite(std::stod(f[std::size_t(c)])));
+        if (f[1] == "analytic") {
+            ++analytic_rows;
+            EXPECT_EQ(std::stod(f[11]), 0.0) << line;  // the truth against itself
+        }
+    }
+    // Per scene: the truth, 3 ramps x 2 normals x 2 resolutions, trace on the scene's volume,
+    // and 8 methods each against the truth and against trace.
+    for (const char* scene : {"sphere", "slab", "sphere_pair"})
+        EXPECT_EQ(rows_per_scene[scene], 1 + 12 + 1 + 16) << scene;
+    EXPECT_EQ(analytic_rows, 3);
+    // The scale, 3 scenes x (2 trace + 5 method) strips of 3 images, plot, CSV, table, SVG.
+    expect_page_resolves(temp.path(), 1 + 63 + 2);
 }
 
 TEST(ReportCli, AFailedPlotKeepsThePreviousPngAndLeavesNoTemporary) {
@@ -97,11 +138,26 @@ TEST(ReportCli, AFailedPlotKeepsThePreviousPngAndLeavesNoTemporary) {
             << entry.path();
 }
 
+TEST(ReportCli, CommittedReportPagesResolve) {
+    // The pages under golden/ are what a reader opens first: each must work from its folder.
+    int pages = 0;
+    for (const auto& entry : fs::directory_iterator(fs::path(LBMTRACE_SOURCE_DIR) / "golden")) {
+        const fs::path dir = entry.path() / "report";
+        if (!fs::exists(dir / "index.html")) continue;
+        ++pages;
+        expect_page_resolves(dir, 3);
+    }
+    EXPECT_GE(pages, 2);  // drop_splash (simulated) and sphere (analytic)
+}
+
 TEST(ReportCli, BadOptionsExitTwo) {
     lbmtrace::test::TempDir temp{"report_cli"};
     for (const std::string& arguments :
          {"--scene nosuch --out " + quoted(temp.path()), "--runs 0 --out " + quoted(temp.path()),
-          "--size 2 --out " + quoted(temp.path()), std::string("--cells 24")}) {
+          "--size 2 --out " + quoted(temp.path()), std::string("--cells 24"),
+          "--scene sphere --cells 24 --out " + quoted(temp.path()),
+          "--scene sphere --resolutions 2 --out " + quoted(temp.path()),
+          "--resolutions 24 --out " + quoted(temp.path())}) {
         const auto r = run_command(report(arguments));
         std::printf("%s -> %d: %s", arguments.c_str(), r.status, r.output.c_str());
         EXPECT_EQ(r.status, 2) << arguments;

@@ -15,12 +15,14 @@
 // and at most 0.1% of pixels off by more than 0.05. Exit 0 when all pass, 1 when one fails, 2 when
 // a file is missing or unreadable (then `--update` makes it).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,6 +45,8 @@
 #include "tools/lbmtrace/golden_volumes.h"
 #include "tools/lbmtrace/render_backend.h"
 #include "tools/lbmtrace/render_input.h"
+#include "tools/lbmtrace/report_measure.h"
+#include "tools/lbmtrace/report_page.h"
 
 #ifndef LBMTRACE_VERSION
 #define LBMTRACE_VERSION "0.1.0"
@@ -138,7 +142,34 @@ struct GoldenOptions {
     std::string dir = "golden";
     std::string backend = "reference";
     std::string device;
+    std::string report;  ///< --check --report DIR: the page of every frame's figures
 };
+
+/// What --check --report collects: a table row per frame and, for a frame that fails, its strip.
+struct CheckReport {
+    fs::path dir;
+    PageTable table;
+    std::vector<PageStrip> strips;
+};
+
+/// The `count` pixels with the largest channel difference, largest first.
+std::vector<std::pair<int, int>> worst_pixels(const Image& a, const Image& b, int count) {
+    std::vector<std::pair<double, std::pair<int, int>>> all;
+    for (int y = 0; y < a.height; ++y)
+        for (int x = 0; x < a.width; ++x) {
+            double d = 0;
+            for (int c = 0; c < std::min(a.channels, 3); ++c)
+                d = std::max(d, double(std::abs(a.pixels[std::size_t(a.index(x, y, c))] -
+                                                b.pixels[std::size_t(b.index(x, y, c))])));
+            all.push_back({std::isnan(d) ? 1e30 : d, {x, y}});
+        }
+    const std::size_t n = std::min(all.size(), std::size_t(count));
+    std::partial_sort(all.begin(), all.begin() + std::ptrdiff_t(n), all.end(),
+                      [](const auto& l, const auto& r) { return l.first > r.first; });
+    std::vector<std::pair<int, int>> out;
+    for (std::size_t i = 0; i < n; ++i) out.push_back(all[i].second);
+    return out;
+}
 
 std::vector<GoldenScene> chosen_scenes(const GoldenOptions& o) {
     if (o.scenes.empty()) return golden_scenes();
@@ -252,7 +283,7 @@ json read_meta(const fs::path& file) {
 
 /// Whether every frame of one scene passes; prints a line per frame.
 bool check_scene(const GoldenScene& golden, const fs::path& dir, const GoldenOptions& o,
-                 const GlobalOptions& g) {
+                 const GlobalOptions& g, CheckReport* report) {
     const Scene scene = load_scene(dir / "scene.json");
     const fs::path meta_file = dir / "meta.json";
     const json meta = read_meta(meta_file);
@@ -343,6 +374,49 @@ bool check_scene(const GoldenScene& golden, const fs::path& dir, const GoldenOpt
             }
             const bool pass = c.passed() && gated_rmse <= tolerance;
             all = all && pass;
+            if (report) {
+                report->table.rows.push_back(
+                    {fmt::format("{} {}", golden.name, name), o.backend,
+                     fmt::format("{:.2e}", gated_rmse), fmt::format("{:.2e}", tolerance), basis,
+                     fmt::format("{:.3f}%", 100 * c.visible_fraction),
+                     fmt::format("{:.1f}%", 100 * max_visible),
+                     fmt::format("{:.0f}", seconds * 1e3), pass ? "pass" : "FAIL"});
+                report->table.failed.push_back(!pass);
+            }
+            if (report && !pass) {
+                const auto worst = worst_pixels(image, stored, 5);
+                const std::string stem =
+                    slug(fmt::format("{} {} {}", golden.name, name, o.backend));
+                const Image difference = false_colour_difference(image, stored, 0.1);
+                const std::array<float, 3> green{0.1f, 1.0f, 0.2f};
+                const std::string files[3] = {stem + "_golden.png", stem + "_new.png",
+                                              stem + "_difference.png"};
+                write_image(report->dir / files[0], stored);
+                write_image(report->dir / files[1], mark_pixels(image, worst, 4, green));
+                write_image(report->dir / files[2], mark_pixels(difference, worst, 4, green));
+                const fs::path volume_path = fs::absolute(dir / volume);
+                std::string command = fmt::format(
+                    "lbmtrace ray {} --volume {} --pixel {},{} --backend {}",
+                    fs::absolute(dir / "scene.json").string(), volume_path.string(),
+                    worst.empty() ? 0 : worst[0].first, worst.empty() ? 0 : worst[0].second,
+                    o.backend == "gl" ? "all" : "both");
+                if (kind.method != SurfaceMethod::trace)
+                    command += fmt::format("   (ray follows trace; this frame's method is {})",
+                                           surface_method_name(kind.method));
+                std::string pixels;
+                for (const auto& [x, y] : worst)
+                    pixels += fmt::format("{}({}, {})", pixels.empty() ? "" : ", ", x, y);
+                report->strips.push_back(PageStrip{
+                    fmt::format("FAIL: {} {}{}", golden.name, name, opencl ? on : ""),
+                    {{files[0], "golden " + name},
+                     {files[1], fmt::format("new ({}), worst pixels marked", o.backend)},
+                     {files[2], "|difference|, white at 0.1 (scale.png), worst pixels marked"}},
+                    fmt::format("RMSE {:.2e} (tolerance {:.2e}), {:.3f}% of pixels over 0.05 "
+                                "(at most {:.1f}%); worst pixels {}. The worst pixel's ray, "
+                                "event by event: {}",
+                                gated_rmse, tolerance, 100 * c.visible_fraction, 100 * max_visible,
+                                pixels, command)});
+            }
             if (!g.quiet || !pass) {
                 fmt::print(
                     "{} {}{}: RMSE {:.2e}{} (tolerance {:.2e}: {}), {:.3f}% of pixels over 0.05 "
@@ -368,6 +442,20 @@ int run_golden(const GoldenOptions& o, const GlobalOptions& g) {
         throw InputError(
             "golden --update: the goldens are the reference's (no --backend opencl or gl)");
     const std::vector<GoldenScene> scenes = chosen_scenes(o);
+    if (!o.report.empty() && !o.check) throw InputError("golden: --report DIR only with --check");
+    std::optional<CheckReport> report;
+    if (!o.report.empty()) {
+        report.emplace();
+        report->dir = o.report;
+        std::error_code ec;
+        fs::create_directories(report->dir, ec);
+        if (ec)
+            throw InputError(
+                fmt::format("--report {}: cannot create ({})", o.report, ec.message()));
+        report->table.caption = "every frame against its gate";
+        report->table.header = {"frame",     "backend", "RMSE", "tolerance", "basis",
+                                "over 0.05", "allowed", "ms",   "verdict"};
+    }
     bool all = true;
     Stopwatch total;
     for (const GoldenScene& scene : scenes) {
@@ -381,8 +469,33 @@ int run_golden(const GoldenOptions& o, const GlobalOptions& g) {
         if (o.update) {
             update_scene(scene, dir, g);
         } else {
-            all = check_scene(scene, dir, o, g) && all;
+            all = check_scene(scene, dir, o, g, report ? &*report : nullptr) && all;
         }
+    }
+    if (report) {
+        ReportPage page;
+        page.title = fmt::format("lbmtrace golden --check{}: {}",
+                                 o.backend == "reference" ? "" : " --backend " + o.backend,
+                                 all ? "all frames pass" : "FAILED");
+        std::size_t failed = 0;
+        for (const bool f : report->table.failed) failed += f;
+        page.paragraphs = {fmt::format(
+            "{} frames of {} scenes checked, {} failed. A failed frame's strip below shows the "
+            "golden frame, the new one and their difference, the five worst pixels marked, and "
+            "the command that prints the worst pixel's ray event by event on both backends.",
+            report->table.rows.size(), scenes.size(), failed)};
+        page.tables.push_back(std::move(report->table));
+        if (!report->strips.empty())
+            page.strips.push_back(
+                PageStrip{"difference scale", {write_scale(report->dir, 0.1)}, ""});
+        for (PageStrip& strip : report->strips) page.strips.push_back(std::move(strip));
+        write_page(report->dir, page);
+    }
+    if (o.check && !all && report) {
+        fmt::print(
+            "golden --check: FAILED; open {} (every frame against its gate, and golden | "
+            "new | difference for each failure)\n",
+            (report->dir / "index.html").string());
     }
     if (o.check) {
         fmt::print(
@@ -412,6 +525,9 @@ void register_golden(CLI::App& app, const GlobalOptions& global, CommandAction& 
     sub->add_option("--device", o->device,
                     "opencl: device index or name substring; gl: EGL device index or "
                     "'surfaceless'");
+    sub->add_option("--report", o->report,
+                    "--check: write DIR/index.html, every frame's figures against its gate and "
+                    "golden | new | difference for each failure");
     sub->callback(
         [o, &global, &action] { action = [o, &global] { return run_golden(*o, global); }; });
 }

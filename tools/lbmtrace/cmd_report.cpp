@@ -8,13 +8,19 @@
 //   cast           step 1, 1/2, 1/4, 1/8, 1/16 cells, without bisection and with 4 steps
 //   mesh           marching cubes on the grid and on 2x and 4x refined grids
 // The reference is trace in double at depth 32: the exact iso-surface the scene defines.
-// Error: RMSE of the frame, the fraction of pixels whose first hit (liquid or not) disagrees
-// with the reference's, and the mean angle between first-hit normals where both hit liquid.
+// Error: RMSE of the frame, the share of pixels over 0.05, the fraction of pixels whose first
+// hit (liquid or not) disagrees with the reference's, and the mean distance (cells) and angle
+// between first hits and their normals where both hit liquid.
 // Time: the median of --runs runs per frame (at least 3 by default), split into preparation
 // (min/max grid; mesh extraction and BVH build) and tracing.
 //
 // Writes DIR/report.csv (one row per configuration and frame), DIR/report.md (the table, means
-// over the frames) and DIR/report.png (tools/plot_report.py with Debian's python3-matplotlib).
+// over the frames), DIR/report.png and .svg (tools/plot_report.py with Debian's
+// python3-matplotlib) and DIR/index.html: the plot, the table and, for the middle frame, a
+// strip per method of the same crop (reference | method | difference, false-coloured).
+//
+// A scene at step 0 made of shapes (the sphere) gets the analytic report instead
+// (report_analytic.h): every method against the shapes themselves.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -39,6 +45,9 @@
 #include "reference/lbm/simulation.h"
 #include "tools/lbmtrace/commands.h"
 #include "tools/lbmtrace/frame_render.h"
+#include "tools/lbmtrace/report_analytic.h"
+#include "tools/lbmtrace/report_measure.h"
+#include "tools/lbmtrace/report_page.h"
 
 namespace lbmtrace::cli {
 
@@ -53,6 +62,7 @@ struct ReportOptions {
     std::optional<int> cells;
     std::optional<int> size;
     int runs = 3;
+    std::vector<int> resolutions;  ///< analytic scenes only
 };
 
 struct Config {
@@ -98,65 +108,13 @@ std::vector<Config> configs(const TracerSettings& base) {
     return out;
 }
 
-struct Measured {
-    double prepare_ms = 0, trace_ms = 0;
-    double rmse = 0, disagree = 0, normal_deg = 0;
-};
-
 /// The frame's times and its errors against the reference frame (rendered with first hits).
 Measured measure(const Scene& scene, const RenderSettings& settings, const Snapshot& snapshot,
-                 const FrameResult& reference, int runs) {
-    const FrameResult frame =
-        render_frame(scene, settings, snapshot, "", Precision::dual, {runs, true});
-    Measured m;
-    m.prepare_ms = frame.prepare_seconds * 1e3;
-    m.trace_ms = frame.trace_seconds * 1e3;
-    m.rmse = compare_images(frame.image, reference.image).rms_error;
-    std::int64_t disagree = 0, both = 0;
-    double angle = 0;
-    for (std::size_t i = 0; i < frame.first_hits.size(); ++i) {
-        const bool liquid = frame.first_hits[i].kind == HitKind::liquid;
-        const bool reference_liquid = reference.first_hits[i].kind == HitKind::liquid;
-        if (liquid != reference_liquid) ++disagree;
-        if (liquid && reference_liquid) {
-            ++both;
-            const double c = std::clamp(
-                glm::dot(frame.first_hits[i].normal, reference.first_hits[i].normal), -1.0, 1.0);
-            angle += std::acos(c) * 180.0 / std::numbers::pi;
-        }
-    }
-    m.disagree = double(disagree) / double(frame.first_hits.size());
-    m.normal_deg = both ? angle / double(both) : 0.0;
+                 const FrameResult& reference, int runs, FrameResult* kept = nullptr) {
+    FrameResult frame = render_frame(scene, settings, snapshot, "", Precision::dual, {runs, true});
+    const Measured m = measure_against(frame, reference, settings.volume.cell_size);
+    if (kept) *kept = std::move(frame);
     return m;
-}
-
-/// Runs tools/plot_report.py with Debian's python3 (matplotlib); false when it cannot. The
-/// script writes a temporary beside `png`, renamed over it only when the script succeeded, so an
-/// interrupted or failed plot never leaves a half-written report.png.
-bool plot(const fs::path& csv, const fs::path& png, const GlobalOptions& g) {
-    const fs::path script = fs::path(LBMTRACE_SOURCE_DIR) / "tools" / "plot_report.py";
-    const char* python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-    struct PlotFailed {
-        std::string command;
-        int status;
-    };
-    try {
-        write_atomically(png, [&](const fs::path& temporary) {
-            const std::string command = fmt::format("{} '{}' '{}' '{}'", python, script.string(),
-                                                    csv.string(), temporary.string());
-            const int status = std::system(command.c_str());
-            if (status != 0) throw PlotFailed{command, status};
-        });
-    } catch (const PlotFailed& failed) {
-        if (!g.quiet) {
-            fmt::print(stderr,
-                       "report: the plot needs python3-matplotlib (`{}` exited {}); CSV and "
-                       "table are written\n",
-                       failed.command, failed.status);
-        }
-        return false;
-    }
-    return true;
 }
 
 int run_report(const ReportOptions& o, const GlobalOptions& g) {
@@ -170,6 +128,24 @@ int run_report(const ReportOptions& o, const GlobalOptions& g) {
                                      o.scene, scene_file.string()));
     }
     Scene scene = load_scene(scene_file);
+    if (is_analytic_scene(scene)) {
+        if (o.cells) {
+            throw InputError(fmt::format(
+                "--cells {}: {} is analytic (step 0); its report sweeps --resolutions instead",
+                *o.cells, o.scene));
+        }
+        AnalyticReportOptions a;
+        a.out = o.out;
+        a.size = o.size;
+        a.runs = o.runs;
+        a.resolutions = o.resolutions;
+        return run_analytic_report(scene, scene_file.parent_path() / "analytic", a, g);
+    }
+    if (!o.resolutions.empty()) {
+        throw InputError(fmt::format(
+            "--resolutions: only for an analytic scene (step 0); {} runs {} steps (use --cells)",
+            o.scene, scene.steps));
+    }
     if (o.cells) scene = rescale(scene, *o.cells);
     RenderSettings base = parse_render_settings(scene);
     base.caustics.enabled = false;
@@ -198,14 +174,16 @@ int run_report(const ReportOptions& o, const GlobalOptions& g) {
     }
     const std::vector<Config> all = configs(base.tracer);
     std::string csv =
-        "curve,parameter,method,step,prepare_ms,trace_ms,total_ms,rmse,first_hit_disagree,"
-        "normal_error_deg\n";
+        "curve,parameter,method,step,prepare_ms,trace_ms,total_ms,rmse,over_0_05,"
+        "first_hit_disagree,position_error,normal_error_deg\n";
     struct Row {
         const Config* config;
         Measured mean;
     };
     std::vector<Row> rows;
     for (const Config& c : all) rows.push_back({&c, {}});
+    std::vector<PageStrip> strips;
+    constexpr double strip_scale = 0.25;
     for (std::size_t f = 0; f < snapshots.size(); ++f) {
         RenderSettings reference_settings = base;
         reference_settings.tracer.method = SurfaceMethod::trace;
@@ -215,18 +193,30 @@ int run_report(const ReportOptions& o, const GlobalOptions& g) {
         for (Row& row : rows) {
             RenderSettings settings = base;
             settings.tracer = row.config->tracer;
-            const Measured m = measure(scene, settings, snapshots[f], reference, o.runs);
-            csv += fmt::format("{},{},{},{},{:.3f},{:.3f},{:.3f},{:.6g},{:.6g},{:.6g}\n",
-                               row.config->curve, row.config->parameter,
-                               surface_method_name(settings.tracer.method), steps[f], m.prepare_ms,
-                               m.trace_ms, m.prepare_ms + m.trace_ms, m.rmse, m.disagree,
-                               m.normal_deg);
-            const double w = 1.0 / double(snapshots.size());
-            row.mean.prepare_ms += w * m.prepare_ms;
-            row.mean.trace_ms += w * m.trace_ms;
-            row.mean.rmse += w * m.rmse;
-            row.mean.disagree += w * m.disagree;
-            row.mean.normal_deg += w * m.normal_deg;
+            // The middle frame's strips: one per curve at its costliest setting but trace's.
+            const std::string& parameter = row.config->parameter;
+            const bool strip = f == 1 && (parameter == "depth 8" || parameter == "step 1/4" ||
+                                          parameter == "refine 1" || parameter == "refine 4");
+            FrameResult frame;
+            const Measured m =
+                measure(scene, settings, snapshots[f], reference, o.runs, strip ? &frame : nullptr);
+            csv += fmt::format(
+                "{},{},{},{},{:.3f},{:.3f},{:.3f},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n",
+                row.config->curve, parameter, surface_method_name(settings.tracer.method), steps[f],
+                m.prepare_ms, m.trace_ms, m.total_ms(), m.rmse, m.visible, m.disagree, m.position,
+                m.normal_deg);
+            row.mean.accumulate(m, 1.0 / double(snapshots.size()));
+            if (strip) {
+                const std::string label = row.config->curve + " " + parameter;
+                strips.push_back(write_strip(
+                    out, slug(fmt::format("step {} {}", steps[f], label)),
+                    fmt::format("step {}: {}", steps[f], label), reference.image,
+                    fmt::format("trace depth {} (reference)", max_tracer_depth), frame.image, label,
+                    liquid_crop(reference, base.camera.width, base.camera.height, 4), strip_scale,
+                    fmt::format("RMSE {:.4f}, {:.3f}% over 0.05, first hits {:.3f}% off, "
+                                "normals {:.2f} deg",
+                                m.rmse, 100 * m.visible, 100 * m.disagree, m.normal_deg)));
+            }
             if (!g.quiet) {
                 fmt::print(
                     "step {} {} {}: {:.1f} + {:.1f} ms, RMSE {:.4f}, first hits {:.3f}% "
@@ -240,23 +230,48 @@ int run_report(const ReportOptions& o, const GlobalOptions& g) {
         "Error against time for {} at {}x{}x{} cells, {}x{} pixels, 1 sample per pixel, caustics "
         "off; means over steps {}, {} and {}; times are medians of {} runs per frame on {} "
         "threads. Reference: trace, double, depth {}.\n\n"
-        "| curve | parameter | prepare ms | trace ms | total ms | RMSE | first hits off | normal "
-        "error (deg) |\n|---|---|---:|---:|---:|---:|---:|---:|\n",
+        "| curve | parameter | prepare ms | trace ms | total ms | RMSE | over 0.05 | first hits "
+        "off | position error | normal error (deg) |\n"
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n",
         scene.name, scene.cells.x, scene.cells.y, scene.cells.z, base.camera.width,
         base.camera.height, steps[0], steps[1], steps[2], o.runs,
         g.threads > 0 ? std::to_string(g.threads) : std::string("all"), max_tracer_depth);
+    PageTable table;
+    table.caption = "means over the frames; position error in cells";
+    table.header = {"curve", "parameter", "prepare ms",     "trace ms",       "total ms",
+                    "RMSE",  "over 0.05", "first hits off", "position error", "normal error (deg)"};
     for (const Row& row : rows) {
         const Measured& m = row.mean;
-        md += fmt::format("| {} | {} | {:.1f} | {:.1f} | {:.1f} | {:.4f} | {:.3f}% | {:.2f} |\n",
-                          row.config->curve, row.config->parameter, m.prepare_ms, m.trace_ms,
-                          m.prepare_ms + m.trace_ms, m.rmse, 100 * m.disagree, m.normal_deg);
+        table.rows.push_back(
+            {row.config->curve, row.config->parameter, fmt::format("{:.1f}", m.prepare_ms),
+             fmt::format("{:.1f}", m.trace_ms), fmt::format("{:.1f}", m.total_ms()),
+             fmt::format("{:.4f}", m.rmse), fmt::format("{:.3f}%", 100 * m.visible),
+             fmt::format("{:.3f}%", 100 * m.disagree), fmt::format("{:.4f}", m.position),
+             fmt::format("{:.2f}", m.normal_deg)});
+        md += "|";
+        for (const std::string& c : table.rows.back()) md += " " + c + " |";
+        md += "\n";
     }
     write_file_atomically(out / "report.csv", csv);
     write_file_atomically(out / "report.md", md);
-    const bool plotted = plot(out / "report.csv", out / "report.png", g);
+    const bool plotted = plot_report("plot_report.py", out / "report.csv",
+                                     {out / "report.png", out / "report.svg"}, g.quiet);
+    ReportPage page;
+    page.title = fmt::format("lbmtrace report: {}, error against run time", scene.name);
+    page.paragraphs = {md.substr(0, md.find("\n"))};
+    page.downloads = {{"report.csv", "report.csv"}, {"report.md", "report.md"}};
+    if (plotted) {
+        page.plots.push_back({"report.png", "error against time per frame, one curve per method"});
+        page.downloads.push_back({"report.svg", "report.svg (the plot, vector)"});
+    }
+    page.tables.push_back(std::move(table));
+    page.strips.push_back(PageStrip{"difference scale", {write_scale(out, strip_scale)}, ""});
+    for (PageStrip& strip : strips) page.strips.push_back(std::move(strip));
+    write_page(out, page);
     if (!g.quiet) {
-        fmt::print("{}\nreport: {} {} {}\n", md, (out / "report.csv").string(),
-                   (out / "report.md").string(), plotted ? (out / "report.png").string() : "");
+        fmt::print("{}\nreport: {} {} {} {}\n", md, (out / "report.csv").string(),
+                   (out / "report.md").string(), plotted ? (out / "report.png").string() : "",
+                   (out / "index.html").string());
     }
     return 0;
 }
@@ -267,12 +282,17 @@ void register_report(CLI::App& app, const GlobalOptions& global, CommandAction& 
     auto o = std::make_shared<ReportOptions>();
     CLI::App* sub = app.add_subcommand("report", "error against run time for every method");
     sub->add_option("--scene", o->scene, "golden scene (default drop_splash)");
-    sub->add_option("--out", o->out, "output folder: report.csv, report.md, report.png")
+    sub->add_option("--out", o->out,
+                    "output folder: report.csv, report.md, report.png and .svg, index.html")
         ->required();
     sub->add_option("--golden-dir", o->golden_dir, "where the golden scenes are (default golden)");
     sub->add_option("--cells", o->cells, "rescale the scene to N cells on its longest axis");
     sub->add_option("--size", o->size, "frame width and height in pixels (default the scene's)");
     sub->add_option("--runs", o->runs, "timed runs per frame, median taken (default 3)");
+    sub->add_option("--resolutions", o->resolutions,
+                    "analytic scenes: the volume resolutions to sweep, cells on the longest axis "
+                    "(default: the first shape 16, 32, 64 and 128 cells across)")
+        ->delimiter(',');
     sub->callback(
         [o, &global, &action] { action = [o, &global] { return run_report(*o, global); }; });
 }

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "common/errors.h"
+#include "common/initial_state.h"
 #include "reference/lbm/simulation.h"
 
 namespace lbmtrace::cli {
@@ -21,6 +22,21 @@ Snapshot fill_snapshot(const Scene& scene, const std::string& volume_file, std::
     lbm::Simulation<double> simulation(scene, options);
     simulation.advance(step.value_or(0));
     return simulation.snapshot();
+}
+
+Snapshot initial_fill_snapshot(const Scene& scene) {
+    const lbm::InitialState state = lbm::rasterise_initial_state(scene);
+    Snapshot s;
+    s.nx = scene.cells.x;
+    s.ny = scene.cells.y;
+    s.nz = scene.cells.z;
+    s.fill.resize(std::size_t(state.shape.interior_cells()));
+    std::size_t i = 0;
+    for (int z = 0; z < s.nz; ++z)
+        for (int y = 0; y < s.ny; ++y)
+            for (int x = 0; x < s.nx; ++x)
+                s.fill[i++] = float(state.fill[std::size_t(state.shape.index(x, y, z))]);
+    return s;
 }
 
 template <class T>

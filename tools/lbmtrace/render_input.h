@@ -17,6 +17,10 @@ namespace lbmtrace::cli {
 Snapshot fill_snapshot(const Scene& scene, const std::string& volume_file, std::optional<int> step,
                        bool full_pipeline = false);
 
+/// The scene's fill at step 0 straight from the rasterised initial state (what fill_snapshot
+/// at step 0 gives, without building a lattice): only the fill and the cell counts are set.
+Snapshot initial_fill_snapshot(const Scene& scene);
+
 /// The liquid volume for the tracer from a snapshot's fill levels; InputError naming the source
 /// for a bad value.
 template <class T>
