@@ -66,11 +66,17 @@ void check_same_photon_map(const Renderer& first, const Renderer& second, const 
 /// `lbmtrace golden --check --backend B SCENE` passes every frame it renders.
 inline void check_golden_on(const std::string& backend, const std::string& scene,
                             const std::string& environment = "") {
+    // The check's page (every frame against its gate; golden | new | difference for a failure)
+    // in the build folder, named first when the check fails.
+    const fs::path page = fs::absolute("golden-report") / (backend + "-" + scene);
     const CommandResult r = run_command(
         environment + std::string(LBMTRACE_BINARY) + " golden --check --backend " + backend + " " +
-        scene + " --dir " + quoted(fs::path(LBMTRACE_SOURCE_DIR) / "golden"));
+        scene + " --dir " + quoted(fs::path(LBMTRACE_SOURCE_DIR) / "golden") + " --report " +
+        quoted(page));
     std::printf("exit %d, output:\n%s", r.status, r.output.c_str());
-    EXPECT_EQ(r.status, 0);
+    EXPECT_EQ(r.status, 0) << "open " << (page / "index.html").string()
+                           << " (every frame against its gate, golden | new | difference for "
+                              "each failure)";
     EXPECT_NE(r.output.find("all frames pass"), std::string::npos);
     EXPECT_EQ(r.output.find("FAIL"), std::string::npos);
 }
