@@ -17,6 +17,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from plot_common import command_line, finish, style_log_axes  # noqa: E402
 
 FLOOR = 1e-5
 
@@ -56,19 +57,9 @@ def main(csv_path, output, fmt):
         ylabels = ("RMSE", "RMSE", "mean normal error, degrees", "RMSE")
         for ax, title, xl, yl in zip(axrow, titles, xlabels, ylabels):
             ax.set_title(title, fontsize=9)
-            ax.set_xscale("log")
-            ax.set_yscale("log")
-            ax.set_xlabel(xl, fontsize=8)
-            ax.set_ylabel(yl, fontsize=8)
-            ax.grid(True, which="both", alpha=0.3)
-            if ax.lines:
-                ax.legend(fontsize=6)
-    fig.suptitle("lbmtrace report: error against independent (analytic) truth")
-    fig.tight_layout()
-    fig.savefig(output, format=fmt, dpi=90)
+            style_log_axes(ax, xl, yl, legend_fontsize=6)
+    finish(fig, "lbmtrace report: error against independent (analytic) truth", output, fmt, 90)
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 4 or sys.argv[3] not in ("png", "svg"):
-        sys.exit(__doc__)
-    main(sys.argv[1], sys.argv[2], sys.argv[3])
+    command_line(main, __doc__, sys.argv)

@@ -16,6 +16,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from plot_common import command_line, finish, style_log_axes  # noqa: E402
 
 
 def main(csv_path, output, fmt):
@@ -47,17 +48,11 @@ def main(csv_path, output, fmt):
     axes[0].set_ylabel("RMSE against the reference frame")
     axes[1].set_ylabel("fraction of pixels whose first hit disagrees")
     for ax in axes:
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel("time per frame, ms (preparation + tracing; median of runs)")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.suptitle("lbmtrace report: error against time (reference: trace, double, depth 32)")
-    fig.tight_layout()
-    fig.savefig(output, format=fmt, dpi=110)
+        style_log_axes(ax, "time per frame, ms (preparation + tracing; median of runs)",
+                       ax.get_ylabel(), fontsize=10, legend_fontsize=8)
+    finish(fig, "lbmtrace report: error against time (reference: trace, double, depth 32)", output,
+           fmt, 110)
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 4 or sys.argv[3] not in ("png", "svg"):
-        sys.exit(__doc__)
-    main(sys.argv[1], sys.argv[2], sys.argv[3])
+    command_line(main, __doc__, sys.argv)

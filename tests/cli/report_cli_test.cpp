@@ -2,8 +2,10 @@
 // row per configuration and frame with finite figures, the reference's own method at depth 8
 // is the most accurate trace, the table lists every curve, and bad options exit 2. The analytic
 // report of the sphere at a tiny size (issue 13): a row per scene, curve and truth, the
-// analytic method's own error zero. Both pages (index.html) are parsed: every image and link
-// must be a relative file that exists in the report's folder.
+// analytic method's own error zero. The simulation report (--scene validation) at scales 1 and 2:
+// every case on every backend, or a row saying why not. Each report's backends table and every
+// page (index.html, generated and committed) is parsed: every image and link must be a relative
+// file that exists in the report's folder.
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -35,6 +37,28 @@ std::vector<std::string> split(const std::string& line) {
     std::stringstream in(line);
     for (std::string field; std::getline(in, field, ',');) out.push_back(field);
     return out;
+}
+
+/// backends.csv has `rows` rows, every backend rendered (CI has PoCL and llvmpipe) with finite
+/// figures, and each configuration's four backends.
+void expect_backend_rows(const fs::path& dir, int rows) {
+    std::ifstream csv(dir / "backends.csv");
+    std::string line;
+    std::getline(csv, line);
+    ASSERT_EQ(split(line).size(), 9u) << line;
+    int n = 0;
+    std::map<std::string, int> per_backend;
+    while (std::getline(csv, line)) {
+        ++n;
+        const auto f = split(line);
+        ASSERT_EQ(f.size(), 8u) << line;  // the empty "unavailable" field ends the line
+        ++per_backend[f[2]];
+        for (int c = 4; c < 8; ++c)
+            EXPECT_TRUE(std::isfinite(std::stod(f[std::size_t(c)]))) << line;
+    }
+    EXPECT_EQ(n, rows);
+    for (const char* b : {"reference double", "reference float", "opencl", "gl"})
+        EXPECT_EQ(per_backend[b], rows / 4) << b;
 }
 
 TEST(ReportCli, SmallReportHasEveryCurveAndFiniteFigures) {
@@ -79,8 +103,10 @@ TEST(ReportCli, SmallReportHasEveryCurveAndFiniteFigures) {
         EXPECT_TRUE(fs::exists(temp.path() / "report.png"));
         EXPECT_TRUE(fs::exists(temp.path() / "report.svg"));
     }
-    // The plot, the scale and 6 strips of 3 images, the CSV and the table.
-    expect_page_resolves(temp.path(), 1 + 1 + 18 + 2);
+    // The two plots, the scale and 6 strips of 3 images, the two CSVs, the table, two SVGs.
+    expect_page_resolves(temp.path(), 2 + 1 + 18 + 3);
+    // 7 configurations (trace, cast, mesh, caustics, look at 1, 4, 16 spp) on 4 backends.
+    expect_backend_rows(temp.path(), 7 * 4);
 }
 
 TEST(ReportCli, AnalyticReportOfTheSphereMeasuresEveryMethodAgainstTheShapes) {
@@ -112,8 +138,11 @@ TEST(ReportCli, AnalyticReportOfTheSphereMeasuresEveryMethodAgainstTheShapes) {
     for (const char* scene : {"sphere", "slab", "sphere_pair"})
         EXPECT_EQ(rows_per_scene[scene], 1 + 12 + 1 + 16) << scene;
     EXPECT_EQ(analytic_rows, 3);
-    // The scale, 3 scenes x (2 trace + 5 method) strips of 3 images, plot, CSV, table, SVG.
-    expect_page_resolves(temp.path(), 1 + 63 + 2);
+    // The scale, 3 scenes x (2 trace + 5 method) strips of 3 images, plots, CSVs, table, SVGs.
+    expect_page_resolves(temp.path(), 1 + 63 + 2 + 5);
+    // Trace, cast and cast+bisection at step 1/4, and mesh on the sphere's own volume, on 4
+    // backends.
+    expect_backend_rows(temp.path(), 4 * 4);
 }
 
 TEST(ReportCli, AFailedPlotKeepsThePreviousPngAndLeavesNoTemporary) {
@@ -138,6 +167,42 @@ TEST(ReportCli, AFailedPlotKeepsThePreviousPngAndLeavesNoTemporary) {
             << entry.path();
 }
 
+TEST(ReportCli, SimulationReportRunsEveryCaseOnEveryBackend) {
+    lbmtrace::test::TempDir temp{"report_cli"};
+    const auto r = run_command(
+        report("--scene validation --scales 1,2 --runs 1 -q --out " + quoted(temp.path())));
+    std::printf("%s", r.output.c_str());
+    ASSERT_EQ(r.status, 0);
+    std::ifstream csv(temp.path() / "report.csv");
+    std::string line;
+    std::getline(csv, line);
+    ASSERT_EQ(split(line).size(), 10u) << line;
+    std::map<std::string, int> measured, unavailable;
+    while (std::getline(csv, line)) {
+        const auto f = split(line);
+        const std::string key = f[0] + " " + f[1];
+        if (f.size() == 10 && !f[9].empty()) {
+            ++unavailable[key];
+            continue;
+        }
+        ASSERT_EQ(f.size(), 9u) << line;  // the empty "unavailable" field ends the line
+        ++measured[key];
+        for (int c = 6; c < 9; ++c)
+            EXPECT_TRUE(std::isfinite(std::stod(f[std::size_t(c)]))) << line;
+        EXPECT_GT(std::stod(f[8]), 0.0) << line;
+    }
+    for (const char* c :
+         {"poiseuille", "poiseuille_exact", "shear_wave", "lid_cavity", "dam_break"})
+        for (const char* b : {"reference double", "reference float", "opencl"}) {
+            const std::string key = std::string(c) + " " + b;
+            // The port cannot set distributions, so the shear wave is the reference's only.
+            const bool port_lacks = std::string(c) == "shear_wave" && std::string(b) == "opencl";
+            EXPECT_EQ(measured[key], port_lacks ? 0 : 2) << key;
+            EXPECT_EQ(unavailable[key], port_lacks ? 2 : 0) << key;
+        }
+    expect_page_resolves(temp.path(), 3);
+}
+
 TEST(ReportCli, CommittedReportPagesResolve) {
     // The pages under golden/ are what a reader opens first: each must work from its folder.
     int pages = 0;
@@ -147,7 +212,8 @@ TEST(ReportCli, CommittedReportPagesResolve) {
         ++pages;
         expect_page_resolves(dir, 3);
     }
-    EXPECT_GE(pages, 2);  // drop_splash (simulated) and sphere (analytic)
+    // drop_splash (simulated), sphere (analytic) and validation (the simulation's)
+    EXPECT_GE(pages, 3);
 }
 
 TEST(ReportCli, BadOptionsExitTwo) {
@@ -157,7 +223,11 @@ TEST(ReportCli, BadOptionsExitTwo) {
           "--size 2 --out " + quoted(temp.path()), std::string("--cells 24"),
           "--scene sphere --cells 24 --out " + quoted(temp.path()),
           "--scene sphere --resolutions 2 --out " + quoted(temp.path()),
-          "--resolutions 24 --out " + quoted(temp.path())}) {
+          "--resolutions 24 --out " + quoted(temp.path()),
+          "--scene validation --scales 0 --out " + quoted(temp.path()),
+          "--scene validation --cells 24 --out " + quoted(temp.path()),
+          "--scales 2 --out " + quoted(temp.path()),
+          "--backends cuda --out " + quoted(temp.path())}) {
         const auto r = run_command(report(arguments));
         std::printf("%s -> %d: %s", arguments.c_str(), r.status, r.output.c_str());
         EXPECT_EQ(r.status, 2) << arguments;

@@ -1,11 +1,7 @@
 // Dam break: the surge front of a collapsing liquid column (width a, height 2a: Martin and
 // Moyce's n^2 = 2) against their experiment, within 10% for T = t sqrt(2 g / a) up to 3.
 //
-// Experimental data: J. C. Martin and W. J. Moyce (1952), "Part IV. An experimental study of the
-// collapse of liquid columns on a rigid horizontal plane", Phil. Trans. R. Soc. Lond. A 244,
-// 312-324, Figure 3, the n^2 = 2, a = 2.25 in series, Z = x / a against T = t sqrt(2 g / a), as
-// digitised in PySPH (github.com/pypr/pysph, pysph/examples/db_exp_data.py, `mm_data_2`). The
-// points with T <= 3 are used.
+// Experimental data: Martin and Moyce (1952), tools/lbmtrace/validation_data.h.
 //
 // The front is measured as the issue defines it: the largest x where the bottom liquid layer
 // (y = 0) has fill >= 0.5, with the 0.5 crossing interpolated linearly between cell centres.
@@ -21,17 +17,16 @@
 
 #include <gtest/gtest.h>
 
-#include "common/scene.h"
 #include "common/cell_flags.h"
+#include "common/scene.h"
 #include "reference/lbm/simulation.h"
+#include "tools/lbmtrace/validation_data.h"
 
 namespace lbmtrace {
 namespace {
 
-struct Point {
-    double T, Z;
-};
-constexpr Point martin_moyce[] = {{0.832, 1.217}, {1.219, 1.474}, {1.997, 2.292}, {2.547, 2.995}};
+using Point = validation_data::SurgePoint;
+constexpr const auto& martin_moyce = validation_data::martin_moyce;
 /// On |Z_lbm / Z_exp - 1|: measured 2026-12-16 (Release) up to 6.0% (bottom row) and 7.1%
 /// (leading edge); within 2x of those.
 constexpr double bound = 0.10;

@@ -18,18 +18,13 @@
 #include "reference/lbm/simulation.h"
 #include "tests/support/scenes.h"
 #include "tests/validation/validation_support.h"
+#include "tools/lbmtrace/validation_data.h"
 
 namespace lbmtrace {
 namespace {
 
-/// Ghia, Ghia & Shin, J. Comput. Phys. 48 (1982) 387-411, Table I, Re = 100: u along the
-/// vertical line through the geometric centre (x = 0.5), lid at y = 1 moving at u = 1.
-constexpr std::array<double, 17> ghia_y = {1.0000, 0.9766, 0.9688, 0.9609, 0.9531, 0.8516,
-                                           0.7344, 0.6172, 0.5000, 0.4531, 0.2813, 0.1719,
-                                           0.1016, 0.0703, 0.0625, 0.0547, 0.0000};
-constexpr std::array<double, 17> ghia_u = {
-    1.00000,  0.84123,  0.78871,  0.73722,  0.68717,  0.23151,  0.00332,  -0.13641, -0.20581,
-    -0.21090, -0.15662, -0.10150, -0.06434, -0.04775, -0.04192, -0.03717, 0.00000};
+using validation_data::ghia_u;
+using validation_data::ghia_y;
 
 constexpr int cells = 64;
 constexpr double lid_speed = 0.1;
@@ -66,21 +61,11 @@ TEST(LidCavity, CentrelineMatchesGhiaAtRe100) {
 
     // u_x / U on x = n/2 (between columns n/2 - 1 and n/2) at the cell centres y = (j + 1/2) / n,
     // with the walls' values at y = 0 (rest) and y = 1 (the lid).
-    std::vector<double> ys{0.0}, us{0.0};
-    for (int j = 0; j < n; ++j) {
-        ys.push_back((j + 0.5) / n);
-        us.push_back(0.5 * (sim.velocity(n / 2 - 1, j, 0).x + sim.velocity(n / 2, j, 0).x) /
-                     lid_speed);
-    }
-    ys.push_back(1.0);
-    us.push_back(1.0);
-    const auto interpolate = [&](double y) {
-        const auto it = std::upper_bound(ys.begin(), ys.end(), y);
-        const std::size_t hi = std::min<std::size_t>(it - ys.begin(), ys.size() - 1);
-        const std::size_t lo = hi - 1;
-        const double s = (y - ys[lo]) / (ys[hi] - ys[lo]);
-        return us[lo] + s * (us[hi] - us[lo]);
-    };
+    std::vector<double> centre;
+    for (int j = 0; j < n; ++j)
+        centre.push_back(0.5 * (sim.velocity(n / 2 - 1, j, 0).x + sim.velocity(n / 2, j, 0).x) /
+                         lid_speed);
+    const auto interpolate = [&](double y) { return validation_data::centre_line_at(centre, y); };
 
     std::printf(
         "lid cavity Re=%.0f N=%d BGK tau=%.4f U=%.2f: %lld steps to steady state "

@@ -20,7 +20,8 @@
 // strip per method of the same crop (reference | method | difference, false-coloured).
 //
 // A scene at step 0 made of shapes (the sphere) gets the analytic report instead
-// (report_analytic.h): every method against the shapes themselves.
+// (report_analytic.h): every method against the shapes themselves; --scene validation the
+// simulation's (report_simulation.h).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -45,9 +46,11 @@
 #include "reference/lbm/simulation.h"
 #include "tools/lbmtrace/commands.h"
 #include "tools/lbmtrace/frame_render.h"
+#include "tools/lbmtrace/golden_frames.h"
 #include "tools/lbmtrace/report_analytic.h"
 #include "tools/lbmtrace/report_measure.h"
 #include "tools/lbmtrace/report_page.h"
+#include "tools/lbmtrace/report_simulation.h"
 
 namespace lbmtrace::cli {
 
@@ -63,7 +66,71 @@ struct ReportOptions {
     std::optional<int> size;
     int runs = 3;
     std::vector<int> resolutions;  ///< analytic scenes only
+    std::vector<std::string> backends = report_backends;
+    std::vector<int> scales;  ///< --scene validation only
 };
+
+/// The middle frame on every backend: the default methods against the depth-32 reference, and
+/// the golden trace frame's caustics and look frame's samples per pixel against their own.
+std::vector<BackendRow> compare_backends(const Scene& scene, const RenderSettings& base,
+                                         const Snapshot& snapshot, const FrameResult& reference,
+                                         const ReportOptions& o, const GlobalOptions& g) {
+    std::vector<BackendRow> rows;
+    const auto add = [&](const RenderSettings& settings, const Image& truth,
+                         const std::string& configuration) {
+        for (BackendRow& r : backend_rows(scene, settings, snapshot, truth, configuration,
+                                          o.backends, o.runs, g.threads))
+            rows.push_back(std::move(r));
+    };
+    const auto truth_of = [&](RenderSettings settings) {
+        settings.tracer.method = SurfaceMethod::trace;
+        settings.tracer.max_depth = max_tracer_depth;
+        return render_frame(scene, settings, snapshot, "", Precision::dual).image;
+    };
+    RenderSettings trace = base;
+    trace.tracer.method = SurfaceMethod::trace;
+    trace.tracer.max_depth = 8;
+    add(trace, reference.image, "trace depth 8");
+    RenderSettings cast = trace;
+    cast.tracer.method = SurfaceMethod::cast;
+    cast.tracer.cast_step = 0.25;
+    cast.tracer.cast_bisection = 4;
+    add(cast, reference.image, "cast step 1/4, 4 bisections");
+    RenderSettings mesh = trace;
+    mesh.tracer.method = SurfaceMethod::mesh;
+    mesh.tracer.mesh_refine = 1;
+    add(mesh, reference.image, "mesh refine 1");
+    // The golden frames' settings at the report's size; their photons scaled with the pixels
+    // (at least 4096), so a small report's caustics cost what its frame does.
+    const auto sized = [&](RenderSettings s) {
+        const double pixels = double(base.camera.width) * base.camera.height;
+        const double golden_pixels = double(s.camera.width) * s.camera.height;
+        if (pixels < golden_pixels) {
+            s.caustics.photons = std::max<std::int64_t>(
+                4096, std::int64_t(double(s.caustics.photons) * pixels / golden_pixels));
+        }
+        s.full_pipeline = base.full_pipeline;
+        s.camera.width = base.camera.width;
+        s.camera.height = base.camera.height;
+        return s;
+    };
+    for (const FrameKind& kind : frame_kinds()) {
+        if (kind.name == "trace") {
+            const RenderSettings caustics = sized(golden_frame_settings(scene, kind));
+            add(caustics, truth_of(caustics), "trace depth 8, caustics (golden trace frame)");
+        }
+        if (kind.name == "look") {
+            RenderSettings look = sized(golden_frame_settings(scene, kind));
+            look.camera.samples_per_pixel = 16;
+            const Image truth = truth_of(look);
+            for (const int spp : {1, 4, 16}) {
+                look.camera.samples_per_pixel = spp;
+                add(look, truth, fmt::format("look frame, {} spp", spp));
+            }
+        }
+    }
+    return rows;
+}
 
 struct Config {
     std::string curve;      ///< trace, trace smooth, cast, cast+bisection, mesh
@@ -122,6 +189,30 @@ int run_report(const ReportOptions& o, const GlobalOptions& g) {
         throw InputError(fmt::format("--runs {}: must be 1 to 100", o.runs));
     if (o.size && (*o.size < 8 || *o.size > 4096))
         throw InputError(fmt::format("--size {}: must be 8 to 4096 pixels", *o.size));
+    for (const std::string& b : o.backends) {
+        if (std::find(report_backends.begin(), report_backends.end(), b) == report_backends.end())
+            throw InputError(fmt::format(
+                "--backends {}: expected a list of 'reference double', 'reference float', "
+                "opencl, gl",
+                b));
+    }
+    if (o.scene == "validation") {
+        if (o.cells || o.size || !o.resolutions.empty()) {
+            throw InputError(
+                "report --scene validation: the simulation report sweeps --scales (no --cells, "
+                "--size or --resolutions)");
+        }
+        SimulationReportOptions s;
+        s.out = o.out;
+        s.scales = o.scales;
+        s.runs = o.runs;
+        for (const std::string& b : o.backends)
+            if (b != "gl") s.backends.push_back(b);
+        if (o.backends == report_backends) s.backends.clear();  // the simulation's defaults
+        return run_simulation_report(s, g);
+    }
+    if (!o.scales.empty())
+        throw InputError("--scales: only for --scene validation (the simulation report)");
     const fs::path scene_file = fs::path(o.golden_dir) / o.scene / "scene.json";
     if (!fs::exists(scene_file)) {
         throw InputError(fmt::format("report: --scene {}: no {} (--golden-dir names the folder)",
@@ -139,6 +230,7 @@ int run_report(const ReportOptions& o, const GlobalOptions& g) {
         a.size = o.size;
         a.runs = o.runs;
         a.resolutions = o.resolutions;
+        a.backends = o.backends;
         return run_analytic_report(scene, scene_file.parent_path() / "analytic", a, g);
     }
     if (!o.resolutions.empty()) {
@@ -184,12 +276,14 @@ int run_report(const ReportOptions& o, const GlobalOptions& g) {
     for (const Config& c : all) rows.push_back({&c, {}});
     std::vector<PageStrip> strips;
     constexpr double strip_scale = 0.25;
+    std::vector<BackendRow> backends;
     for (std::size_t f = 0; f < snapshots.size(); ++f) {
         RenderSettings reference_settings = base;
         reference_settings.tracer.method = SurfaceMethod::trace;
         reference_settings.tracer.max_depth = max_tracer_depth;
         const FrameResult reference =
             render_frame(scene, reference_settings, snapshots[f], "", Precision::dual, {1, true});
+        if (f == 1) backends = compare_backends(scene, base, snapshots[f], reference, o, g);
         for (Row& row : rows) {
             RenderSettings settings = base;
             settings.tracer = row.config->tracer;
@@ -252,19 +346,35 @@ int run_report(const ReportOptions& o, const GlobalOptions& g) {
         for (const std::string& c : table.rows.back()) md += " " + c + " |";
         md += "\n";
     }
+    PageTable backend_page = backend_table(
+        fmt::format("Every backend at step {}, measured in this run (times: medians of {} runs; "
+                    "setup is the reference's preparation or a GPU renderer's compile, upload "
+                    "and photon map; against trace depth {} in double with the same caustics "
+                    "and samples, the look frames against 16 samples)",
+                    steps[1], o.runs, max_tracer_depth),
+        backends);
+    md += "\n" + markdown(backend_page);
     write_file_atomically(out / "report.csv", csv);
+    write_file_atomically(out / "backends.csv",
+                          backend_csv_header() + backend_csv(scene.name, backends));
     write_file_atomically(out / "report.md", md);
     const bool plotted = plot_report("plot_report.py", out / "report.csv",
-                                     {out / "report.png", out / "report.svg"}, g.quiet);
+                                     {out / "report.png", out / "report.svg"}, g.quiet) &&
+                         plot_report("plot_backends.py", out / "backends.csv",
+                                     {out / "backends.png", out / "backends.svg"}, g.quiet);
     ReportPage page;
     page.title = fmt::format("lbmtrace report: {}, error against run time", scene.name);
     page.paragraphs = {md.substr(0, md.find("\n"))};
-    page.downloads = {{"report.csv", "report.csv"}, {"report.md", "report.md"}};
+    page.downloads = {
+        {"report.csv", "report.csv"}, {"backends.csv", "backends.csv"}, {"report.md", "report.md"}};
     if (plotted) {
         page.plots.push_back({"report.png", "error against time per frame, one curve per method"});
+        page.plots.push_back({"backends.png", "every backend: error against frame time"});
         page.downloads.push_back({"report.svg", "report.svg (the plot, vector)"});
+        page.downloads.push_back({"backends.svg", "backends.svg"});
     }
     page.tables.push_back(std::move(table));
+    page.tables.push_back(std::move(backend_page));
     page.strips.push_back(PageStrip{"difference scale", {write_scale(out, strip_scale)}, ""});
     for (PageStrip& strip : strips) page.strips.push_back(std::move(strip));
     write_page(out, page);
@@ -281,7 +391,9 @@ int run_report(const ReportOptions& o, const GlobalOptions& g) {
 void register_report(CLI::App& app, const GlobalOptions& global, CommandAction& action) {
     auto o = std::make_shared<ReportOptions>();
     CLI::App* sub = app.add_subcommand("report", "error against run time for every method");
-    sub->add_option("--scene", o->scene, "golden scene (default drop_splash)");
+    sub->add_option("--scene", o->scene,
+                    "golden scene (default drop_splash; an analytic one such as sphere gets the "
+                    "analytic report), or 'validation': the simulation's error against run time");
     sub->add_option("--out", o->out,
                     "output folder: report.csv, report.md, report.png and .svg, index.html")
         ->required();
@@ -292,6 +404,14 @@ void register_report(CLI::App& app, const GlobalOptions& global, CommandAction& 
     sub->add_option("--resolutions", o->resolutions,
                     "analytic scenes: the volume resolutions to sweep, cells on the longest axis "
                     "(default: the first shape 16, 32, 64 and 128 cells across)")
+        ->delimiter(',');
+    sub->add_option("--scales", o->scales,
+                    "--scene validation: resolution multiples of each case's base, "
+                    "comma-separated (default 1,2,4,8)")
+        ->delimiter(',');
+    sub->add_option("--backends", o->backends,
+                    "backends compared in the backends table, comma-separated (default: "
+                    "'reference double,reference float,opencl,gl')")
         ->delimiter(',');
     sub->callback(
         [o, &global, &action] { action = [o, &global] { return run_report(*o, global); }; });

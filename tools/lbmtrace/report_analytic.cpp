@@ -161,6 +161,7 @@ int run_analytic_report(const Scene& main_scene, const fs::path& analytic_dir,
     page.title = fmt::format("lbmtrace report: {} against its analytic truth", main_scene.name);
     std::string md;
     constexpr double strip_scale = 0.25;
+    std::vector<BackendRow> backends;
     const auto say = [&](const Point& p) {
         csv += csv_row(p);
         if (!g.quiet) {
@@ -285,6 +286,20 @@ int run_analytic_report(const Scene& main_scene, const fs::path& analytic_dir,
                                 100 * p.m.visible, p.m.normal_deg)));
             }
         }
+        if (&scene == &scenes.front()) {
+            // Every backend on the same axes: the default methods on the scene's own volume.
+            for (const Method& method : methods) {
+                if (method.parameter != "own volume" && method.parameter != "step 1/4" &&
+                    method.parameter != "refine 1")
+                    continue;
+                RenderSettings settings = base;
+                settings.tracer = method.tracer;
+                for (BackendRow& r : backend_rows(scene, settings, own, truth.image,
+                                                  method.curve + " " + method.parameter, o.backends,
+                                                  o.runs, g.threads))
+                    backends.push_back(std::move(r));
+            }
+        }
         PageTable table;
         table.caption = fmt::format(
             "{}: {}x{}x{} cells, first shape {:.1f} cells across; {}x{} pixels, depth {}; "
@@ -317,16 +332,30 @@ int run_analytic_report(const Scene& main_scene, const fs::path& analytic_dir,
         "medians of {} runs on {} threads, the whole frame (prepare + trace); 1 sample per "
         "pixel, caustics off.",
         o.runs, g.threads > 0 ? std::to_string(g.threads) : std::string("all"));
-    md = fmt::format("# {}\n\n{}\n\n", page.title, intro) + md;
+    PageTable backend_page = backend_table(
+        fmt::format("{}: every backend on the scene's own volume against the analytic truth, "
+                    "measured in this run (times: medians of {} runs; setup is the reference's "
+                    "preparation or a GPU renderer's compile and upload)",
+                    main_scene.name, o.runs),
+        backends);
+    md = fmt::format("# {}\n\n{}\n\n", page.title, intro) + md + markdown(backend_page);
+    page.tables.push_back(std::move(backend_page));
     write_file_atomically(out / "report.csv", csv);
+    write_file_atomically(out / "backends.csv",
+                          backend_csv_header() + backend_csv(main_scene.name, backends));
     write_file_atomically(out / "report.md", md);
     const bool plotted = plot_report("plot_analytic_report.py", out / "report.csv",
-                                     {out / "report.png", out / "report.svg"}, g.quiet);
+                                     {out / "report.png", out / "report.svg"}, g.quiet) &&
+                         plot_report("plot_backends.py", out / "backends.csv",
+                                     {out / "backends.png", out / "backends.svg"}, g.quiet);
     page.paragraphs = {intro};
-    page.downloads = {{"report.csv", "report.csv"}, {"report.md", "report.md"}};
+    page.downloads = {
+        {"report.csv", "report.csv"}, {"backends.csv", "backends.csv"}, {"report.md", "report.md"}};
     if (plotted) {
         page.plots.push_back({"report.png", "error against time and against resolution"});
+        page.plots.push_back({"backends.png", "every backend: error against frame time"});
         page.downloads.push_back({"report.svg", "report.svg (the plot, vector)"});
+        page.downloads.push_back({"backends.svg", "backends.svg"});
     }
     page.strips.insert(page.strips.begin(),
                        PageStrip{"difference scale", {write_scale(out, strip_scale)}, ""});

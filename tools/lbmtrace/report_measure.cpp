@@ -10,7 +10,10 @@
 #include <glm/geometric.hpp>
 
 #include "common/atomic_file.h"
+#include "common/errors.h"
 #include "common/image_compare.h"
+#include "common/timing.h"
+#include "tools/lbmtrace/render_input.h"
 
 namespace lbmtrace::cli {
 
@@ -135,6 +138,103 @@ bool plot_report(const std::string& script, const std::filesystem::path& csv,
         return false;
     }
     return true;
+}
+
+std::vector<BackendRow> backend_rows(const Scene& scene, const RenderSettings& settings,
+                                     const Snapshot& snapshot, const Image& truth,
+                                     const std::string& configuration,
+                                     const std::vector<std::string>& backends, int runs,
+                                     int threads) {
+    std::vector<BackendRow> rows;
+    for (const std::string& backend : backends) {
+        BackendRow row;
+        row.configuration = configuration;
+        row.backend = backend;
+        Image image;
+        try {
+            if (backend == "reference double" || backend == "reference float") {
+                const FrameResult f = render_frame(
+                    scene, settings, snapshot, scene.name,
+                    backend == "reference float" ? Precision::single : Precision::dual, {runs});
+                row.device = threads > 0 ? fmt::format("CPU, {} threads", threads)
+                                         : std::string("CPU, all threads");
+                row.setup_ms = f.prepare_seconds * 1e3;
+                row.frame_ms = f.trace_seconds * 1e3;
+                image = f.image;
+            } else {
+                std::vector<float> values;
+                if (settings.needs_liquid_tracing())
+                    values = liquid_volume<float>(scene, settings, snapshot, scene.name).values();
+                GpuFrame f = render_gpu_frame(backend, settings, values, "", runs);
+                row.device = f.device;
+                row.setup_ms = f.setup_seconds * 1e3;
+                row.frame_ms = median(f.run_seconds) * 1e3;
+                image = std::move(f.image);
+            }
+        } catch (const InputError& e) {
+            row.unavailable = e.what();
+            rows.push_back(row);
+            continue;
+        }
+        const ImageComparison c = compare_images(image, truth);
+        row.rmse = c.rms_error;
+        row.visible = c.visible_fraction;
+        rows.push_back(row);
+    }
+    return rows;
+}
+
+std::string backend_csv_header() {
+    return "scene,configuration,backend,device,setup_ms,frame_ms,rmse,over_0_05,unavailable\n";
+}
+
+std::string backend_csv(const std::string& scene, const std::vector<BackendRow>& rows) {
+    const auto field = [](std::string text) {
+        for (char& c : text)
+            if (c == ',' || c == '\n' || c == '"') c = ';';
+        return text;
+    };
+    std::string out;
+    for (const BackendRow& r : rows) {
+        out += r.unavailable.empty()
+                   ? fmt::format("{},{},{},{},{:.3f},{:.3f},{:.6g},{:.6g},\n", scene,
+                                 field(r.configuration), r.backend, field(r.device), r.setup_ms,
+                                 r.frame_ms, r.rmse, r.visible)
+                   : fmt::format("{},{},{},,,,,,{}\n", scene, field(r.configuration), r.backend,
+                                 field(r.unavailable));
+    }
+    return out;
+}
+
+PageTable backend_table(const std::string& caption, const std::vector<BackendRow>& rows) {
+    PageTable t;
+    t.caption = caption;
+    t.header = {"configuration", "backend", "device", "setup ms", "frame ms", "RMSE", "over 0.05"};
+    for (const BackendRow& r : rows) {
+        if (!r.unavailable.empty()) {
+            t.rows.push_back(
+                {r.configuration, r.backend, "unavailable: " + r.unavailable, "", "", "", ""});
+            continue;
+        }
+        t.rows.push_back({r.configuration, r.backend, r.device, fmt::format("{:.1f}", r.setup_ms),
+                          fmt::format("{:.1f}", r.frame_ms), fmt::format("{:.4f}", r.rmse),
+                          fmt::format("{:.3f}%", 100 * r.visible)});
+    }
+    return t;
+}
+
+std::string markdown(const PageTable& table) {
+    std::string md = table.caption + ".\n\n|";
+    for (const std::string& h : table.header) md += " " + h + " |";
+    md += "\n|";
+    for (std::size_t i = 0; i < table.header.size(); ++i) md += i < 3 ? "---|" : "---:|";
+    md += "\n";
+    for (const auto& row : table.rows) {
+        md += "|";
+        for (const std::string& c : row) md += " " + c + " |";
+        md += "\n";
+    }
+    return md + "\n";
 }
 
 std::string slug(const std::string& label) {

@@ -8,6 +8,7 @@
 
 #include "tools/lbmtrace/commands.h"
 #include "tools/lbmtrace/frame_render.h"
+#include "tools/lbmtrace/render_backend.h"
 #include "tools/lbmtrace/report_page.h"
 
 namespace lbmtrace::cli {
@@ -51,6 +52,35 @@ PageImage write_scale(const std::filesystem::path& dir, double full_scale);
 /// over it only when the script succeeded. False (and a line on stderr) when it cannot.
 bool plot_report(const std::string& script, const std::filesystem::path& csv,
                  const std::vector<std::filesystem::path>& outputs, bool quiet);
+
+/// One configuration's frame on one backend (issue 13, "every backend on the same axes").
+struct BackendRow {
+    std::string configuration, backend, device;
+    std::string unavailable;       ///< why the backend could not render it (empty: it did)
+    double setup_ms = 0;           ///< reference: prepare; GPU: the renderer's set-up (compile,
+                                   ///< upload, photon map)
+    double frame_ms = 0;           ///< the frame's rays (median of the runs)
+    double rmse = 0, visible = 0;  ///< against the configuration's truth
+};
+
+/// The backends a report compares: reference double and float, OpenCL and GL.
+inline const std::vector<std::string> report_backends = {"reference double", "reference float",
+                                                         "opencl", "gl"};
+
+/// `settings`' frame of `snapshot` on each of `backends` (report_backends' names), `runs` times,
+/// against `truth`. A GPU backend this build or machine lacks (InputError) gives a row saying
+/// why, not an error.
+std::vector<BackendRow> backend_rows(const Scene& scene, const RenderSettings& settings,
+                                     const Snapshot& snapshot, const Image& truth,
+                                     const std::string& configuration,
+                                     const std::vector<std::string>& backends, int runs,
+                                     int threads);
+
+/// backend_rows as CSV lines (scene first), as a page table and as Markdown.
+std::string backend_csv_header();
+std::string backend_csv(const std::string& scene, const std::vector<BackendRow>& rows);
+PageTable backend_table(const std::string& caption, const std::vector<BackendRow>& rows);
+std::string markdown(const PageTable& table);
 
 /// A file-name stem of a label: letters and digits kept, runs of anything else one '_'.
 std::string slug(const std::string& label);
