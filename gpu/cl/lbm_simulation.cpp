@@ -181,6 +181,8 @@ struct ClSimulation::Impl {
     Relaxation params;
     bool host_fresh = true;
     bool flags_fresh = true;
+    /// set_distribution changed the host's distributions: write them before the next step.
+    bool host_written = false;
     /// Gas regions of the bubble pressure model, labelled on the host (cl_gas_regions.h).
     ClGasRegions gas;
 
@@ -194,6 +196,13 @@ struct ClSimulation::Impl {
     void fetch();
     void fetch_flags();
     void run_ghosts();
+    /// After set_distribution: the host's distributions to the device, with their ghosts.
+    void write_host_distributions() {
+        if (!host_written) return;
+        context.write(f[current], host.distributions.data(), cells() * d3q19::q * sizeof(float));
+        run_ghosts();
+        host_written = false;
+    }
     [[noreturn]] void report_instability();
     double cell_rho(std::int64_t cell) const;
     /// Every device buffer that holds state, by name (the checkpoint's sections).
@@ -453,6 +462,7 @@ void ClSimulation::step() {
         ++m.step;
         return;
     }
+    m.write_host_distributions();
     const int src = m.current, dst = 1 - src;
     ClKernel& sc = m.stream_collide;
     sc.set_arg(0, m.f[src]);
@@ -550,6 +560,7 @@ void ClSimulation::finish() {
 
 void ClSimulation::save_state(CheckpointSections& out) const {
     Impl& m = *impl_;
+    m.write_host_distributions();
     for (const auto& [name, buffer] : m.state_buffers()) {
         std::string bytes(buffer->bytes(), '\0');
         m.context.read(*buffer, bytes.data(), bytes.size());
@@ -725,6 +736,20 @@ double ClSimulation::fill(int x, int y, int z) const {
     const std::int64_t cell = m.host.shape.index(x, y, z);
     if (m.plan.free_surface) return double(m.host.fill[cell]);
     return (m.host.flags[cell] & lbm::cell_type_mask) == lbm::cell_fluid ? 1.0 : 0.0;
+}
+
+double ClSimulation::distribution(int i, int x, int y, int z) const {
+    Impl& m = *impl_;
+    m.fetch();
+    return double(m.host.f(i)[m.host.shape.index(x, y, z)]);
+}
+
+void ClSimulation::set_distribution(int i, int x, int y, int z, double value) {
+    Impl& m = *impl_;
+    m.fetch();
+    m.host.distributions[std::size_t(i) * std::size_t(m.cells()) +
+                         std::size_t(m.host.shape.index(x, y, z))] = float(value);
+    m.host_written = true;
 }
 
 double ClSimulation::mass(int x, int y, int z) const {

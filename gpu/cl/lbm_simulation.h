@@ -69,6 +69,11 @@ class ClSimulation {
     double fill(int x, int y, int z) const;
     /// Interface: tracked mass; fluid: rho; gas and walls: 0.
     double mass(int x, int y, int z) const;
+    /// Distribution i as a deviation from its weight w_i (as lbm::Simulation<T>), and setting
+    /// it: the host copy is written to the device before the next step, with its periodic
+    /// ghosts (for initial conditions the scene cannot state, such as a shear wave).
+    double distribution(int i, int x, int y, int z) const;
+    void set_distribution(int i, int x, int y, int z, double value);
     /// Cell types of the interior, x fastest (copies only the flags).
     std::vector<std::uint8_t> cell_types() const;
     /// The gas regions of the bubble pressure model after the last step (empty without it).

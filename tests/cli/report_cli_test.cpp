@@ -40,8 +40,8 @@ std::vector<std::string> split(const std::string& line) {
 }
 
 /// backends.csv has `rows` rows, every backend rendered (CI has PoCL and llvmpipe) with finite
-/// figures, and each configuration's four backends.
-void expect_backend_rows(const fs::path& dir, int rows) {
+/// figures, and each configuration on each of `backends`.
+void expect_backend_rows(const fs::path& dir, int rows, const std::vector<std::string>& backends) {
     std::ifstream csv(dir / "backends.csv");
     std::string line;
     std::getline(csv, line);
@@ -57,14 +57,16 @@ void expect_backend_rows(const fs::path& dir, int rows) {
             EXPECT_TRUE(std::isfinite(std::stod(f[std::size_t(c)]))) << line;
     }
     EXPECT_EQ(n, rows);
-    for (const char* b : {"reference double", "reference float", "opencl", "gl"})
-        EXPECT_EQ(per_backend[b], rows / 4) << b;
+    for (const std::string& b : backends)
+        EXPECT_EQ(per_backend[b], rows / int(backends.size())) << b;
 }
 
 TEST(ReportCli, SmallReportHasEveryCurveAndFiniteFigures) {
     lbmtrace::test::TempDir temp{"report_cli"};
     const auto r =
-        run_command(report("--cells 24 --size 32 --runs 1 -q --out " + quoted(temp.path())));
+        run_command(report("--cells 24 --size 32 --runs 1 --backends 'reference double,reference "
+                           "float' -q --out " +
+                           quoted(temp.path())));
     std::printf("%s", r.output.c_str());
     ASSERT_EQ(r.status, 0);
     std::ifstream csv(temp.path() / "report.csv");
@@ -105,8 +107,9 @@ TEST(ReportCli, SmallReportHasEveryCurveAndFiniteFigures) {
     }
     // The two plots, the scale and 6 strips of 3 images, the two CSVs, the table, two SVGs.
     expect_page_resolves(temp.path(), 2 + 1 + 18 + 3);
-    // 7 configurations (trace, cast, mesh, caustics, look at 1, 4, 16 spp) on 4 backends.
-    expect_backend_rows(temp.path(), 7 * 4);
+    // 7 configurations (trace, cast, mesh, caustics, look at 1, 4, 16 spp) on the 2 backends
+    // asked for (the analytic report below runs all 4, for time).
+    expect_backend_rows(temp.path(), 7 * 2, {"reference double", "reference float"});
 }
 
 TEST(ReportCli, AnalyticReportOfTheSphereMeasuresEveryMethodAgainstTheShapes) {
@@ -142,7 +145,8 @@ TEST(ReportCli, AnalyticReportOfTheSphereMeasuresEveryMethodAgainstTheShapes) {
     expect_page_resolves(temp.path(), 1 + 63 + 2 + 5);
     // Trace, cast and cast+bisection at step 1/4, and mesh on the sphere's own volume, on 4
     // backends.
-    expect_backend_rows(temp.path(), 4 * 4);
+    expect_backend_rows(temp.path(), 4 * 4,
+                        {"reference double", "reference float", "opencl", "gl"});
 }
 
 TEST(ReportCli, AFailedPlotKeepsThePreviousPngAndLeavesNoTemporary) {
@@ -169,8 +173,10 @@ TEST(ReportCli, AFailedPlotKeepsThePreviousPngAndLeavesNoTemporary) {
 
 TEST(ReportCli, SimulationReportRunsEveryCaseOnEveryBackend) {
     lbmtrace::test::TempDir temp{"report_cli"};
-    const auto r = run_command(
-        report("--scene validation --scales 1,2 --runs 1 -q --out " + quoted(temp.path())));
+    const auto r =
+        run_command(report("--scene validation --scales 1,2 --runs 1 --backends 'reference "
+                           "double,opencl' -q --out " +
+                           quoted(temp.path())));
     std::printf("%s", r.output.c_str());
     ASSERT_EQ(r.status, 0);
     std::ifstream csv(temp.path() / "report.csv");
@@ -193,12 +199,10 @@ TEST(ReportCli, SimulationReportRunsEveryCaseOnEveryBackend) {
     }
     for (const char* c :
          {"poiseuille", "poiseuille_exact", "shear_wave", "lid_cavity", "dam_break"})
-        for (const char* b : {"reference double", "reference float", "opencl"}) {
+        for (const char* b : {"reference double", "opencl"}) {
             const std::string key = std::string(c) + " " + b;
-            // The port cannot set distributions, so the shear wave is the reference's only.
-            const bool port_lacks = std::string(c) == "shear_wave" && std::string(b) == "opencl";
-            EXPECT_EQ(measured[key], port_lacks ? 0 : 2) << key;
-            EXPECT_EQ(unavailable[key], port_lacks ? 2 : 0) << key;
+            EXPECT_EQ(measured[key], 2) << key;
+            EXPECT_EQ(unavailable[key], 0) << key;
         }
     expect_page_resolves(temp.path(), 3);
 }

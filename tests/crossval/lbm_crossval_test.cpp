@@ -1,6 +1,7 @@
 // The OpenCL simulation against the CPU reference, both in float: the same cell flags step by
 // step on drop_splash, the same fields after a few steps, the reference's mass bound, and the
-// same Poiseuille fields on the plain path. Each test prints what it measured beside its bound.
+// same Poiseuille fields on the plain path, and a shear wave set distribution by distribution.
+// Each test prints what it measured beside its bound.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -12,9 +13,11 @@
 
 #include <gtest/gtest.h>
 
+#include "common/cell_flags.h"
+#include "common/lattice.h"
 #include "common/scene.h"
 #include "gpu/cl/lbm_simulation.h"
-#include "common/cell_flags.h"
+#include "reference/lbm/collision.h"
 #include "reference/lbm/simulation.h"
 #include "tests/support/scenes.h"
 
@@ -297,6 +300,41 @@ TEST(LbmCrossval, PoiseuilleTrtScalarKernelFieldsAgree) {
 
 TEST(LbmCrossval, PoiseuilleSmagorinskyFieldsAgree) {
     check_poiseuille(CollisionModel::smagorinsky, "Smagorinsky");
+}
+
+/// A shear wave set by set_distribution on all three (the report's shear-wave case): the port's
+/// copy reaches the device with its periodic ghosts, and what it reads back is what it was given.
+TEST(LbmCrossval, ShearWaveSetByDistributionsAgrees) {
+    const auto start = std::chrono::steady_clock::now();
+    constexpr int length = 32;
+    Scene scene = test::box_scene(1, length, 1, BoundaryType::periodic);
+    scene.name = "shear_wave";
+    scene.physics.tau = 0.8;
+    lbm::Simulation<float> reference(scene);
+    lbm::Simulation<double> exact(scene);
+    auto port = open_device(scene);
+    const double k = 2.0 * 3.141592653589793 / length;
+    int read_back_differ = 0;
+    for (int j = 0; j < length; ++j)
+        for (int i = 0; i < d3q19::q; ++i) {
+            const double f =
+                lbm::equilibrium_deviation<double>(i, 1.0, 1e-3 * std::sin(k * (j + 0.5)), 0, 0);
+            reference.set_distribution(i, 0, j, 0, f);
+            exact.set_distribution(i, 0, j, 0, f);
+            port->set_distribution(i, 0, j, 0, f);
+            read_back_differ += port->distribution(i, 0, j, 0) != double(float(f));
+        }
+    std::printf("shear wave: %d of %d distributions read back other than set, in float (bound 0)\n",
+                read_back_differ, length * d3q19::q);
+    EXPECT_EQ(read_back_differ, 0);
+    constexpr int steps = 300;
+    reference.advance(steps);
+    exact.advance(steps);
+    port->advance(steps);
+    check_plain_fields(reference, exact, *port,
+                       fmt::format("shear wave 1x{}x1 BGK after {} steps (u_x(0.5) {:.3e})", length,
+                                   steps, exact.velocity(0, length / 4, 0).x));
+    std::printf("  (%.2f s)\n", seconds_since(start));
 }
 
 /// A lid-driven cavity: moving-wall bounce-back, BGK.

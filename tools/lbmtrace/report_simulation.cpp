@@ -9,7 +9,7 @@
 //                floor shows.
 //   shear_wave   u_x = U sin(k y) decaying as exp(-nu k^2 t), BGK tau 0.8; |nu_fit / nu - 1| of
 //                the viscosity fitted over one e-folding time. Length 16 s. The distributions
-//                are set directly, which the OpenCL port does not offer: reference only.
+//                are set directly (set_distribution, on every backend).
 //   lid_cavity   Re 100, BGK, lid 0.1, quasi-2D; max |u_x / U - Ghia| on the vertical centre line
 //                (Ghia, Ghia and Shin 1982). The double run goes to a steady state (1e-8 over 500
 //                steps); float and OpenCL run the same number of steps. Side 16 s.
@@ -155,10 +155,6 @@ double slope(const std::vector<double>& x, const std::vector<double>& y) {
 }
 
 void shear_wave(Result& r, int length) {
-    if (r.backend == "opencl") {
-        r.unavailable = "the port cannot set distributions (ClSimulation has no set_distribution)";
-        return;
-    }
     Scene scene = channel(1, length, 1, BoundaryType::periodic);
     scene.physics.tau = 0.8;
     const double nu = (scene.physics.tau - 0.5) / 3.0, k = 2.0 * std::numbers::pi / length;
@@ -167,28 +163,25 @@ void shear_wave(Result& r, int length) {
     r.cells = length;
     r.steps = transient + window;
     with_simulation(r.backend, scene, r.device, [&](auto& sim) {
-        if constexpr (requires { sim.set_distribution(0, 0, 0, 0, 0.0); }) {
-            for (int j = 0; j < length; ++j) {
-                const double ux = 1e-3 * std::sin(k * (j + 0.5));
-                for (int i = 0; i < d3q19::q; ++i)
-                    sim.set_distribution(i, 0, j, 0,
-                                         lbm::equilibrium_deviation<double>(i, 1.0, ux, 0.0, 0.0));
-            }
-            const auto amplitude = [&] {
-                double a = 0;
-                for (int j = 0; j < length; ++j)
-                    a += sim.velocity(0, j, 0).x * std::sin(k * (j + 0.5));
-                return 2.0 * a / length;
-            };
-            r.seconds = timed_advance(sim, transient);
-            std::vector<double> t, log_a;
-            for (int s = 0; s <= window; s += every) {
-                t.push_back(s);
-                log_a.push_back(std::log(amplitude()));
-                if (s < window) r.seconds += timed_advance(sim, every);
-            }
-            r.error = std::abs(-slope(t, log_a) / (k * k) / nu - 1.0);
+        for (int j = 0; j < length; ++j) {
+            const double ux = 1e-3 * std::sin(k * (j + 0.5));
+            for (int i = 0; i < d3q19::q; ++i)
+                sim.set_distribution(i, 0, j, 0,
+                                     lbm::equilibrium_deviation<double>(i, 1.0, ux, 0.0, 0.0));
         }
+        const auto amplitude = [&] {
+            double a = 0;
+            for (int j = 0; j < length; ++j) a += sim.velocity(0, j, 0).x * std::sin(k * (j + 0.5));
+            return 2.0 * a / length;
+        };
+        r.seconds = timed_advance(sim, transient);
+        std::vector<double> t, log_a;
+        for (int s = 0; s <= window; s += every) {
+            t.push_back(s);
+            log_a.push_back(std::log(amplitude()));
+            if (s < window) r.seconds += timed_advance(sim, every);
+        }
+        r.error = std::abs(-slope(t, log_a) / (k * k) / nu - 1.0);
     });
 }
 
