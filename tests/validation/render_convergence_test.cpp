@@ -11,7 +11,8 @@
 // The bounds on the observed orders are the expected orders less 0.4 (a margin for the
 // pixel-sampling noise of a 64 x 64 frame, whose hits change set as the surface moves).
 // Also: the report's initial fill (cli::initial_fill_snapshot) is bitwise what
-// `render --step 0` renders.
+// `render --step 0` renders, and the resampling `bench render --scaling` uses keeps a linear
+// fill and averages on halving.
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -165,6 +166,53 @@ TEST(RenderConvergence, TheReportsInitialFillIsWhatRenderStepZeroRenders) {
                     report.fill.size());
         EXPECT_EQ(differ, 0u) << name;
     }
+}
+
+TEST(RenderConvergence, ResamplingKeepsALinearFillAndAveragesOnHalving) {
+    // `bench render --scaling` renders a step's fill resampled over the same world: a linear
+    // field must come back as itself wherever the new centre lies between old ones, and
+    // halving must average 2 x 2 x 2 cells.
+    Snapshot s;
+    s.nx = 8;
+    s.ny = 6;
+    s.nz = 4;
+    const auto linear = [](double x, double y, double z) {
+        return 0.1 + 0.03 * x + 0.02 * y - 0.01 * z;
+    };
+    for (int z = 0; z < s.nz; ++z)
+        for (int y = 0; y < s.ny; ++y)
+            for (int x = 0; x < s.nx; ++x)
+                s.fill.push_back(float(linear(x + 0.5, y + 0.5, z + 0.5)));
+    const Snapshot twice = cli::resample_fill(s, {16, 12, 8});
+    double worst = 0;
+    for (int z = 1; z < 7; ++z)  // the centres between old centres (clamping stops at the faces)
+        for (int y = 1; y < 11; ++y)
+            for (int x = 1; x < 15; ++x)
+                worst =
+                    std::max(worst, std::abs(double(twice.fill[std::size_t(twice.index(x, y, z))]) -
+                                             linear((x + 0.5) / 2, (y + 0.5) / 2, (z + 0.5) / 2)));
+    const Snapshot half = cli::resample_fill(s, {4, 3, 2});
+    double worst_half = 0;
+    for (int z = 0; z < 2; ++z)
+        for (int y = 0; y < 3; ++y)
+            for (int x = 0; x < 4; ++x) {
+                double mean = 0;
+                for (int c = 0; c < 8; ++c)
+                    mean += s.fill[std::size_t(s.index(2 * x + (c & 1), 2 * y + ((c >> 1) & 1),
+                                                       2 * z + (c >> 2)))] /
+                            8.0;
+                worst_half =
+                    std::max(worst_half,
+                             std::abs(double(half.fill[std::size_t(half.index(x, y, z))]) - mean));
+            }
+    // Both are float roundings of values below 0.5: half an ulp there is 2^-25 (3e-8); bound 2^-23.
+    const double bound = std::ldexp(1.0, -23);
+    std::printf(
+        "resampled linear fill: max error %.2e doubled, %.2e halved against the 2x2x2 mean "
+        "(bound %.2e)\n",
+        worst, worst_half, bound);
+    EXPECT_LE(worst, bound);
+    EXPECT_LE(worst_half, bound);
 }
 
 }  // namespace

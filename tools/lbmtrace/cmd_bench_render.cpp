@@ -5,7 +5,8 @@
 // Errors are RMSE against trace in double at depth 32. Target: trace's frame time at most mesh's
 // total frame time, at lower error. With --backend opencl, also the OpenCL tracer on the same
 // frame and the port's HistoPyramid extraction beside the reference's marching cubes; with
-// --backend gl, the GL tracer on the same frame.
+// --backend gl, the GL tracer on the same frame. --scaling adds issue 12's rows: trace and mesh
+// over frame size and over volume size.
 #include <algorithm>
 #include <memory>
 #include <string>
@@ -36,7 +37,51 @@ struct BenchRenderOptions {
     int repeats = 3;
     std::string backend = "reference";
     std::string device;
+    bool scaling = false;
 };
+
+/// Issue 12's scaling rows: trace and mesh frames over frame size (256^2, 512^2, 1024^2 at the
+/// bench's volume) and over volume size (the bench's snapshot resampled to half and twice its
+/// cells over the same world, at 512^2), so the cost per ray is seen against both.
+void bench_scaling(const Scene& scene, const RenderSettings& base, const Snapshot& snapshot,
+                   const BenchRenderOptions& o) {
+    fmt::print(
+        "  scaling (medians of {} runs; trace: min/max grid + tracing; mesh: extraction "
+        "+ BVH + tracing):\n",
+        o.repeats);
+    const auto row = [&](const Scene& s, RenderSettings settings, const Snapshot& fill, int size,
+                         const std::string& what) {
+        settings.camera.width = settings.camera.height = size;
+        RenderSettings mesh = settings;
+        mesh.tracer.method = SurfaceMethod::mesh;
+        mesh.tracer.mesh_refine = 1;
+        const FrameResult t = render_frame(s, settings, fill, "", Precision::dual, {o.repeats});
+        const FrameResult m = render_frame(s, mesh, fill, "", Precision::dual, {o.repeats});
+        const double t_ms = (t.prepare_seconds + t.trace_seconds) * 1e3;
+        const double m_ms = (m.prepare_seconds + m.trace_seconds) * 1e3;
+        const double rays = double(t.stats.rays.total());
+        fmt::print(
+            "    {:<34} {:>5}^2: trace {:8.1f} ms ({:.2f} Mrays/s, {:6.0f} ns/ray), mesh "
+            "{:8.1f} ms ({} triangles, prepare {:.1f} ms); trace / mesh {:.2f}\n",
+            what, size, t_ms, rays / t.trace_seconds / 1e6, t.trace_seconds / rays * 1e9, m_ms,
+            m.surface.mesh.triangles, m.prepare_seconds * 1e3, t_ms / m_ms);
+    };
+    const std::string own = fmt::format("{}^3 (the simulated step)", scene.cells.x);
+    for (const int size : {256, 512, 1024}) row(scene, base, snapshot, size, own);
+    const int longest = std::max({scene.cells.x, scene.cells.y, scene.cells.z});
+    for (const int factor2 : {1, 4}) {  // half and twice, in halves
+        const glm::ivec3 cells = scene.cells * factor2 / 2;
+        RenderSettings settings = base;
+        settings.volume.cells = cells;
+        settings.volume.cell_size =
+            base.volume.cell_size * double(longest) / double(std::max({cells.x, cells.y, cells.z}));
+        Scene s = scene;
+        s.cells = cells;
+        row(s, settings, resample_fill(snapshot, cells), 512,
+            fmt::format("{}^3 ({} the step's cells)", cells.x,
+                        factor2 == 1 ? "averaged from" : "interpolated from"));
+    }
+}
 
 /// A method's frame, its times the medians of the runs, and its RMSE against the reference.
 struct Timed {
@@ -199,6 +244,7 @@ int bench_render(const BenchRenderOptions& o, const GlobalOptions& g) {
         trace.total() * 1e3, mesh.total() * 1e3, faster ? "met" : "NOT met", trace.rmse, mesh.rmse,
         better ? "met" : "NOT met");
     if (o.backend != "reference") bench_gpu(scene, trace_settings, snapshot, reference, trace, o);
+    if (o.scaling) bench_scaling(scene, trace_settings, snapshot, o);
     return 0;
 }
 
@@ -222,6 +268,9 @@ void register_bench_render(CLI::App& bench, const GlobalOptions& global, Command
     sub->add_option("--device", o->device,
                     "opencl: device index or name substring; gl: EGL device index or "
                     "'surfaceless'");
+    sub->add_flag("--scaling", o->scaling,
+                  "also trace and mesh over frame size (256, 512, 1024) and volume size (half "
+                  "and twice the cells, resampled from the step)");
     sub->fallthrough();
     sub->callback(
         [o, &global, &action] { action = [o, &global] { return bench_render(*o, global); }; });

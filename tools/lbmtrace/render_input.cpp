@@ -1,5 +1,6 @@
 #include "tools/lbmtrace/render_input.h"
 
+#include <algorithm>
 #include <span>
 #include <stdexcept>
 
@@ -37,6 +38,44 @@ Snapshot initial_fill_snapshot(const Scene& scene) {
             for (int x = 0; x < s.nx; ++x)
                 s.fill[i++] = float(state.fill[std::size_t(state.shape.index(x, y, z))]);
     return s;
+}
+
+Snapshot resample_fill(const Snapshot& snapshot, const glm::ivec3& cells) {
+    Snapshot out;
+    out.nx = cells.x;
+    out.ny = cells.y;
+    out.nz = cells.z;
+    out.fill.resize(std::size_t(cells.x) * cells.y * cells.z);
+    const int n[3] = {snapshot.nx, snapshot.ny, snapshot.nz};
+    const auto at = [&](int x, int y, int z) {
+        return double(snapshot.fill[std::size_t(snapshot.index(x, y, z))]);
+    };
+    for (int k = 0; k < cells.z; ++k)
+        for (int j = 0; j < cells.y; ++j)
+            for (int i = 0; i < cells.x; ++i) {
+                const int c[3] = {i, j, k};
+                int lo[3], hi[3];
+                double w[3];
+                for (int a = 0; a < 3; ++a) {
+                    // The new centre in the old cells' centre coordinates.
+                    const double p =
+                        std::clamp((c[a] + 0.5) * n[a] / cells[a] - 0.5, 0.0, double(n[a] - 1));
+                    lo[a] = std::min(int(p), n[a] - 1);
+                    hi[a] = std::min(lo[a] + 1, n[a] - 1);
+                    w[a] = p - lo[a];
+                }
+                double v = 0;
+                for (int corner = 0; corner < 8; ++corner) {
+                    const int bx = corner & 1, by = (corner >> 1) & 1, bz = (corner >> 2) & 1;
+                    const double weight =
+                        (bx ? w[0] : 1 - w[0]) * (by ? w[1] : 1 - w[1]) * (bz ? w[2] : 1 - w[2]);
+                    if (weight > 0)
+                        v +=
+                            weight * at(bx ? hi[0] : lo[0], by ? hi[1] : lo[1], bz ? hi[2] : lo[2]);
+                }
+                out.fill[std::size_t(out.index(i, j, k))] = float(v);
+            }
+    return out;
 }
 
 template <class T>

@@ -21,6 +21,11 @@ Snapshot fill_snapshot(const Scene& scene, const std::string& volume_file, std::
 /// at step 0 gives, without building a lattice): only the fill and the cell counts are set.
 Snapshot initial_fill_snapshot(const Scene& scene);
 
+/// `snapshot`'s fill resampled to `cells` over the same domain: each new cell centre takes the
+/// trilinear interpolant of the old cell centres (clamped at the faces), so halving averages
+/// 2 x 2 x 2 cells and doubling interpolates between them. Only fill and the counts are set.
+Snapshot resample_fill(const Snapshot& snapshot, const glm::ivec3& cells);
+
 /// The liquid volume for the tracer from a snapshot's fill levels; InputError naming the source
 /// for a bad value.
 template <class T>
