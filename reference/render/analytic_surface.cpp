@@ -144,8 +144,10 @@ std::optional<LiquidHit> AnalyticSurface::intersect_cells(const glm::dvec3& o, c
         std::optional<ShapeInterval> interval;
         bool gas;  ///< gas shapes and the domain's outside take liquid away
     };
-    std::vector<Member> members;
-    members.reserve(liquid_.size() + gas_.size() + 1);
+    // Per-thread scratch: every ray of every tracer thread comes here, and a scene has few
+    // shapes, so the buffers stop growing after the first ray.
+    thread_local std::vector<Member> members;
+    members.clear();
     const auto domain = shape_interval(domain_, o, d);
     if (!domain) return std::nullopt;
     for (const Shape& s : liquid_) members.push_back({shape_interval(s, o, d), false});
@@ -167,8 +169,8 @@ std::optional<LiquidHit> AnalyticSurface::intersect_cells(const glm::dvec3& o, c
         glm::dvec3 normal;  ///< the liquid's outward normal, were this end its boundary
         bool enters;        ///< crossing it enters the liquid (if it changes membership)
     };
-    std::vector<End> ends;
-    ends.reserve(2 * members.size() + 2);
+    thread_local std::vector<End> ends;
+    ends.clear();
     const auto add = [&](double t, const glm::dvec3& n, bool enters) {
         if (t > t_near && t <= t_far) ends.push_back({t, n, enters});
     };

@@ -145,6 +145,10 @@ struct GoldenOptions {
     std::string report;  ///< --check --report DIR: the page of every frame's figures
 };
 
+/// The --report page's difference images are white at this channel difference (the visible
+/// threshold, 0.05, shows red).
+constexpr double report_difference_scale = 0.1;
+
 /// What --check --report collects: a table row per frame and, for a frame that fails, its strip.
 struct CheckReport {
     fs::path dir;
@@ -387,7 +391,8 @@ bool check_scene(const GoldenScene& golden, const fs::path& dir, const GoldenOpt
                 const auto worst = worst_pixels(image, stored, 5);
                 const std::string stem =
                     slug(fmt::format("{} {} {}", golden.name, name, o.backend));
-                const Image difference = false_colour_difference(image, stored, 0.1);
+                const Image difference =
+                    false_colour_difference(image, stored, report_difference_scale);
                 const std::array<float, 3> green{0.1f, 1.0f, 0.2f};
                 const std::string files[3] = {stem + "_golden.png", stem + "_new.png",
                                               stem + "_difference.png"};
@@ -410,7 +415,9 @@ bool check_scene(const GoldenScene& golden, const fs::path& dir, const GoldenOpt
                     fmt::format("FAIL: {} {}{}", golden.name, name, opencl ? on : ""),
                     {{files[0], "golden " + name},
                      {files[1], fmt::format("new ({}), worst pixels marked", o.backend)},
-                     {files[2], "|difference|, white at 0.1 (scale.png), worst pixels marked"}},
+                     {files[2],
+                      fmt::format("|difference|, white at {} (scale.png), worst pixels marked",
+                                  report_difference_scale)}},
                     fmt::format("RMSE {:.2e} (tolerance {:.2e}), {:.3f}% of pixels over 0.05 "
                                 "(at most {:.1f}%); worst pixels {}. The worst pixel's ray, "
                                 "event by event: {}",
@@ -486,8 +493,8 @@ int run_golden(const GoldenOptions& o, const GlobalOptions& g) {
             report->table.rows.size(), scenes.size(), failed)};
         page.tables.push_back(std::move(report->table));
         if (!report->strips.empty())
-            page.strips.push_back(
-                PageStrip{"difference scale", {write_scale(report->dir, 0.1)}, ""});
+            page.strips.push_back(PageStrip{
+                "difference scale", {write_scale(report->dir, report_difference_scale)}, ""});
         for (PageStrip& strip : report->strips) page.strips.push_back(std::move(strip));
         write_page(report->dir, page);
     }

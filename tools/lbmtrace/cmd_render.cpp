@@ -165,7 +165,7 @@ int run_render(const RenderOptions& o, const GlobalOptions& g) {
     if (o.depth) settings.tracer.max_depth = *o.depth;
     apply_method_options(settings.tracer, o.method, o.cast_step, o.cast_bisection, o.mesh_refine);
     if (settings.tracer.method == SurfaceMethod::analytic)
-        check_analytic(scene, o.step == 0 && o.grid.empty(), o.backend);
+        check_analytic(scene, o.step == 0, o.backend);  // --step excludes --volume, --grid
     if (o.no_caustics) settings.caustics.enabled = false;
     settings.full_pipeline = g.full_pipeline;
     if (g.verbose) {

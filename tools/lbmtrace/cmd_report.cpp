@@ -323,10 +323,7 @@ int run_report(const ReportOptions& o, const GlobalOptions& g) {
     std::string md = fmt::format(
         "Error against time for {} at {}x{}x{} cells, {}x{} pixels, 1 sample per pixel, caustics "
         "off; means over steps {}, {} and {}; times are medians of {} runs per frame on {} "
-        "threads. Reference: trace, double, depth {}.\n\n"
-        "| curve | parameter | prepare ms | trace ms | total ms | RMSE | over 0.05 | first hits "
-        "off | position error | normal error (deg) |\n"
-        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+        "threads. Reference: trace, double, depth {}.\n\n",
         scene.name, scene.cells.x, scene.cells.y, scene.cells.z, base.camera.width,
         base.camera.height, steps[0], steps[1], steps[2], o.runs,
         g.threads > 0 ? std::to_string(g.threads) : std::string("all"), max_tracer_depth);
@@ -342,10 +339,8 @@ int run_report(const ReportOptions& o, const GlobalOptions& g) {
              fmt::format("{:.4f}", m.rmse), fmt::format("{:.3f}%", 100 * m.visible),
              fmt::format("{:.3f}%", 100 * m.disagree), fmt::format("{:.4f}", m.position),
              fmt::format("{:.2f}", m.normal_deg)});
-        md += "|";
-        for (const std::string& c : table.rows.back()) md += " " + c + " |";
-        md += "\n";
     }
+    md += markdown(table, false);
     PageTable backend_page = backend_table(
         fmt::format("Every backend at step {}, measured in this run (times: medians of {} runs; "
                     "setup is the reference's preparation or a GPU renderer's compile, upload "

@@ -195,14 +195,21 @@ int run_analytic_report(const Scene& main_scene, const fs::path& analytic_dir,
         say(a);
         // Representation error.
         for (const double ramp : {1.0, 3.0, 5.0}) {
+            // Each resolution's volume once per ramp; both normal definitions trace it.
+            std::vector<Resampled> volumes;
+            std::vector<Snapshot> fills;
+            for (const int cells : resolutions) {
+                volumes.push_back(resample(scene, base, cells, ramp));
+                fills.push_back(initial_fill_snapshot(volumes.back().scene));
+            }
             for (const NormalMode normals : {NormalMode::gradient, NormalMode::smooth}) {
-                for (const int cells : resolutions) {
-                    Resampled r = resample(scene, base, cells, ramp);
+                for (std::size_t k = 0; k < resolutions.size(); ++k) {
+                    const int cells = resolutions[k];
+                    Resampled& r = volumes[k];
                     r.settings.tracer.method = SurfaceMethod::trace;
                     r.settings.tracer.normals = normals;
-                    const FrameResult frame =
-                        render_frame(r.scene, r.settings, initial_fill_snapshot(r.scene),
-                                     scene.name, Precision::dual, {o.runs, true});
+                    const FrameResult frame = render_frame(
+                        r.scene, r.settings, fills[k], scene.name, Precision::dual, {o.runs, true});
                     Point p{scene.name,
                             fmt::format("trace ramp {} {}", ramp, normal_mode_name(normals)),
                             fmt::format("{} cells", cells),
@@ -262,6 +269,7 @@ int run_analytic_report(const Scene& main_scene, const fs::path& analytic_dir,
                                           ? trace
                                           : render_frame(scene, settings, own, scene.name,
                                                          Precision::dual, {o.runs, true});
+            Measured against_truth;
             for (const FrameResult* against : {&truth, &trace}) {
                 if (against == &trace && method.curve == "trace") continue;
                 Point p{scene.name,
@@ -273,17 +281,18 @@ int run_analytic_report(const Scene& main_scene, const fs::path& analytic_dir,
                         normal_mode_name(base.tracer.normals),
                         against == &truth ? "analytic" : "trace",
                         measure_against(frame, *against, unit)};
+                if (against == &truth) against_truth = p.m;
                 points.push_back(p);
                 say(p);
             }
             if (method.parameter == "step 1/4" || method.curve == "mesh") {
-                const Point& p = points[points.size() - 2];  // against the truth
+                const std::string label = method.curve + " " + method.parameter;
                 strips.push_back(write_strip(
-                    out, slug(scene.name + " " + p.curve + " " + p.parameter),
-                    fmt::format("{}: {} {}", scene.name, p.curve, p.parameter), truth.image,
-                    "analytic", frame.image, p.curve + " " + p.parameter, box, strip_scale,
-                    fmt::format("RMSE {:.4f}, {:.3f}% over 0.05, normals {:.2f} deg", p.m.rmse,
-                                100 * p.m.visible, p.m.normal_deg)));
+                    out, slug(scene.name + " " + label), fmt::format("{}: {}", scene.name, label),
+                    truth.image, "analytic", frame.image, label, box, strip_scale,
+                    fmt::format("RMSE {:.4f}, {:.3f}% over 0.05, normals {:.2f} deg",
+                                against_truth.rmse, 100 * against_truth.visible,
+                                against_truth.normal_deg)));
             }
         }
         if (&scene == &scenes.front()) {
@@ -307,18 +316,8 @@ int run_analytic_report(const Scene& main_scene, const fs::path& analytic_dir,
             scene.name, scene.cells.x, scene.cells.y, scene.cells.z, across0, base.camera.width,
             base.camera.height, base.tracer.max_depth, longest(scene));
         table.header = table_header;
-        md += fmt::format("### {}\n\n{}.\n\n|", scene.name, table.caption);
-        for (const std::string& h : table_header) md += " " + h + " |";
-        md += "\n|---|---|";
-        for (std::size_t i = 2; i < table_header.size(); ++i) md += "---:|";
-        md += "\n";
-        for (const Point& p : points) {
-            table.rows.push_back(table_row(p));
-            md += "|";
-            for (const std::string& c : table.rows.back()) md += " " + c + " |";
-            md += "\n";
-        }
-        md += "\n";
+        for (const Point& p : points) table.rows.push_back(table_row(p));
+        md += fmt::format("### {}\n\n", scene.name) + markdown(table);
         page.tables.push_back(std::move(table));
         for (PageStrip& s : strips) page.strips.push_back(std::move(s));
     }

@@ -210,6 +210,7 @@ PageTable backend_table(const std::string& caption, const std::vector<BackendRow
     PageTable t;
     t.caption = caption;
     t.header = {"configuration", "backend", "device", "setup ms", "frame ms", "RMSE", "over 0.05"};
+    t.text_columns = 3;
     for (const BackendRow& r : rows) {
         if (!r.unavailable.empty()) {
             t.rows.push_back(
@@ -223,18 +224,19 @@ PageTable backend_table(const std::string& caption, const std::vector<BackendRow
     return t;
 }
 
-std::string markdown(const PageTable& table) {
-    std::string md = table.caption + ".\n\n|";
+std::string markdown(const PageTable& table, bool with_caption) {
+    std::string md = with_caption ? table.caption + ".\n\n|" : std::string("|");
     for (const std::string& h : table.header) md += " " + h + " |";
     md += "\n|";
-    for (std::size_t i = 0; i < table.header.size(); ++i) md += i < 3 ? "---|" : "---:|";
+    for (std::size_t i = 0; i < table.header.size(); ++i)
+        md += int(i) < table.text_columns ? "---|" : "---:|";
     md += "\n";
     for (const auto& row : table.rows) {
         md += "|";
         for (const std::string& c : row) md += " " + c + " |";
         md += "\n";
     }
-    return md + "\n";
+    return md + (with_caption ? "\n" : "");
 }
 
 std::string slug(const std::string& label) {

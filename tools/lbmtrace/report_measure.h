@@ -80,7 +80,9 @@ std::vector<BackendRow> backend_rows(const Scene& scene, const RenderSettings& s
 std::string backend_csv_header();
 std::string backend_csv(const std::string& scene, const std::vector<BackendRow>& rows);
 PageTable backend_table(const std::string& caption, const std::vector<BackendRow>& rows);
-std::string markdown(const PageTable& table);
+/// The table as Markdown: its caption as a line above it unless `with_caption` is false; the
+/// first `table.text_columns` columns left-aligned, the figures right-aligned.
+std::string markdown(const PageTable& table, bool with_caption = true);
 
 /// A file-name stem of a label: letters and digits kept, runs of anything else one '_'.
 std::string slug(const std::string& label);

@@ -32,6 +32,7 @@ struct PageTable {
     std::vector<std::vector<std::string>> rows;
     /// Rows whose first cell is marked so (a failed frame): drawn in the failure colour.
     std::vector<bool> failed;
+    int text_columns = 2;  ///< leading columns of text (the rest are figures), for Markdown
 };
 
 struct ReportPage {

@@ -38,6 +38,7 @@
 #include "common/timing.h"
 #include "reference/lbm/collision.h"
 #include "reference/lbm/simulation.h"
+#include "tools/lbmtrace/render_backend.h"
 #include "tools/lbmtrace/report_measure.h"
 #include "tools/lbmtrace/report_page.h"
 #include "tools/lbmtrace/validation_data.h"
@@ -82,7 +83,7 @@ void with_simulation(const std::string& backend, const Scene& scene, std::string
         device = sim.device().device;
         body(sim);
 #else
-        throw InputError("--backend opencl: this build has no OpenCL (LBMTRACE_OPENCL=OFF)");
+        throw_no_opencl();
 #endif
     }
 }
