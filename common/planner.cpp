@@ -138,9 +138,11 @@ RenderPlan plan_render(const RenderSettings& settings, bool has_volume, bool ful
             {"liquid_surface",
              fmt::format("method {}, iso {}", surface_method_name(method), settings.tracer.iso)});
     if (plan.liquid) {
-        plan.min_max_grid = method == SurfaceMethod::trace || full;
+        // viewspace (GL) finds its two layers with the exact DDA.
+        const bool walks = method == SurfaceMethod::trace || method == SurfaceMethod::viewspace;
+        plan.min_max_grid = walks || full;
         if (plan.min_max_grid)
-            run.push_back({"min_max_grid", method == SurfaceMethod::trace
+            run.push_back({"min_max_grid", walks
                                                ? "the exact DDA skips blocks without the iso value"
                                                : "--full-pipeline (the method does not walk it)"});
         else

@@ -75,6 +75,8 @@ const char* surface_method_name(SurfaceMethod method) {
             return "mesh";
         case SurfaceMethod::analytic:
             return "analytic";
+        case SurfaceMethod::viewspace:
+            return "viewspace";
     }
     return "?";
 }

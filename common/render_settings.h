@@ -187,7 +187,9 @@ enum class NormalMode { gradient, smooth };
 /// `analytic` (issue 13) renders the scene's shapes themselves (their step-0 liquid) instead of
 /// a volume: the truth the others are measured against. It is the reference's only, and no
 /// scene key: `render --method analytic --step 0` and `report` ask for it.
-enum class SurfaceMethod { trace, cast, mesh, analytic };
+/// viewspace: the paper's 2.5D approximation (front and back layers, a screen-space march), the
+/// GL port's only; it has no reference counterpart and is measured against trace.
+enum class SurfaceMethod { trace, cast, mesh, analytic, viewspace };
 
 struct TracerSettings {
     int max_depth = 8;  ///< the camera ray is level 1; past the limit a ray returns black

@@ -144,6 +144,19 @@ TraceScene prepare_trace_scene(const RenderSettings& settings, std::span<const f
     const RenderSettings& s = settings;
     const glm::ivec3 cells = s.volume.cells;
     scene.liquid = !values.empty();
+    if (s.tracer.method == SurfaceMethod::viewspace) {
+        if (backend != "GL") {
+            throw InputError(fmt::format(
+                "--method viewspace: the GL port's only; the {} renderer has no view-space stage",
+                backend));
+        }
+        if (s.camera.samples_per_pixel != 1) {
+            throw InputError(fmt::format(
+                "--method viewspace: one sample per pixel (its layers are per pixel); the frame "
+                "asks for {} (give --spp 1)",
+                s.camera.samples_per_pixel));
+        }
+    }
     if (scene.liquid && std::size_t(cells.x) * cells.y * cells.z != values.size()) {
         throw InputError(fmt::format("the {} renderer got {} fill values for a {}x{}x{} volume",
                                      backend, values.size(), cells.x, cells.y, cells.z));
@@ -199,6 +212,9 @@ std::string trace_defines(const RenderSettings& settings, const Camera& camera,
     d.integer("NORMALS_SMOOTH", s.tracer.normals == NormalMode::smooth);
     d.integer("METHOD_CAST", s.tracer.method == SurfaceMethod::cast);
     d.integer("METHOD_MESH", s.tracer.method == SurfaceMethod::mesh && scene.liquid);
+    d.integer("METHOD_VIEWSPACE", s.tracer.method == SurfaceMethod::viewspace);
+    d.real("VS_STEP", viewspace_step_cells * s.volume.cell_size);
+    d.integer("VS_BISECTION", viewspace_bisections);
     d.integer("MESH_AT", scene.mesh_at);
     d.integer("MESH_TRIANGLES", scene.mesh_triangles);
     d.real("CAST_STEP", s.tracer.cast_step);

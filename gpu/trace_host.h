@@ -23,6 +23,11 @@ namespace lbmtrace::gpu {
 
 /// Min/max blocks of this many dual cells per axis (dda.h's MinMaxGrid block size).
 inline constexpr int trace_block = 8;
+/// The view-space method's screen-space march (gl/shaders/trace/viewspace.glsl): its step in
+/// cells along the refracted ray, and the halvings that refine the crossing of the back layer
+/// (half a cell / 2^8: finer than a pixel of any golden frame).
+inline constexpr double viewspace_step_cells = 0.5;
+inline constexpr int viewspace_bisections = 8;
 /// The ray log buffer, in events; a path with more is truncated and says so.
 inline constexpr int trace_log_capacity = 1 << 16;
 /// Floats per logged event (ray_log.cl's and ray_log.glsl's LOG_FLOATS).

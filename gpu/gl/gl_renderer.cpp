@@ -38,6 +38,7 @@ enum Binding : int {
     record_out_binding = 14,
     sums_binding = 15,
     loop_guard_binding = 16,
+    viewspace_layers_binding = 17,
 };
 
 /// gallivm's LP_MAX_TGSI_LOOP_ITERATIONS: llvmpipe ends every loop of an invocation after this
@@ -53,7 +54,9 @@ struct GlRenderer::Impl {
     TraceScene scene;
     std::string header;  ///< #version, extensions and the scene's defines
     std::optional<GlProgram> frame, recorder, photon_recorder;
+    std::optional<GlProgram> layers_pass;  ///< viewspace: the front and back layers, then frame
     GlBuffer volume, ranges, boxes, environment, map, image, counts, sums;
+    GlBuffer layers;      ///< viewspace: 8 floats a pixel (trace/viewspace.glsl)
     GlBuffer loop_guard;  ///< llvmpipe: invocations at the loop limit, the largest count
     bool guard = false;   ///< the driver is llvmpipe: the shaders count their loops
     int loop_limit = llvmpipe_loop_limit;
@@ -192,7 +195,15 @@ GlRenderer::GlRenderer(const RenderSettings& settings, std::span<const float> va
     m.image = m.context.allocate(pixels * 3 * sizeof(float), "the frame");
     m.counts = m.context.allocate(pixels * 4 * sizeof(std::int32_t), "the ray counts");
     m.sums = m.context.allocate(pixels * 3 * sizeof(float), "the pixels' sums of samples");
-    m.frame = m.program("trace_frame.comp");
+    // The view-space method renders in two passes (trace/viewspace.glsl); with no liquid it is
+    // the trace method's frame.
+    if (s.tracer.method == SurfaceMethod::viewspace && m.scene.liquid) {
+        m.layers = m.context.allocate(pixels * 8 * sizeof(float), "the view-space layers");
+        m.layers_pass = m.program("viewspace_layers.comp");
+        m.frame = m.program("viewspace_frame.comp");
+    } else {
+        m.frame = m.program("trace_frame.comp");
+    }
     m.context.finish();
 }
 
@@ -206,8 +217,13 @@ Image GlRenderer::render(render::RenderStats* stats) {
     m.context.bind(m.image, image_binding);
     m.context.bind(m.counts, counts_binding);
     m.context.bind(m.sums, sums_binding);
+    if (m.layers_pass) {
+        m.context.bind(m.layers, viewspace_layers_binding);
+        m.context.run(*m.layers_pass, {groups_for(w, 8), groups_for(h, 8), 1});
+        m.context.run(*m.frame, {groups_for(w, 8), groups_for(h, 8), 1});
+    }
     // One dispatch per sample, in order (trace_frame.comp says why).
-    for (int sample = 0; sample < m.camera.samples_per_pixel(); ++sample) {
+    for (int sample = 0; !m.layers_pass && sample < m.camera.samples_per_pixel(); ++sample) {
         m.context.uniform(*m.frame, 0, std::int32_t(sample));
         m.context.run(*m.frame, {groups_for(w, 8), groups_for(h, 8), 1});
     }
@@ -225,6 +241,11 @@ Image GlRenderer::render(render::RenderStats* stats) {
 RayRecording GlRenderer::record(int px, int py, int sample) {
     Impl& m = *impl_;
     check_recorded_pixel(m.camera, px, py, sample);
+    if (m.settings.tracer.method == SurfaceMethod::viewspace) {
+        throw InputError(
+            "ray --backend gl: the ray log records the trace method's path; the viewspace "
+            "method has none");
+    }
     if (!m.recorder) {
         m.recorder = m.program("record_ray.comp");
         m.log_events = m.context.allocate(
@@ -272,6 +293,15 @@ std::vector<render::PhotonRecord> GlRenderer::record_photons(
     std::vector<float> values(photons.size() * photon_record_floats);
     m.context.read(records, values.data(), values.size() * sizeof(float));
     return decode_photon_records(values);
+}
+
+std::vector<float> GlRenderer::viewspace_layers() {
+    Impl& m = *impl_;
+    if (!m.layers_pass)
+        throw std::logic_error("GlRenderer::viewspace_layers: the method is not viewspace");
+    std::vector<float> values(std::size_t(m.camera.width()) * m.camera.height() * 8);
+    m.context.read(m.layers, values.data(), values.size() * sizeof(float));
+    return values;
 }
 
 const render::CausticMap* GlRenderer::caustic_map() const {

@@ -4,11 +4,12 @@
 // settings and fill levels, one invocation per pixel; the photon map traced and splatted with
 // integer atomics; one sample's path as ray_log.h events, recorded by the tracer shader itself.
 //
-// What it covers: methods trace, cast and mesh (the mesh is the GL port's own marching cubes,
-// gl_mesh.h, extracted in compute shaders by dual cell and traced there, as the OpenCL port
-// does), gradient and smooth normals, point and directional lights, boxes, absorption, the
-// environment map and the caustic map. Precision as the OpenCL port's: the walk,
-// roots, normals and optics in float, positions between bounces in double (GLSL 4.50 has
+// What it covers: methods trace, cast, mesh (the GL port's own marching cubes, gl_mesh.h,
+// extracted in compute shaders by dual cell and traced there, as the OpenCL port does) and
+// viewspace (the paper's 2.5D approximation in two passes, gl/shaders/trace/viewspace.glsl; one
+// sample per pixel, no ray log), gradient and smooth normals, point and directional lights,
+// boxes, absorption, the environment map and the caustic map. Precision as the OpenCL port's: the
+// walk, roots, normals and optics in float, positions between bounces in double (GLSL 4.50 has
 // doubles); LBMTRACE_GL_FLOAT_ONLY=1 in the environment takes the float path.
 //
 // On Mesa's llvmpipe an invocation runs at most 65535 loop iterations in all (the driver then
@@ -48,6 +49,11 @@ class GlRenderer {
     RayRecording record(int px, int py, int sample = 0);
     /// The paths of the photons with these indices, as the shader traces them for the map.
     std::vector<render::PhotonRecord> record_photons(std::span<const std::int64_t> photons);
+    /// The viewspace method's layers of the last render(), 8 floats a pixel, x fastest: front
+    /// t, front normal, back t, back normal (world units; t < 0 where the pixel's ray meets no
+    /// liquid before the opaque scene, a back normal of 0 where the back layer is the opaque
+    /// scene, gl/shaders/trace/viewspace.glsl). std::logic_error for any other method.
+    std::vector<float> viewspace_layers();
     const render::CausticMap* caustic_map() const;
     const render::PhotonStats& photon_stats() const;
     /// On llvmpipe, the most loop iterations one invocation has run so far (the shaders count

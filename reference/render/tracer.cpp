@@ -139,6 +139,10 @@ Tracer<T>::Tracer(const RenderSettings& settings, std::optional<Volume<T>> volum
                                                       settings_.obstacle_shapes, settings_.volume);
                 surface_ = method_surface_.get();
                 break;
+            case SurfaceMethod::viewspace:
+                // The GL port's approximation: the CLI refuses it elsewhere (check_viewspace).
+                throw std::invalid_argument(
+                    "Tracer: the viewspace method is the GL port's only; the reference has none");
         }
         callback = surface_->callback();
         if (!geometry.liquid_box) {

@@ -109,6 +109,7 @@ struct SurfaceStats {
                 return exact_seconds;
             case SurfaceMethod::cast:
             case SurfaceMethod::analytic:
+            case SurfaceMethod::viewspace:
                 return 0.0;
             case SurfaceMethod::mesh:
                 return mesh.prepare_seconds();

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
 
 #include <gtest/gtest.h>
 
@@ -99,14 +100,38 @@ TEST_F(RenderCli, BadMethodOptionsExitTwoAndWriteNothing) {
 TEST_F(RenderCli, AnalyticIsTheReferencesAtStepZeroOnly) {
     const fs::path out = dir / "analytic.png";
     for (const std::string& arguments : {std::string("--step 1 --method analytic"),
-                                        std::string("--step 0 --method analytic --backend opencl"),
-                                        std::string("--step 0 --method analytic --backend gl")}) {
+                                         std::string("--step 0 --method analytic --backend opencl"),
+                                         std::string("--step 0 --method analytic --backend gl")}) {
         const Command r = run(render(arguments + " --out '" + out.string() + "'"));
         std::printf("%s -> %d: %s", arguments.c_str(), r.status, r.output.c_str());
         EXPECT_EQ(r.status, 2) << arguments;
         EXPECT_NE(r.output.find("--method analytic"), std::string::npos) << arguments;
         EXPECT_FALSE(fs::exists(out)) << arguments;
     }
+}
+
+TEST_F(RenderCli, ViewspaceIsTheGlPortsAtOneSamplePerPixel) {
+    // The reference and OpenCL have no view-space stage (and the OpenCL renderer refuses it
+    // itself, gpu/trace_host.cpp); its layers are per pixel, so more than one sample is refused
+    // too (by the GL renderer's host side).
+    const fs::path out = dir / "viewspace.png";
+    for (const auto& [arguments, says] :
+         {std::pair<std::string, std::string>{"--step 0 --method viewspace", "--backend gl"},
+          {"--step 0 --method viewspace --backend opencl", "--backend is opencl"},
+          {"--step 0 --method viewspace --backend gl --spp 4", "--spp 1"}}) {
+        const Command r = run(render(arguments + " --out '" + out.string() + "'"));
+        std::printf("%s -> %d: %s", arguments.c_str(), r.status, r.output.c_str());
+        EXPECT_EQ(r.status, 2) << arguments;
+        EXPECT_NE(r.output.find("--method viewspace"), std::string::npos) << arguments;
+        EXPECT_NE(r.output.find(says), std::string::npos) << arguments;
+        EXPECT_FALSE(fs::exists(out)) << arguments;
+    }
+    const Command r = run(
+        render("--step 0 --method viewspace --backend gl --spp 1 --out '" + out.string() + "'"));
+    std::printf("%s", r.output.c_str());
+    EXPECT_EQ(r.status, 0);
+    EXPECT_NE(r.output.find("viewspace, GL"), std::string::npos);
+    EXPECT_TRUE(fs::exists(out));
 }
 
 /// A 16^3 level set of the scene's sphere (radius 4 around (8, 8, 8)) in voxels 2..13, and the

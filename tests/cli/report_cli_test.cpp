@@ -40,7 +40,8 @@ std::vector<std::string> split(const std::string& line) {
 }
 
 /// backends.csv has `rows` rows, every backend rendered (CI has PoCL and llvmpipe) with finite
-/// figures, and each configuration on each of `backends`.
+/// figures, and each configuration on each of `backends`; the viewspace configuration only on
+/// gl, its other rows saying why.
 void expect_backend_rows(const fs::path& dir, int rows, const std::vector<std::string>& backends) {
     std::ifstream csv(dir / "backends.csv");
     std::string line;
@@ -51,8 +52,14 @@ void expect_backend_rows(const fs::path& dir, int rows, const std::vector<std::s
     while (std::getline(csv, line)) {
         ++n;
         const auto f = split(line);
-        ASSERT_EQ(f.size(), 8u) << line;  // the empty "unavailable" field ends the line
+        ASSERT_GE(f.size(), 8u) << line;
         ++per_backend[f[2]];
+        if (f[1] == "viewspace (GL only)" && f[2] != "gl") {
+            ASSERT_EQ(f.size(), 9u) << line;
+            EXPECT_EQ(f[8], "the view-space method is the GL port's only") << line;
+            continue;
+        }
+        ASSERT_EQ(f.size(), 8u) << line;  // the empty "unavailable" field ends the line
         for (int c = 4; c < 8; ++c)
             EXPECT_TRUE(std::isfinite(std::stod(f[std::size_t(c)]))) << line;
     }
@@ -109,7 +116,7 @@ TEST(ReportCli, SmallReportHasEveryCurveAndFiniteFigures) {
     expect_page_resolves(temp.path(), 2 + 1 + 18 + 3);
     // 7 configurations (trace, cast, mesh, caustics, look at 1, 4, 16 spp) on the 2 backends
     // asked for (the analytic report below runs all 4, for time).
-    expect_backend_rows(temp.path(), 7 * 2, {"reference double", "reference float"});
+    expect_backend_rows(temp.path(), 8 * 2, {"reference double", "reference float"});
 }
 
 TEST(ReportCli, AnalyticReportOfTheSphereMeasuresEveryMethodAgainstTheShapes) {
@@ -143,9 +150,9 @@ TEST(ReportCli, AnalyticReportOfTheSphereMeasuresEveryMethodAgainstTheShapes) {
     EXPECT_EQ(analytic_rows, 3);
     // The scale, 3 scenes x (2 trace + 5 method) strips of 3 images, plots, CSVs, table, SVGs.
     expect_page_resolves(temp.path(), 1 + 63 + 2 + 5);
-    // Trace, cast and cast+bisection at step 1/4, and mesh on the sphere's own volume, on 4
-    // backends.
-    expect_backend_rows(temp.path(), 4 * 4,
+    // Trace, cast and cast+bisection at step 1/4, mesh and viewspace on the sphere's own
+    // volume, on 4 backends.
+    expect_backend_rows(temp.path(), 5 * 4,
                         {"reference double", "reference float", "opencl", "gl"});
 }
 

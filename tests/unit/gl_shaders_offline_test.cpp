@@ -37,6 +37,8 @@ const Variant variants[] = {
     {"trace, caustics, float only", SurfaceMethod::trace, true, true, true},
     {"cast, no caustics", SurfaceMethod::cast, false, false, true},
     {"mesh", SurfaceMethod::mesh, false, false, true},
+    {"viewspace, caustics", SurfaceMethod::viewspace, true, false, true},
+    {"viewspace, float only", SurfaceMethod::viewspace, false, true, true},
     {"no liquid", SurfaceMethod::trace, false, false, false},
 };
 
@@ -49,6 +51,7 @@ RenderSettings settings_for(const Variant& v) {
     }
     RenderSettings settings = parse_render_settings(scene);
     settings.tracer.method = v.method;
+    if (v.method == SurfaceMethod::viewspace) settings.camera.samples_per_pixel = 1;
     return settings;
 }
 

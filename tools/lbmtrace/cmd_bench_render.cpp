@@ -135,6 +135,32 @@ void bench_gpu(const Scene& scene, const RenderSettings& settings, const Snapsho
         gl ? 11 : 4, gl ? "GL" : "OpenCL", cl_rays / 1e6, ref_rays / 1e6, cl_rays / ref_rays,
         cl_rays >= 0.5 * ref_rays ? "met" : "NOT met", cl_rays / float_rays);
 
+    // The port's other methods on the same frame: mesh (its own extraction and walk), cast (one
+    // timed run, as the reference's) and, on GL, the view-space approximation, which has no
+    // reference counterpart (its RMSE against the same depth-32 trace is its whole point).
+    struct PortMethod {
+        const char* label;
+        SurfaceMethod method;
+        int runs;
+    };
+    std::vector<PortMethod> methods{{"mesh", SurfaceMethod::mesh, o.repeats},
+                                    {"cast 1/4", SurfaceMethod::cast, 1}};
+    if (gl) methods.push_back({"viewspace", SurfaceMethod::viewspace, o.repeats});
+    for (const PortMethod& m : methods) {
+        RenderSettings method_settings = settings;
+        method_settings.tracer.method = m.method;
+        method_settings.tracer.mesh_refine = 1;
+        method_settings.tracer.cast_step = 0.25;
+        GpuFrame frame = render_gpu_frame(o.backend, method_settings, values, o.device, m.runs + 1);
+        frame.run_seconds.erase(frame.run_seconds.begin());
+        const double ms = median(frame.run_seconds) * 1e3;
+        fmt::print(
+            "  {} {:<9} {:8.1f} ms/frame (median of {}; setup {:.1f} ms), {:.2f}x the {} trace "
+            "frame, RMSE {:.4f}\n",
+            o.backend, m.label, ms, frame.run_seconds.size(), frame.setup_seconds * 1e3,
+            ms / (seconds * 1e3), o.backend, compare_images(frame.image, reference).rms_error);
+    }
+
     // The port's HistoPyramid extraction beside the reference's marching cubes on the same
     // volume (the port's kernel compile is excluded: one more run than asked, the first dropped).
     for (const int refine : {1, 2, 4}) {

@@ -49,8 +49,9 @@ void register_plan(CLI::App& app, const GlobalOptions& global, CommandAction& ac
     sub->add_flag("--volume", o->stored_volume,
                   "plan for rendering a stored volume (no simulation)");
     sub->add_flag("--no-render", o->no_render, "plan the simulation only (simulate)");
-    sub->add_option("--method", o->method, "the render method: trace, cast or mesh")
-        ->check(CLI::IsMember({"trace", "cast", "mesh"}));
+    sub->add_option("--method", o->method,
+                    "the render method: trace, cast, mesh or viewspace (GL's 2.5D approximation)")
+        ->check(CLI::IsMember({"trace", "cast", "mesh", "viewspace"}));
     sub->add_flag("--no-caustics", o->no_caustics, "as render --no-caustics");
     sub->callback(
         [o, &global, &action] { action = [o, &global] { return run_plan(*o, global); }; });

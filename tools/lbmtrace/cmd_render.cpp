@@ -58,6 +58,8 @@ std::string preparation_text(const render::SurfaceStats& s) {
             return "no preparation";
         case SurfaceMethod::analytic:
             return "the scene's shapes, no preparation";
+        case SurfaceMethod::viewspace:
+            return "front and back layers";
         case SurfaceMethod::mesh:
             return fmt::format("mesh {} triangles: extraction {:.1f} ms, BVH {:.1f} ms",
                                s.mesh.triangles, s.mesh.extraction.extract_seconds * 1e3,
@@ -166,6 +168,7 @@ int run_render(const RenderOptions& o, const GlobalOptions& g) {
     apply_method_options(settings.tracer, o.method, o.cast_step, o.cast_bisection, o.mesh_refine);
     if (settings.tracer.method == SurfaceMethod::analytic)
         check_analytic(scene, o.step == 0, o.backend);  // --step excludes --volume, --grid
+    if (settings.tracer.method == SurfaceMethod::viewspace) check_viewspace(o.backend);
     if (o.no_caustics) settings.caustics.enabled = false;
     settings.full_pipeline = g.full_pipeline;
     if (g.verbose) {
@@ -217,9 +220,9 @@ void register_render(CLI::App& app, const GlobalOptions& global, CommandAction& 
     sub->add_option("--spp", o->spp, "samples per pixel (default: the scene's)");
     sub->add_option("--depth", o->depth, "max tracer depth, 1 to 32 (camera ray = level 1)");
     sub->add_option("--method", o->method,
-                    "how the surface is found: trace (exact), cast, mesh, or analytic (the "
-                    "scene's shapes at step 0)")
-        ->check(CLI::IsMember({"trace", "cast", "mesh", "analytic"}));
+                    "how the surface is found: trace (exact), cast, mesh, analytic (the "
+                    "scene's shapes at step 0) or viewspace (GL: the 2.5D approximation)")
+        ->check(CLI::IsMember({"trace", "cast", "mesh", "analytic", "viewspace"}));
     sub->add_option("--cast-step", o->cast_step, "cast: cells between samples, in (0, 4]");
     sub->add_option("--cast-bisection", o->cast_bisection, "cast: bisection steps, 0 to 32");
     sub->add_option("--mesh-refine", o->mesh_refine, "mesh: marching cubes refinement 1, 2, 4");

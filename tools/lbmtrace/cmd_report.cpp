@@ -100,6 +100,10 @@ std::vector<BackendRow> compare_backends(const Scene& scene, const RenderSetting
     mesh.tracer.method = SurfaceMethod::mesh;
     mesh.tracer.mesh_refine = 1;
     add(mesh, reference.image, "mesh refine 1");
+    RenderSettings viewspace = trace;
+    viewspace.tracer.method = SurfaceMethod::viewspace;
+    viewspace.camera.samples_per_pixel = 1;
+    add(viewspace, reference.image, "viewspace (GL only)");
     // The golden frames' settings at the report's size; their photons scaled with the pixels
     // (at least 4096), so a small report's caustics cost what its frame does.
     const auto sized = [&](RenderSettings s) {

@@ -15,6 +15,7 @@ void apply_method_options(TracerSettings& tracer, const std::string& method,
     if (method == "cast") tracer.method = SurfaceMethod::cast;
     if (method == "mesh") tracer.method = SurfaceMethod::mesh;
     if (method == "analytic") tracer.method = SurfaceMethod::analytic;
+    if (method == "viewspace") tracer.method = SurfaceMethod::viewspace;
     if (cast_step) {
         if (!(std::isfinite(*cast_step) && *cast_step > 0 && *cast_step <= 4)) {
             throw InputError(
@@ -72,6 +73,16 @@ void check_analytic(const Scene& scene, bool at_step_zero, const std::string& ba
     }
 }
 
+void check_viewspace(const std::string& backend) {
+    if (backend != "gl") {
+        throw InputError(fmt::format(
+            "--method viewspace: the GL port's only (the paper's 2.5D approximation has no "
+            "reference counterpart; it is measured against trace); --backend is {}, give "
+            "--backend gl",
+            backend));
+    }
+}
+
 std::string method_text(const TracerSettings& tracer) {
     switch (tracer.method) {
         case SurfaceMethod::trace:
@@ -84,6 +95,8 @@ std::string method_text(const TracerSettings& tracer) {
             return fmt::format("mesh refine {}", tracer.mesh_refine);
         case SurfaceMethod::analytic:
             return "analytic";
+        case SurfaceMethod::viewspace:
+            return "viewspace";
     }
     return "?";
 }

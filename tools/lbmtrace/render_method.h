@@ -19,6 +19,10 @@ void apply_method_options(TracerSettings& tracer, const std::string& method,
 /// the scene file and field).
 void check_analytic(const Scene& scene, bool at_step_zero, const std::string& backend);
 
+/// For --method viewspace: InputError unless the backend is gl (the method exists in GLSL only;
+/// the GL renderer itself refuses more than one sample per pixel).
+void check_viewspace(const std::string& backend);
+
 /// "trace", "cast step 0.25, 4 bisections", "mesh refine 2".
 std::string method_text(const TracerSettings& tracer);
 

@@ -308,6 +308,13 @@ int run_analytic_report(const Scene& main_scene, const fs::path& analytic_dir,
                                                   o.runs, g.threads))
                     backends.push_back(std::move(r));
             }
+            // The paper's 2.5D approximation, the GL port's only, on the same axes.
+            RenderSettings viewspace = base;
+            viewspace.tracer.method = SurfaceMethod::viewspace;
+            viewspace.camera.samples_per_pixel = 1;
+            for (BackendRow& r : backend_rows(scene, viewspace, own, truth.image,
+                                              "viewspace (GL only)", o.backends, o.runs, g.threads))
+                backends.push_back(std::move(r));
         }
         PageTable table;
         table.caption = fmt::format(

@@ -151,6 +151,11 @@ std::vector<BackendRow> backend_rows(const Scene& scene, const RenderSettings& s
         row.configuration = configuration;
         row.backend = backend;
         Image image;
+        if (settings.tracer.method == SurfaceMethod::viewspace && backend != "gl") {
+            row.unavailable = "the view-space method is the GL port's only";
+            rows.push_back(row);
+            continue;
+        }
         try {
             if (backend == "reference double" || backend == "reference float") {
                 const FrameResult f = render_frame(

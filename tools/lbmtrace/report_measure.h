@@ -69,7 +69,7 @@ inline const std::vector<std::string> report_backends = {"reference double", "re
 
 /// `settings`' frame of `snapshot` on each of `backends` (report_backends' names), `runs` times,
 /// against `truth`. A GPU backend this build or machine lacks (InputError) gives a row saying
-/// why, not an error.
+/// why, not an error; so does the viewspace method on a backend other than gl.
 std::vector<BackendRow> backend_rows(const Scene& scene, const RenderSettings& settings,
                                      const Snapshot& snapshot, const Image& truth,
                                      const std::string& configuration,

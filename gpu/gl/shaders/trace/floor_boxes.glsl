@@ -12,12 +12,11 @@ layout(std430, binding = 2) readonly buffer BoxesBuffer {
     float boxes[];
 };
 
-// Whether the ray o + t d meets the closed box [lo, hi] for some t in [t_min, t_max] (slabs; a
-// zero component keeps the ray in or out of its slab).
-bool ray_meets_box(vec3 o, vec3 d, vec3 lo, vec3 hi, float t_min, float t_max) {
+// Narrows [t0, t1] to where the ray o + t d is in the closed box [lo, hi] (slabs; a zero
+// component keeps the ray in or out of its slab); false as soon as the range is empty.
+bool ray_box_range(vec3 o, vec3 d, vec3 lo, vec3 hi, inout float t0, inout float t1) {
     float of[3] = float[3](o.x, o.y, o.z), df[3] = float[3](d.x, d.y, d.z);
     float lf[3] = float[3](lo.x, lo.y, lo.z), hf[3] = float[3](hi.x, hi.y, hi.z);
-    float t0 = t_min, t1 = t_max;
     for (int a = 0; a < 3; ++a) {
         LOOP_TICK;
         if (df[a] == 0.0f) {
@@ -35,6 +34,12 @@ bool ray_meets_box(vec3 o, vec3 d, vec3 lo, vec3 hi, float t_min, float t_max) {
         if (t0 > t1) return false;
     }
     return true;
+}
+
+// Whether the ray o + t d meets the closed box [lo, hi] for some t in [t_min, t_max].
+bool ray_meets_box(vec3 o, vec3 d, vec3 lo, vec3 hi, float t_min, float t_max) {
+    float t0 = t_min, t1 = t_max;
+    return ray_box_range(o, d, lo, hi, t0, t1);
 }
 
 #if WITH_LIQUID
