@@ -120,6 +120,18 @@ void check(cl_int status, const std::string& call) {
 
 }  // namespace
 
+bool ClDeviceInfo::has_extension(const std::string& name) const {
+    std::size_t at = 0;
+    while ((at = extensions.find(name, at)) != std::string::npos) {
+        const std::size_t end = at + name.size();
+        const bool starts = at == 0 || extensions[at - 1] == ' ';
+        const bool ends = end == extensions.size() || extensions[end] == ' ';
+        if (starts && ends) return true;
+        at = end;
+    }
+    return false;
+}
+
 std::vector<ClDeviceInfo> list_opencl_devices() {
     std::vector<cl::Platform> platforms;
     const cl_int status = cl::Platform::get(&platforms);
@@ -161,6 +173,8 @@ std::vector<ClDeviceInfo> list_opencl_devices() {
             check(err, "clGetDeviceInfo(CL_DRIVER_VERSION) on " + where);
             info.type = device_type_name(device.getInfo<CL_DEVICE_TYPE>(&err));
             check(err, "clGetDeviceInfo(CL_DEVICE_TYPE) on " + where);
+            info.extensions = device.getInfo<CL_DEVICE_EXTENSIONS>(&err);
+            check(err, "clGetDeviceInfo(CL_DEVICE_EXTENSIONS) on " + where);
             info.compute_units = device.getInfo<CL_DEVICE_MAX_COMPUTE_UNITS>(&err);
             check(err, "clGetDeviceInfo(CL_DEVICE_MAX_COMPUTE_UNITS) on " + where);
             info.global_memory = device.getInfo<CL_DEVICE_GLOBAL_MEM_SIZE>(&err);

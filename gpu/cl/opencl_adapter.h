@@ -21,6 +21,10 @@ struct ClDeviceInfo {
     std::string type;            ///< "CPU", "GPU", "accelerator", ... joined by '+'
     unsigned compute_units = 0;
     std::uint64_t global_memory = 0;  ///< bytes
+    std::string extensions;           ///< CL_DEVICE_EXTENSIONS, space-separated
+
+    /// Whether the device offers `name` (e.g. "cl_khr_gl_sharing") among its extensions.
+    bool has_extension(const std::string& name) const;
 };
 
 /// Every device of every platform. No platform (no ICD installed) or a platform without devices

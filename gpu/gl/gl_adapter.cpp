@@ -158,6 +158,13 @@ struct GlBuffer::Impl {
     }
 };
 
+struct GlTexture::Impl {
+    GLuint name = 0;
+    ~Impl() {
+        if (name) glDeleteTextures(1, &name);
+    }
+};
+
 struct GlProgram::Impl {
     GLuint name = 0;
     ~Impl() {
@@ -385,6 +392,33 @@ void GlContext::read(const GlBuffer& buffer, void* data, std::size_t bytes, std:
 void GlContext::bind(const GlBuffer& buffer, int binding) {
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, GLuint(binding), buffer.impl_->name);
     check_gl(fmt::format("binding a storage buffer at {}", binding));
+}
+
+GlTexture GlContext::texture_3d(const glm::ivec3& size, const float* values,
+                                const std::string& what) {
+    const int limit = impl_->info.max_3d_texture_size;
+    if (size.x > limit || size.y > limit || size.z > limit) {
+        throw std::runtime_error(fmt::format(
+            "OpenGL: {} is {}x{}x{} texels, more than the {} a 3D texture may have along an axis "
+            "on {}",
+            what, size.x, size.y, size.z, limit, impl_->info.renderer));
+    }
+    GlTexture texture;
+    texture.impl_ = std::make_shared<GlTexture::Impl>();
+    glCreateTextures(GL_TEXTURE_3D, 1, &texture.impl_->name);
+    const GLuint name = texture.impl_->name;
+    glTextureStorage3D(name, 1, GL_R32F, size.x, size.y, size.z);
+    glTextureParameteri(name, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTextureParameteri(name, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+    glTextureSubImage3D(name, 0, 0, 0, 0, size.x, size.y, size.z, GL_RED, GL_FLOAT, values);
+    check_gl(fmt::format("making the {}x{}x{} R32F texture of {}", size.x, size.y, size.z, what));
+    return texture;
+}
+
+void GlContext::bind(const GlTexture& texture, int unit) {
+    glBindTextureUnit(GLuint(unit), texture.impl_->name);
+    check_gl(fmt::format("binding a texture at unit {}", unit));
 }
 
 void GlContext::uniform(const GlProgram& program, int location, std::int32_t value) {

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include <glm/vec3.hpp>
+
 namespace lbmtrace {
 
 /// What the context is and the limits the GL stages depend on.
@@ -46,6 +48,18 @@ class GlBuffer {
     struct Impl;
     std::shared_ptr<Impl> impl_;
     std::size_t bytes_ = 0;
+};
+
+/// A 3D texture of one float channel (R32F), read with texelFetch (no filtering).
+class GlTexture {
+  public:
+    GlTexture() = default;
+    explicit operator bool() const { return bool(impl_); }
+
+  private:
+    friend class GlContext;
+    struct Impl;
+    std::shared_ptr<Impl> impl_;
 };
 
 /// A linked compute program; `seconds` is how long the driver took to compile and link it.
@@ -90,6 +104,11 @@ class GlContext {
     void read(const GlBuffer& buffer, void* data, std::size_t bytes, std::size_t offset = 0);
     /// Binds `buffer` to the SSBO binding point `binding` for the runs that follow.
     void bind(const GlBuffer& buffer, int binding);
+    /// A size.x x size.y x size.z R32F 3D texture holding `values` (x fastest); `what` names it
+    /// in errors. std::runtime_error past the driver's GL_MAX_3D_TEXTURE_SIZE.
+    GlTexture texture_3d(const glm::ivec3& size, const float* values, const std::string& what);
+    /// Binds `texture` to texture unit `unit` (a sampler3D with layout(binding = unit)).
+    void bind(const GlTexture& texture, int unit);
     void uniform(const GlProgram& program, int location, std::int32_t value);
     void uniform(const GlProgram& program, int location, std::uint32_t value);
     void uniform(const GlProgram& program, int location, std::int64_t value);

@@ -41,6 +41,9 @@ enum Binding : int {
     viewspace_layers_binding = 17,
 };
 
+/// The texture unit of the fill levels' 3D texture (trace/volume.glsl, FILL_TEXTURE).
+constexpr int fill_texture_unit = 0;
+
 /// gallivm's LP_MAX_TGSI_LOOP_ITERATIONS: llvmpipe ends every loop of an invocation after this
 /// many iterations of all its loops together (base.glsl, "the loop guard").
 constexpr int llvmpipe_loop_limit = 65535;
@@ -57,6 +60,7 @@ struct GlRenderer::Impl {
     std::optional<GlProgram> layers_pass;  ///< viewspace: the front and back layers, then frame
     GlBuffer volume, ranges, boxes, environment, map, image, counts, sums;
     GlBuffer layers;      ///< viewspace: 8 floats a pixel (trace/viewspace.glsl)
+    GlTexture fill;       ///< the fill levels as an R32F 3D texture (unit 0), unless in `volume`
     GlBuffer loop_guard;  ///< llvmpipe: invocations at the loop limit, the largest count
     bool guard = false;   ///< the driver is llvmpipe: the shaders count their loops
     int loop_limit = llvmpipe_loop_limit;
@@ -64,6 +68,8 @@ struct GlRenderer::Impl {
     GlBuffer log_events, log_count, log_result;  ///< record()'s, made at its first call
     render::PhotonStats photons;
     double compile_seconds = 0;
+    double upload_seconds = 0;  ///< the fill levels' upload, to the driver's finish
+    bool fill_in_texture = false;
     bool reverse_photons = false;
 
     Impl(const RenderSettings& s, const std::string& device, bool reverse)
@@ -101,6 +107,7 @@ struct GlRenderer::Impl {
     void bind_scene() {
         if (guard) context.bind(loop_guard, loop_guard_binding);
         context.bind(volume, volume_binding);
+        if (fill) context.bind(fill, fill_texture_unit);
         context.bind(ranges, ranges_binding);
         context.bind(boxes, boxes_binding);
         context.bind(environment, environment_binding);
@@ -148,8 +155,11 @@ GlRenderer::GlRenderer(const RenderSettings& settings, std::span<const float> va
     // The liquid's buffer: the fill levels, then for the mesh method its triangles by dual cell
     // (shaders/trace/mesh_intersect.glsl), extracted by the GL HistoPyramid into it (gl_mesh.h),
     // before the tracer's defines, which say where the mesh is.
+    Stopwatch upload;
     if (m.scene.liquid && s.tracer.method == SurfaceMethod::mesh) {
         const GlBuffer fill = m.upload(values, "the fill levels");
+        m.context.finish();
+        m.upload_seconds = upload.seconds();
         GlMesh mesh(m.context, s.volume.cells, fill, s.tracer.iso, s.tracer.mesh_refine,
                     s.tracer.normals);
         const MeshBufferLayout layout = mesh_buffer_layout(
@@ -161,8 +171,39 @@ GlRenderer::GlRenderer(const RenderSettings& settings, std::span<const float> va
         m.scene.mesh_at = layout.cells_at;
         m.scene.mesh_triangles = mesh.triangles();
         m.compile_seconds += mesh.compile_seconds();
-    } else {
-        m.volume = m.upload(values, "the fill levels");
+    }
+    // The fill levels as a 3D texture (texel fetches), except on llvmpipe, where the storage
+    // buffer is faster (bench render --backend gl: trace 591 against 642 ms, cast 3.0 against
+    // 7.8 s); LBMTRACE_GL_FILL=texture or buffer chooses. A volume past the driver's 3D texture
+    // size stays in the buffer.
+    const bool llvmpipe = m.context.info().renderer.find("llvmpipe") != std::string::npos;
+    bool in_texture = !llvmpipe;
+    if (const char* mode = std::getenv("LBMTRACE_GL_FILL"); mode && *mode) {
+        const std::string choice = mode;
+        if (choice != "texture" && choice != "buffer") {
+            throw InputError(fmt::format(
+                "LBMTRACE_GL_FILL={}: expected texture or buffer (where the GL tracer keeps the "
+                "fill levels)",
+                choice));
+        }
+        in_texture = choice == "texture";
+    }
+    const glm::ivec3 cells = s.volume.cells;
+    const int texture_limit = m.context.info().max_3d_texture_size;
+    in_texture = in_texture && m.scene.liquid && cells.x <= texture_limit &&
+                 cells.y <= texture_limit && cells.z <= texture_limit;
+    m.fill_in_texture = in_texture;
+    if (in_texture) {
+        Stopwatch texture;
+        m.fill = m.context.texture_3d(cells, values.data(), "the fill levels");
+        m.context.finish();
+        if (s.tracer.method == SurfaceMethod::mesh) m.upload_seconds += texture.seconds();
+    }
+    if (!(m.scene.liquid && s.tracer.method == SurfaceMethod::mesh)) {
+        m.volume = in_texture ? m.upload({}, "the volume buffer (empty: the fill is a texture)")
+                              : m.upload(values, "the fill levels");
+        m.context.finish();
+        m.upload_seconds = upload.seconds();
     }
     const char* float_only = std::getenv("LBMTRACE_GL_FLOAT_ONLY");
     const bool force_float = float_only && *float_only && std::string(float_only) != "0";
@@ -173,6 +214,7 @@ GlRenderer::GlRenderer(const RenderSettings& settings, std::span<const float> va
     }
     m.loop_guard = m.context.allocate(2 * sizeof(std::uint32_t), "the loop guard");
     m.header = gl_trace_header() + (force_float ? "#define LBMTRACE_FLOAT_ONLY 1\n" : "") +
+               (in_texture ? "#define FILL_TEXTURE 1\n" : "") +
                (m.guard ? fmt::format("#define LOOP_GUARD 1\n#define LOOP_LIMIT {}\n", m.loop_limit)
                         : std::string()) +
                trace_defines(s, m.camera, m.scene, ShaderDialect::glsl);
@@ -318,6 +360,14 @@ std::uint32_t GlRenderer::most_loop_iterations() const {
 
 double GlRenderer::compile_seconds() const {
     return impl_->compile_seconds;
+}
+
+double GlRenderer::upload_seconds() const {
+    return impl_->upload_seconds;
+}
+
+bool GlRenderer::fill_in_texture() const {
+    return impl_->fill_in_texture;
 }
 
 const GlInfo& GlRenderer::device() const {

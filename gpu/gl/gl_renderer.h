@@ -62,6 +62,12 @@ class GlRenderer {
     std::uint32_t most_loop_iterations() const;
     /// Seconds the driver took to compile and link this scene's programs so far.
     double compile_seconds() const;
+    /// Seconds the fill levels took from the host to the driver (the buffer's upload, to
+    /// glFinish): with the OpenCL simulation, the GL end of the host-copy hand-over.
+    double upload_seconds() const;
+    /// Whether the shaders read the fill levels from an R32F 3D texture (the default except on
+    /// llvmpipe; LBMTRACE_GL_FILL=texture|buffer chooses) rather than the storage buffer.
+    bool fill_in_texture() const;
     const GlInfo& device() const;
 
   private:

@@ -6,14 +6,18 @@
 // - the shader's photons against the reference's in float, path by path for a sample, and the
 //   two caustic maps texel by texel; the map bitwise the same when the invocations take the
 //   photons in reverse (integer atomics);
-// - ray logs of 100 pixels spread over each golden trace frame, recorded by the trace shader.
+// - ray logs of 100 pixels spread over each golden trace frame, recorded by the trace shader;
+// - the fill levels read from a 3D texture give the storage buffer's frames bit for bit.
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <utility>
 
 #include <gtest/gtest.h>
 
+#include "common/errors.h"
 #include "gpu/gl/gl_renderer.h"
 #include "tests/crossval/gpu_render_checks.h"
 
@@ -35,6 +39,41 @@ TEST(GoldenOnGlFloatOnly, SphereFramesMatchTheGoldenWithoutDoubles) {
     // The float path for positions (LBMTRACE_FLOAT_ONLY in the shaders), for a driver whose
     // doubles are missing or slow.
     test::check_golden_on("gl", "sphere", "LBMTRACE_GL_FLOAT_ONLY=1 ");
+}
+
+TEST(FillTextureOnGl, FramesAreTheStorageBuffersBitForBit) {
+    // LBMTRACE_GL_FILL=texture (the default off llvmpipe) reads the fill levels with texelFetch
+    // from an R32F 3D texture: the same floats, so every method's frame is the buffer's exactly
+    // (mesh reads the fill only to ask whether a point lies in the liquid).
+    const test::GoldenStep g = test::golden_step("drop_splash", 700);
+    for (const SurfaceMethod method : {SurfaceMethod::trace, SurfaceMethod::cast,
+                                       SurfaceMethod::mesh, SurfaceMethod::viewspace}) {
+        RenderSettings settings = g.settings;
+        settings.tracer.method = method;
+        settings.camera.width = settings.camera.height = 96;
+        settings.camera.samples_per_pixel = 1;
+        settings.caustics.enabled = method == SurfaceMethod::trace;  // the photon tracer too
+        settings.caustics.photons = 1 << 14;
+        std::vector<Image> frames;
+        for (const char* mode : {"texture", "buffer"}) {
+            ::setenv("LBMTRACE_GL_FILL", mode, 1);
+            gpu::GlRenderer gl(settings, g.volume.values());
+            EXPECT_EQ(gl.fill_in_texture(), std::string(mode) == "texture");
+            frames.push_back(gl.render());
+        }
+        ::unsetenv("LBMTRACE_GL_FILL");
+        const std::size_t n = frames[0].pixels.size();
+        std::size_t differ = 0;
+        for (std::size_t i = 0; i < n; ++i)
+            differ += std::memcmp(&frames[0].pixels[i], &frames[1].pixels[i], sizeof(float)) != 0;
+        std::printf("%s: %zu of %zu values differ between the texture and the buffer (bound 0)\n",
+                    surface_method_name(method), differ, n);
+        EXPECT_EQ(differ, 0u) << surface_method_name(method);
+    }
+    ::setenv("LBMTRACE_GL_FILL", "neither", 1);
+    const test::GoldenStep s = test::golden_step("sphere", 0);
+    EXPECT_THROW(gpu::GlRenderer(s.settings, s.volume.values()), InputError);
+    ::unsetenv("LBMTRACE_GL_FILL");
 }
 
 TEST(CausticMapOnGl, MatchesTheReferencePhotonByPhoton) {

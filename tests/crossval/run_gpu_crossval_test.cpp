@@ -70,12 +70,18 @@ TEST(RunOnGpu, DropSplashFramesMatchTheReferenceRunsWithinTheirNoiseFloor) {
     const fs::path dir =
         fs::temp_directory_path() / ("lbmtrace_run_gpu_" + std::to_string(getpid()));
     fs::remove_all(dir);
-    const std::string args = " --cells 48 --steps 600 --every 300 --quiet --out ";
-    for (const char* backend : {"reference", "gpu"}) {
-        const test::CommandResult r =
-            test::run_command(std::string(LBMTRACE_BINARY) + " run " + test::quoted(scene_file) +
-                              " --backend " + backend + args + test::quoted(dir / backend));
+    const std::string args = " --cells 48 --steps 600 --every 300 --out ";
+    for (const std::string backend : {"reference", "gpu"}) {
+        // The gpu run's summary (not --quiet) measures the hand-over of the fill to GL.
+        const test::CommandResult r = test::run_command(
+            std::string(LBMTRACE_BINARY) + " run " + test::quoted(scene_file) + " --backend " +
+            backend + (backend == "gpu" ? "" : " --quiet") + args + test::quoted(dir / backend));
         ASSERT_EQ(r.status, 0) << backend << ":\n" << r.output;
+        if (backend != "gpu") continue;
+        const std::size_t at = r.output.find("hand-over OpenCL to GL by host copy, per frame: ");
+        ASSERT_NE(at, std::string::npos) << r.output;
+        std::printf("%s", r.output.substr(at, r.output.find('\n', at) + 1 - at).c_str());
+        EXPECT_NE(r.output.find("cl_khr_gl_sharing", at), std::string::npos);
     }
     const Scene scene = rescale(load_scene(scene_file), 48);
     const RenderSettings settings = parse_render_settings(scene);

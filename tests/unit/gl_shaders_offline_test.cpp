@@ -30,15 +30,16 @@ struct Variant {
     const char* name;
     SurfaceMethod method;
     bool caustics, float_only, liquid;
+    bool fill_texture = true;  ///< the fill as a 3D texture (FILL_TEXTURE)
 };
 
 const Variant variants[] = {
     {"trace, caustics", SurfaceMethod::trace, true, false, true},
-    {"trace, caustics, float only", SurfaceMethod::trace, true, true, true},
+    {"trace, caustics, float only, fill buffer", SurfaceMethod::trace, true, true, true, false},
     {"cast, no caustics", SurfaceMethod::cast, false, false, true},
     {"mesh", SurfaceMethod::mesh, false, false, true},
     {"viewspace, caustics", SurfaceMethod::viewspace, true, false, true},
-    {"viewspace, float only", SurfaceMethod::viewspace, false, true, true},
+    {"viewspace, float only, fill buffer", SurfaceMethod::viewspace, false, true, true, false},
     {"no liquid", SurfaceMethod::trace, false, false, false},
 };
 
@@ -67,6 +68,7 @@ std::vector<GlSource> program(const Variant& v, const std::string& entry,
     if (v.method == SurfaceMethod::mesh) scene.mesh_at = std::int64_t(values.size());
     std::string header = gpu::gl_trace_header();
     if (v.float_only) header += "#define LBMTRACE_FLOAT_ONLY 1\n";
+    if (v.fill_texture && v.liquid) header += "#define FILL_TEXTURE 1\n";
     header += "#define LOOP_GUARD 1\n#define LOOP_LIMIT 65535\n";
     header +=
         gpu::trace_defines(settings, Camera(settings.camera), scene, gpu::ShaderDialect::glsl);

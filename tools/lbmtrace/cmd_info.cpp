@@ -158,16 +158,18 @@ nlohmann::json gather(const GlobalOptions& global) {
     opencl["devices"] = nlohmann::json::array();
     try {
         for (const ClDeviceInfo& device : list_opencl_devices()) {
-            opencl["devices"].push_back({{"platform_index", device.platform_index},
-                                         {"device_index", device.device_index},
-                                         {"platform", device.platform},
-                                         {"vendor", device.vendor},
-                                         {"device", device.device},
-                                         {"version", device.version},
-                                         {"driver_version", device.driver_version},
-                                         {"type", device.type},
-                                         {"compute_units", device.compute_units},
-                                         {"global_memory", device.global_memory}});
+            opencl["devices"].push_back(
+                {{"platform_index", device.platform_index},
+                 {"device_index", device.device_index},
+                 {"platform", device.platform},
+                 {"vendor", device.vendor},
+                 {"device", device.device},
+                 {"version", device.version},
+                 {"driver_version", device.driver_version},
+                 {"type", device.type},
+                 {"compute_units", device.compute_units},
+                 {"global_memory", device.global_memory},
+                 {"gl_sharing", device.has_extension("cl_khr_gl_sharing")}});
         }
     } catch (const std::exception& e) {
         opencl["error"] = e.what();
@@ -255,11 +257,13 @@ void print_text(const nlohmann::json& info) {
                                double(std::uint64_t(1) << 30);
             row(fmt::format("{}.{}", device["platform_index"].get<int>(),
                             device["device_index"].get<int>()),
-                fmt::format("{} / {} ({}, {} compute units, {:.1f} GiB, {})",
+                fmt::format("{} / {} ({}, {} compute units, {:.1f} GiB, {}, {})",
                             device["platform"].get<std::string>(),
                             device["device"].get<std::string>(), device["type"].get<std::string>(),
                             device["compute_units"].get<unsigned>(), gib,
-                            device["version"].get<std::string>()));
+                            device["version"].get<std::string>(),
+                            device["gl_sharing"].get<bool>() ? "cl_khr_gl_sharing"
+                                                             : "no cl_khr_gl_sharing"));
         }
     }
 

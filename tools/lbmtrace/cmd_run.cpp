@@ -67,7 +67,9 @@ class FrameWriter {
     /// Writes the snapshot, stats.csv and the frame for the simulation's current step.
     template <class Sim>
     void write(const Sim& sim, double mlups) {
+        Stopwatch download;
         const Snapshot snapshot = sim.snapshot();
+        handover_.snapshot_seconds += download.seconds();
         const std::string step = fmt::format("{:06d}", sim.steps_done());
         csv_ += stats_csv_row(sim.stats(), mlups);
         write_snapshot(out_ / ("fill_" + step + ".vdb"), snapshot);
@@ -77,9 +79,13 @@ class FrameWriter {
         Image frame;
         if (gl_) {
             std::vector<float> values;
+            Stopwatch convert;
             if (settings_.needs_liquid_tracing())
                 values = liquid_volume<float>(scene_, settings_, snapshot, "").values();
-            frame = render_gl_frame(settings_, values, "").image;
+            handover_.convert_seconds += convert.seconds();
+            GpuFrame gpu_frame = render_gl_frame(settings_, values, "");
+            handover_.upload_seconds += gpu_frame.upload_seconds;
+            frame = std::move(gpu_frame.image);
         } else {
             std::optional<render::Volume<double>> volume;
             if (settings_.needs_liquid_tracing())
@@ -94,7 +100,10 @@ class FrameWriter {
         if (!layout_)
             layout_ = contact_sheet_layout(frames_, frame.width, frame.height, sheet_options_);
         tiles_.push_back(resize_box(frame, layout_->tile_width, layout_->tile_height));
+        ++written_;
     }
+
+    int frames_this_run() const { return written_; }
 
     /// Writes contact_sheet.png of every frame so far; returns its path.
     std::filesystem::path write_contact_sheet() const {
@@ -142,6 +151,15 @@ class FrameWriter {
     int frames_written() const { return int(tiles_.size()); }
     double render_seconds() const { return render_seconds_; }
 
+    /// The gpu backend's hand-over of each frame's fill levels from the OpenCL simulation to the
+    /// GL renderer, a host copy, summed over the frames this process wrote: the state's download
+    /// into a snapshot (all fields: the snapshot files need them too), the fill as the renderer's
+    /// floats, and the GL buffer's upload.
+    struct Handover {
+        double snapshot_seconds = 0, convert_seconds = 0, upload_seconds = 0;
+    };
+    const Handover& handover() const { return handover_; }
+
   private:
     const Scene& scene_;
     const RenderSettings& settings_;
@@ -152,12 +170,15 @@ class FrameWriter {
     std::string csv_ = stats_csv_header();
     std::vector<Image> tiles_;
     double render_seconds_ = 0.0;
+    Handover handover_;
+    int written_ = 0;  ///< frames this process wrote (not restored from a checkpoint)
     bool gl_ = false;
 };
 
+/// `handover_note`: for the gpu backend, what the OpenCL device says about cl_khr_gl_sharing.
 template <class Sim>
 int run(Sim& sim, const Scene& scene, const RenderSettings& settings, const RunOptions& o,
-        const GlobalOptions& g) {
+        const GlobalOptions& g, const std::string& handover_note = "") {
     const int steps = o.steps.value_or(scene.steps);
     const int every = o.every.value_or(scene.output_every);
     const std::filesystem::path out = output_folder(o.checkpoints, o.out, o.out);
@@ -220,6 +241,15 @@ int run(Sim& sim, const Scene& scene, const RenderSettings& settings, const RunO
             cells * stepped / std::max(simulate_seconds, 1e-9) / 1e6, writer.frames_written(),
             settings.camera.width, settings.camera.height, writer.render_seconds(),
             writer.render_seconds() / writer.frames_written() * 1e3);
+        if (gpu && writer.frames_this_run() > 0) {
+            const auto& h = writer.handover();
+            const double n = writer.frames_this_run();
+            fmt::print(
+                "hand-over OpenCL to GL by host copy, per frame: state to a snapshot {:.1f} ms, "
+                "fill to floats {:.1f} ms, GL upload {:.1f} ms ({})\n",
+                h.snapshot_seconds / n * 1e3, h.convert_seconds / n * 1e3,
+                h.upload_seconds / n * 1e3, handover_note);
+        }
         fmt::print("frames, snapshots and stats.csv in {}\n", out.string());
         fmt::print("contact sheet: {}\n", sheet.string());
     }
@@ -261,7 +291,14 @@ int run_command(const RunOptions& o, const GlobalOptions& g) {
 #if LBMTRACE_WITH_OPENCL
         check_render_backend("gl", "", "");
         gpu::ClSimulation sim(scene, options, "");
-        return run(sim, scene, settings, o, g);
+        // The buffer-sharing path (clCreateFromGLBuffer) is not written: no device here offers
+        // it, so it could not be tested; the note says whether this one would.
+        const std::string note =
+            sim.device().has_extension("cl_khr_gl_sharing")
+                ? fmt::format("{} offers cl_khr_gl_sharing; lbmtrace does not use it yet",
+                              sim.device().device)
+                : fmt::format("{} offers no cl_khr_gl_sharing", sim.device().device);
+        return run(sim, scene, settings, o, g, note);
 #else
         throw_no_opencl();
 #endif

@@ -114,6 +114,7 @@ GpuFrame render_gl_frame([[maybe_unused]] const RenderSettings& settings,
     Stopwatch setup;
     gpu::GlRenderer renderer(settings, values, device);
     frame.setup_seconds = setup.seconds();
+    frame.upload_seconds = renderer.upload_seconds();
     frame.device = renderer.device().renderer;
     render_runs(renderer, runs, frame);
     frame.loop_iterations = renderer.most_loop_iterations();

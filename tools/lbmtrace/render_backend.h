@@ -33,6 +33,7 @@ struct GpuFrame {
     std::string device;            ///< the device's name
     double setup_seconds = 0.0;    ///< the renderer's construction: compile, upload, photon map
     double compile_seconds = 0.0;  ///< of it, the OpenCL compiler or the GL driver's
+    double upload_seconds = 0.0;   ///< GL: of it, the fill levels' upload (GlRenderer)
     /// The first run's (seconds: its kernel and read-back).
     render::RenderStats stats;
     std::vector<double> run_seconds;  ///< every timed run's

@@ -3,7 +3,9 @@
 // Reference counterparts: reference/render/volume.h, reference/render/min_max_grid.h.
 //
 // Differs from volume.cl: the buffers are the global SSBOs below, not pointer parameters; the
-// min/max kernel's body is the entry build_min_max.comp.
+// min/max kernel's body is the entry build_min_max.comp; with FILL_TEXTURE (the host's default but on llvmpipe)
+// the fill levels are read from an R32F 3D texture, texel by texel (texelFetch returns the stored
+// float, so the values, and every result, are the buffer's bit for bit).
 
 #define WITH_LIQUID (NX > 0 && NY > 0 && NZ > 0)
 
@@ -17,9 +19,18 @@ layout(std430, binding = 1) buffer RangesBuffer {
     vec2 ranges[];
 };
 
+#if defined(FILL_TEXTURE) && FILL_TEXTURE
+// The fill levels as NX x NY x NZ texels on texture unit 0; the buffer above then holds the
+// mesh method's data only (from MESH_AT on).
+layout(binding = 0) uniform sampler3D fill_texture;
+#define FILL_AT(i, j, k) texelFetch(fill_texture, ivec3(i, j, k), 0).r
+#else
+#define FILL_AT(i, j, k) volume_values[(i) + NX * ((j) + NY * (k))]
+#endif
+
 float cell_value(int i, int j, int k) {
     if (i < 0 || j < 0 || k < 0 || i >= NX || j >= NY || k >= NZ) return 0.0f;
-    return volume_values[i + NX * (j + NY * k)];
+    return FILL_AT(i, j, k);
 }
 
 // Unrolled, as the other per-cell loops: llvmpipe counts every loop iteration against a limit
