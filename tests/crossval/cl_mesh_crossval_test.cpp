@@ -7,7 +7,8 @@
 //   every port triangle matched by its own reference triangle, per dual cell, its vertices within
 //   1e-5 cells under a rotation that keeps the winding, its vertex normals within a float noise
 //   bound;
-// - the extraction's time on a 128^3 drop_splash-like field against the reference's.
+// - the extraction's time on a 128^3 drop_splash-like field against the reference's;
+// - every golden volume at refine 1, the same checks.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -23,6 +24,7 @@
 #include "gpu/cl/opencl_adapter.h"
 #include "gpu/gl/gl_mesh.h"
 #include "reference/render/marching_cubes.h"
+#include "tests/crossval/gpu_render_checks.h"
 
 namespace lbmtrace {
 namespace {
@@ -190,6 +192,23 @@ Comparison compare(const Extract& extract, const Volume<float>& volume, int refi
     return out;
 }
 
+/// Prints one comparison and checks it: the same triangle and centre-vertex counts, every port
+/// triangle matched, its ranges consistent, vertices and normals within their bounds.
+void expect_match(const Comparison& c, const char* backend, const std::string& what) {
+    std::printf(
+        "%s %s: %7zu triangles (reference %7zu), unmatched %zu, centre vertices %lld (reference "
+        "%zu); max vertex error %.2e (bound %.0e), max normal error %.2e (bound %.0e)\n",
+        backend, what.c_str(), c.port, c.reference, c.unmatched, (long long)c.port_centres,
+        c.reference_centres, c.vertex_error, vertex_bound, c.normal_error, normal_bound);
+    EXPECT_GT(c.port, 0u) << what;
+    EXPECT_EQ(c.port, c.reference) << what;
+    EXPECT_EQ(c.unmatched, 0u) << what;
+    EXPECT_EQ(c.bad_ranges, 0u) << what;
+    EXPECT_EQ(std::size_t(c.port_centres), c.reference_centres) << what;
+    EXPECT_LE(c.vertex_error, vertex_bound) << what;
+    EXPECT_LE(c.normal_error, normal_bound) << what;
+}
+
 /// Every field, refine and normal mode through `extract` against the reference (`all_modes`
 /// false: every field at refine 1 in both normal modes, refine 2 and 4 on the random field
 /// with smooth normals, which still takes every code path).
@@ -203,22 +222,9 @@ void check_every_field(const Extract& extract, const char* backend, bool all_mod
                     (!field.name.starts_with("random") || normals != NormalMode::smooth))
                     continue;
                 const Comparison c = compare(extract, field.volume, refine, normals);
-                std::printf(
-                    "%s %-12s refine %d %-8s: %7zu triangles (reference %7zu), unmatched %zu, "
-                    "centre vertices %lld (reference %zu); max vertex error %.2e (bound %.0e), "
-                    "max normal error %.2e (bound %.0e)\n",
-                    backend, field.name.c_str(), refine, normal_mode_name(normals), c.port,
-                    c.reference, c.unmatched, (long long)c.port_centres, c.reference_centres,
-                    c.vertex_error, vertex_bound, c.normal_error, normal_bound);
                 const std::string what = field.name + " refine " + std::to_string(refine) + " " +
                                          normal_mode_name(normals);
-                EXPECT_GT(c.port, 0u) << what;
-                EXPECT_EQ(c.port, c.reference) << what;
-                EXPECT_EQ(c.unmatched, 0u) << what;
-                EXPECT_EQ(c.bad_ranges, 0u) << what;
-                EXPECT_EQ(std::size_t(c.port_centres), c.reference_centres) << what;
-                EXPECT_LE(c.vertex_error, vertex_bound) << what;
-                EXPECT_LE(c.normal_error, normal_bound) << what;
+                expect_match(c, backend, what);
                 // Random values make ambiguous faces that loops cross twice; refined sub-cells
                 // sample the smoother interpolant and make few (none at refine 2 here).
                 if (field.name.starts_with("random") && refine == 1) {
@@ -255,6 +261,37 @@ TEST(GlMeshCrossval, MatchesTheReferenceTriangleForTriangle) {
         },
         "GL", false);
 }
+
+// Issue 11's "on every golden volume": the stored volumes of the golden frames, at refine 1 with
+// the golden frames' normals, through both ports.
+class MeshOnGoldenVolumes : public ::testing::TestWithParam<std::pair<std::string, int>> {};
+
+TEST_P(MeshOnGoldenVolumes, BothPortsMatchTheReferenceTriangleForTriangle) {
+    const test::GoldenStep g = test::golden_step(GetParam().first, GetParam().second);
+    ASSERT_EQ(g.settings.tracer.iso, 0.5) << "compare() extracts the 0.5 level";
+    const NormalMode normals = g.settings.tracer.normals;
+    const std::string what = test::golden_dir(GetParam().first).filename().string() + " step " +
+                             std::to_string(GetParam().second) + " refine 1 " +
+                             normal_mode_name(normals);
+    ClContext cl("");
+    expect_match(compare(
+                     [&](const Volume<float>& v, int refine, NormalMode n) {
+                         return gpu::extract_mesh_soup(cl, v.cells(), v.values(), 0.5, refine, n);
+                     },
+                     g.volume, 1, normals),
+                 "OpenCL", what);
+    GlContext gl("");
+    expect_match(compare(
+                     [&](const Volume<float>& v, int refine, NormalMode n) {
+                         return gpu::extract_gl_mesh_soup(gl, v.cells(), v.values(), 0.5, refine,
+                                                          n);
+                     },
+                     g.volume, 1, normals),
+                 "GL", what);
+}
+
+INSTANTIATE_TEST_SUITE_P(Golden, MeshOnGoldenVolumes, test::golden_trace_steps(),
+                         test::golden_step_name);
 
 }  // namespace
 }  // namespace lbmtrace
