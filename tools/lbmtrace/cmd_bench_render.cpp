@@ -5,7 +5,8 @@
 // Errors are RMSE against trace in double at depth 32. Target: trace's frame time at most mesh's
 // total frame time, at lower error. With --backend opencl, also the OpenCL tracer on the same
 // frame and the port's HistoPyramid extraction beside the reference's marching cubes; with
-// --backend gl, the GL tracer on the same frame. --scaling adds issue 12's rows: trace and mesh
+// --backend gl, the GL tracer on the same frame with the OpenCL one beside it. Either port's
+// mesh, cast (and on GL viewspace) frames follow. --scaling adds issue 12's rows: trace and mesh
 // over frame size and over volume size.
 #include <algorithm>
 #include <memory>
@@ -134,6 +135,23 @@ void bench_gpu(const Scene& scene, const RenderSettings& settings, const Snapsho
         "{:.2f}x: {} (against the reference in float: {:.2f}x)\n",
         gl ? 11 : 4, gl ? "GL" : "OpenCL", cl_rays / 1e6, ref_rays / 1e6, cl_rays / ref_rays,
         cl_rays >= 0.5 * ref_rays ? "met" : "NOT met", cl_rays / float_rays);
+
+    // GL beside OpenCL in the same run (issue 11): the OpenCL tracer on the same frame.
+    if (gl) {
+        try {
+            GpuFrame ocl = render_gpu_frame("opencl", settings, values, o.device, o.repeats + 1);
+            ocl.run_seconds.erase(ocl.run_seconds.begin());
+            const double ocl_seconds = median(ocl.run_seconds);
+            fmt::print(
+                "  opencl    {:8.1f} ms/frame on {} (median of {}), {:.2f} Mrays/s, RMSE {:.4f}; "
+                "gl / opencl {:.2f}x the time\n",
+                ocl_seconds * 1e3, ocl.device, ocl.run_seconds.size(),
+                double(ocl.stats.rays.total()) / ocl_seconds / 1e6,
+                compare_images(ocl.image, reference).rms_error, seconds / ocl_seconds);
+        } catch (const InputError& e) {
+            fmt::print("  opencl    unavailable: {}\n", e.what());
+        }
+    }
 
     // The port's other methods on the same frame: mesh (its own extraction and walk), cast (one
     // timed run, as the reference's) and, on GL, the view-space approximation, which has no
