@@ -27,7 +27,7 @@ foreach(label unit validation stability cli crossval)
     string(APPEND suite_costs "|Files/BadSceneTest=27|DropSplash=22|CheckpointCli=18")
     string(APPEND suite_costs "|AllScenes/GoldenOnOpenCl=18|MemoryLimit=17|RenderCli=15")
     string(APPEND suite_costs "|AllScenes/GoldenOnGl=63|GoldenTraceFrames/RayLogsOnGl=60")
-    string(APPEND suite_costs "|Golden/MeshOnGoldenVolumes=21")
+    string(APPEND suite_costs "|FillTextureOnGl=23")
     add_custom_command(OUTPUT ${suites_file}
         COMMAND ${CMAKE_COMMAND} -D EXE=$<TARGET_FILE:${label}_tests> -D LABEL=${label}
                 -D WORKDIR=${PROJECT_BINARY_DIR} -D OUT=${suites_file} "-D COSTS=${suite_costs}"
