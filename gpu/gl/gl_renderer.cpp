@@ -207,7 +207,7 @@ GlRenderer::GlRenderer(const RenderSettings& settings, std::span<const float> va
     }
     const char* float_only = std::getenv("LBMTRACE_GL_FLOAT_ONLY");
     const bool force_float = float_only && *float_only && std::string(float_only) != "0";
-    m.guard = m.context.info().renderer.find("llvmpipe") != std::string::npos;
+    m.guard = llvmpipe;
     // LBMTRACE_GL_LOOP_LIMIT lowers the limit the guard checks, for the test of the refusal.
     if (const char* limit = std::getenv("LBMTRACE_GL_LOOP_LIMIT"); limit && m.guard) {
         m.loop_limit = std::max(1, std::atoi(limit));

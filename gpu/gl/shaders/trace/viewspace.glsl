@@ -195,10 +195,10 @@ vec3 viewspace_pixel(int px, int py, inout Counts rays) {
     ++rays.camera;
     int at = VS_LAYER_FLOATS * (px + WIDTH * py);
     float front = vs_layers[at];
-    Hit hit;
-    intersect_opaque(eye, dr, 0.0f, INF_F, hit);
     if (!(front >= 0.0f)) {
         // No liquid in front: as the trace method's camera ray that meets none.
+        Hit hit;
+        intersect_opaque(eye, dr, 0.0f, INF_F, hit);
         if (hit.kind == HIT_NONE) return sky(d);
         return opaque_radiance(hit, rays, 1);
     }
