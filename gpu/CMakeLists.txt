@@ -80,7 +80,8 @@ if(LBMTRACE_GL)
     # Every shader file under gl/shaders/ is embedded as a C++ string at build time, in one
     # table that gl/gl_shaders.h reads (by path relative to gl/shaders/).
     file(GLOB_RECURSE gl_shader_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/gl/shaders/*.glsl
-         ${CMAKE_CURRENT_SOURCE_DIR}/gl/shaders/*.comp)
+         ${CMAKE_CURRENT_SOURCE_DIR}/gl/shaders/*.comp ${CMAKE_CURRENT_SOURCE_DIR}/gl/shaders/*.vert
+         ${CMAKE_CURRENT_SOURCE_DIR}/gl/shaders/*.frag)
     list(SORT gl_shader_files)
     set(gl_generated ${CMAKE_CURRENT_BINARY_DIR}/gl_generated)
     set(shader_script ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_shaders.cmake)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <limits>
 #include <regex>
 #include <sstream>
 #include <stdexcept>
@@ -235,6 +236,7 @@ struct GlContext::Impl {
             glGetIntegeri_v(GL_MAX_COMPUTE_WORK_GROUP_COUNT, a, &info.max_work_group_count[a]);
         }
         glGetIntegerv(GL_MAX_COMPUTE_WORK_GROUP_INVOCATIONS, &info.max_work_group_invocations);
+        glGetIntegerv(GL_MAX_VERTEX_SHADER_STORAGE_BLOCKS, &info.max_vertex_storage_blocks);
         info.fp64 = epoxy_gl_version() >= 40 || epoxy_has_gl_extension("GL_ARB_gpu_shader_fp64");
         info.int64 = epoxy_has_gl_extension("GL_ARB_gpu_shader_int64");
         check_gl("reading the context's limits");
@@ -301,55 +303,168 @@ const GlInfo& GlContext::info() const {
     return impl_->info;
 }
 
+namespace {
+
+std::string info_log(GLuint object, bool program) {
+    GLint length = 0;
+    program ? glGetProgramiv(object, GL_INFO_LOG_LENGTH, &length)
+            : glGetShaderiv(object, GL_INFO_LOG_LENGTH, &length);
+    std::string log(std::size_t(std::max(length, 1)), '\0');
+    program ? glGetProgramInfoLog(object, length, nullptr, log.data())
+            : glGetShaderInfoLog(object, length, nullptr, log.data());
+    log.resize(log.find('\0') == std::string::npos ? log.size() : log.find('\0'));
+    return log;
+}
+
+/// One stage of a program: the header and then its parts, joined into one source string.
+struct Stage {
+    GLenum type;
+    std::string name;
+    std::vector<GlSource> sources;  ///< the header first, each ending in a newline
+};
+
+Stage make_stage(GLenum type, const std::string& name, const std::string& header,
+                 const std::vector<GlSource>& parts) {
+    Stage stage{type, name, {{name + " (header)", header}}};
+    stage.sources.insert(stage.sources.end(), parts.begin(), parts.end());
+    for (GlSource& source : stage.sources) {
+        if (!source.text.empty() && source.text.back() != '\n') source.text += '\n';
+    }
+    return stage;
+}
+
+/// Compiles every stage and links them into one program; a failed compile or link throws
+/// std::runtime_error with the log rewritten to name the part's file and line.
+GLuint build_program(const std::vector<Stage>& stages, const std::string& name) {
+    std::vector<GLuint> shaders;
+    const auto release = [&] {
+        for (const GLuint shader : shaders) glDeleteShader(shader);
+    };
+    for (const Stage& stage : stages) {
+        std::string text;
+        for (const GlSource& source : stage.sources) text += source.text;
+        const GLchar* pointer = text.data();
+        const GLint length = GLint(text.size());
+        const GLuint shader = glCreateShader(stage.type);
+        shaders.push_back(shader);
+        glShaderSource(shader, 1, &pointer, &length);
+        glCompileShader(shader);
+        GLint ok = GL_FALSE;
+        glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+        if (!ok) {
+            const std::string log = name_shader_log(info_log(shader, false), stage.sources);
+            release();
+            throw std::runtime_error(
+                fmt::format("OpenGL: compiling {} failed:\n{}", stage.name, log));
+        }
+    }
+    const GLuint program = glCreateProgram();
+    for (const GLuint shader : shaders) glAttachShader(program, shader);
+    glLinkProgram(program);
+    release();
+    GLint ok = GL_FALSE;
+    glGetProgramiv(program, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        const std::string log = name_shader_log(info_log(program, true), stages.back().sources);
+        glDeleteProgram(program);
+        throw std::runtime_error(fmt::format("OpenGL: linking {} failed:\n{}", name, log));
+    }
+    return program;
+}
+
+}  // namespace
+
 GlProgram GlContext::compile(const std::string& name, const std::string& header,
                              const std::vector<GlSource>& parts) {
     const auto start = std::chrono::steady_clock::now();
-    std::vector<GlSource> sources{{name + " (header)", header}};
-    sources.insert(sources.end(), parts.begin(), parts.end());
-    std::string text;
-    for (GlSource& source : sources) {
-        if (!source.text.empty() && source.text.back() != '\n') source.text += '\n';
-        text += source.text;
-    }
-    const GLchar* pointer = text.data();
-    const GLint length = GLint(text.size());
-    const GLuint shader = glCreateShader(GL_COMPUTE_SHADER);
-    glShaderSource(shader, 1, &pointer, &length);
-    glCompileShader(shader);
-    auto log_of = [](GLuint object, bool program) {
-        GLint length = 0;
-        program ? glGetProgramiv(object, GL_INFO_LOG_LENGTH, &length)
-                : glGetShaderiv(object, GL_INFO_LOG_LENGTH, &length);
-        std::string log(std::size_t(std::max(length, 1)), '\0');
-        program ? glGetProgramInfoLog(object, length, nullptr, log.data())
-                : glGetShaderInfoLog(object, length, nullptr, log.data());
-        log.resize(log.find('\0') == std::string::npos ? log.size() : log.find('\0'));
-        return log;
-    };
-    GLint ok = GL_FALSE;
-    glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-    if (!ok) {
-        const std::string log = name_shader_log(log_of(shader, false), sources);
-        glDeleteShader(shader);
-        throw std::runtime_error(fmt::format("OpenGL: compiling {} failed:\n{}", name, log));
-    }
+    const GLuint program =
+        build_program({make_stage(GL_COMPUTE_SHADER, name, header, parts)}, name);
+    return adopt(program, name, start);
+}
+
+GlProgram GlContext::compile_raster(const std::string& name, const std::string& header,
+                                    const std::vector<GlSource>& vertex,
+                                    const std::vector<GlSource>& fragment) {
+    const auto start = std::chrono::steady_clock::now();
+    const GLuint program =
+        build_program({make_stage(GL_VERTEX_SHADER, vertex.back().name, header, vertex),
+                       make_stage(GL_FRAGMENT_SHADER, fragment.back().name, header, fragment)},
+                      name);
+    return adopt(program, name, start);
+}
+
+GlProgram GlContext::adopt(unsigned program_name, const std::string& name,
+                           std::chrono::steady_clock::time_point start) {
     GlProgram program;
     program.impl_ = std::make_shared<GlProgram::Impl>();
-    program.impl_->name = glCreateProgram();
+    program.impl_->name = program_name;
     program.name_ = name;
-    glAttachShader(program.impl_->name, shader);
-    glLinkProgram(program.impl_->name);
-    glDeleteShader(shader);
-    glGetProgramiv(program.impl_->name, GL_LINK_STATUS, &ok);
-    if (!ok) {
-        throw std::runtime_error(
-            fmt::format("OpenGL: linking {} failed:\n{}", name,
-                        name_shader_log(log_of(program.impl_->name, true), sources)));
-    }
     check_gl("compiling " + name);
     program.seconds_ =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return program;
+}
+
+void GlContext::draw_ids(const GlProgram& program, std::int64_t vertices, int width, int height,
+                         GlBuffer& ids) {
+    const std::size_t bytes = std::size_t(width) * std::size_t(height) * sizeof(std::int32_t);
+    if (ids.bytes_ < bytes) {
+        throw std::logic_error(fmt::format("GlContext::draw_ids: {}x{} ids into a {}-byte buffer",
+                                           width, height, ids.bytes_));
+    }
+    if (vertices > std::numeric_limits<GLsizei>::max()) {
+        throw std::runtime_error(fmt::format(
+            "OpenGL: {}: {} vertices are more than one draw call takes", program.name_, vertices));
+    }
+    GLuint framebuffer = 0, renderbuffers[2] = {0, 0}, vertex_array = 0;
+    glCreateFramebuffers(1, &framebuffer);
+    glCreateRenderbuffers(2, renderbuffers);
+    glNamedRenderbufferStorage(renderbuffers[0], GL_R32I, width, height);
+    glNamedRenderbufferStorage(renderbuffers[1], GL_DEPTH_COMPONENT32F, width, height);
+    glNamedFramebufferRenderbuffer(framebuffer, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER,
+                                   renderbuffers[0]);
+    glNamedFramebufferRenderbuffer(framebuffer, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER,
+                                   renderbuffers[1]);
+    const GLenum status = glCheckNamedFramebufferStatus(framebuffer, GL_FRAMEBUFFER);
+    const auto release = [&] {
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        glDeleteVertexArrays(1, &vertex_array);
+        glDeleteRenderbuffers(2, renderbuffers);
+        glDeleteFramebuffers(1, &framebuffer);
+    };
+    if (status != GL_FRAMEBUFFER_COMPLETE) {
+        release();
+        throw std::runtime_error(fmt::format(
+            "OpenGL: {}: an R32I + 32-bit float depth framebuffer of {}x{} is incomplete on {} "
+            "(status 0x{:x})",
+            program.name_, width, height, impl_->info.renderer, status));
+    }
+    // Core profiles draw with a vertex array bound; the vertex shader fetches its own positions.
+    glCreateVertexArrays(1, &vertex_array);
+    glBindVertexArray(vertex_array);
+    glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);
+    glViewport(0, 0, width, height);
+    glDisable(GL_CULL_FACE);
+    glDisable(GL_BLEND);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_TRUE);
+    const GLint none = -1;
+    const GLfloat far = 1.0f;
+    glClearNamedFramebufferiv(framebuffer, GL_COLOR, 0, &none);
+    glClearNamedFramebufferfv(framebuffer, GL_DEPTH, 0, &far);
+    glUseProgram(program.impl_->name);
+    glDrawArrays(GL_TRIANGLES, 0, GLsizei(vertices));
+    // The ids, bottom row first, straight into the storage buffer (a pixel pack buffer).
+    glNamedFramebufferReadBuffer(framebuffer, GL_COLOR_ATTACHMENT0);
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, ids.impl_->name);
+    glPixelStorei(GL_PACK_ALIGNMENT, 4);
+    glReadPixels(0, 0, width, height, GL_RED_INTEGER, GL_INT, nullptr);
+    glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+    glMemoryBarrier(GL_ALL_BARRIER_BITS);
+    glDisable(GL_DEPTH_TEST);
+    release();
+    check_gl("drawing " + program.name_);
 }
 
 GlBuffer GlContext::allocate(std::size_t bytes, const std::string& what) {

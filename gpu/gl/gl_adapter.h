@@ -4,6 +4,7 @@
 // functions loaded by libepoxy. EGL and GL headers stay in its .cpp file, so the rest of the code
 // never sees a GL type.
 #include <array>
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -24,8 +25,9 @@ struct GlInfo {
     std::array<int, 3> max_work_group_size{};
     std::array<int, 3> max_work_group_count{};
     int max_work_group_invocations = 0;
-    bool fp64 = false;   ///< GL_ARB_gpu_shader_fp64 (core since 4.0)
-    bool int64 = false;  ///< GL_ARB_gpu_shader_int64
+    int max_vertex_storage_blocks = 0;  ///< GL_MAX_VERTEX_SHADER_STORAGE_BLOCKS (may be 0)
+    bool fp64 = false;                  ///< GL_ARB_gpu_shader_fp64 (core since 4.0)
+    bool int64 = false;                 ///< GL_ARB_gpu_shader_int64
 };
 
 /// One file of a shader program, named in compile errors.
@@ -62,7 +64,8 @@ class GlTexture {
     std::shared_ptr<Impl> impl_;
 };
 
-/// A linked compute program; `seconds` is how long the driver took to compile and link it.
+/// A linked program (compute, or the raster pipeline's vertex and fragment shaders); `seconds` is
+/// how long the driver took to compile and link it.
 class GlProgram {
   public:
     GlProgram() = default;
@@ -98,6 +101,17 @@ class GlContext {
     /// compile or link throws std::runtime_error carrying the rewritten log.
     GlProgram compile(const std::string& name, const std::string& header,
                       const std::vector<GlSource>& parts);
+    /// The raster pipeline: a vertex and a fragment shader, each `header` and then its parts (the
+    /// stage's own file last, which names it), compiled and linked as compile() does.
+    GlProgram compile_raster(const std::string& name, const std::string& header,
+                             const std::vector<GlSource>& vertex,
+                             const std::vector<GlSource>& fragment);
+    /// Draws `vertices` vertices of the raster `program` as triangles, without vertex attributes
+    /// (the vertex shader fetches what it needs by gl_VertexID), both faces, into a width x
+    /// height R32I image cleared to -1 behind a 32-bit float depth test (the nearest fragment
+    /// wins); then copies the image, bottom row first, into `ids` (width x height ints).
+    void draw_ids(const GlProgram& program, std::int64_t vertices, int width, int height,
+                  GlBuffer& ids);
     /// A storage buffer of `bytes` (at least 4), zeroed; `what` names it in errors.
     GlBuffer allocate(std::size_t bytes, const std::string& what);
     void write(GlBuffer& buffer, const void* data, std::size_t bytes, std::size_t offset = 0);
@@ -118,6 +132,8 @@ class GlContext {
     void finish();
 
   private:
+    static GlProgram adopt(unsigned program_name, const std::string& name,
+                           std::chrono::steady_clock::time_point start);
     struct Impl;
     std::shared_ptr<Impl> impl_;
 };

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include <fmt/format.h>
+#include <glm/geometric.hpp>
 
 #include "common/camera.h"
 #include "common/errors.h"
@@ -39,10 +40,25 @@ enum Binding : int {
     sums_binding = 15,
     loop_guard_binding = 16,
     viewspace_layers_binding = 17,
+    raster_ids_binding = 18,
 };
 
 /// The texture unit of the fill levels' 3D texture (trace/volume.glsl, FILL_TEXTURE).
 constexpr int fill_texture_unit = 0;
+
+/// A two-way switch from the environment: true for `yes`, false for `no`, `otherwise` where the
+/// variable is unset or empty; InputError naming the variable, its value and `what` it chooses
+/// for anything else.
+bool environment_choice(const char* name, const char* yes, const char* no, bool otherwise,
+                        const char* what) {
+    const char* value = std::getenv(name);
+    if (!value || !*value) return otherwise;
+    const std::string choice = value;
+    if (choice != yes && choice != no) {
+        throw InputError(fmt::format("{}={}: expected {} or {} ({})", name, choice, yes, no, what));
+    }
+    return choice == yes;
+}
 
 /// gallivm's LP_MAX_TGSI_LOOP_ITERATIONS: llvmpipe ends every loop of an invocation after this
 /// many iterations of all its loops together (base.glsl, "the loop guard").
@@ -58,6 +74,8 @@ struct GlRenderer::Impl {
     std::string header;  ///< #version, extensions and the scene's defines
     std::optional<GlProgram> frame, recorder, photon_recorder;
     std::optional<GlProgram> layers_pass;  ///< viewspace: the front and back layers, then frame
+    std::optional<GlProgram> raster;       ///< mesh: the first hits drawn (raster/first_hits.*)
+    GlBuffer raster_ids;                   ///< per pixel the triangle drawn there, or -1
     GlBuffer volume, ranges, boxes, environment, map, image, counts, sums;
     GlBuffer layers;      ///< viewspace: 8 floats a pixel (trace/viewspace.glsl)
     GlTexture fill;       ///< the fill levels as an R32F 3D texture (unit 0), unless in `volume`
@@ -71,6 +89,8 @@ struct GlRenderer::Impl {
     double upload_seconds = 0;  ///< the fill levels' upload, to the driver's finish
     bool fill_in_texture = false;
     bool reverse_photons = false;
+    std::string first_hits = "traced";   ///< how the mesh method finds its camera rays' hits
+    std::int64_t mesh_triangles_at = 0;  ///< mesh: where the triangles start in `volume` (floats)
 
     Impl(const RenderSettings& s, const std::string& device, bool reverse)
         : settings(s), camera(s.camera), context(device), reverse_photons(reverse) {}
@@ -114,7 +134,43 @@ struct GlRenderer::Impl {
         context.bind(map, caustic_binding);
     }
     void build_photon_map();
+    std::string choose_first_hits();
 };
+
+/// The mesh method's camera rays: their first hits from the raster pipeline (the triangles drawn
+/// with a depth test, then the drawn triangle re-intersected exactly, trace/mesh_intersect.glsl)
+/// wherever it can serve them, else walked like every other ray. It serves one sample per pixel
+/// (the raster samples pixel centres) of a mesh the eye lies in front of (the near plane);
+/// LBMTRACE_GL_FIRST_HITS=traced walks them anyway. Returns the defines the programs need, empty
+/// where the rays are walked.
+std::string GlRenderer::Impl::choose_first_hits() {
+    const bool raster = environment_choice("LBMTRACE_GL_FIRST_HITS", "raster", "traced", true,
+                                           "how the GL mesh method finds its camera rays' first "
+                                           "hits");
+    const RenderSettings& s = settings;
+    if (!raster || !scene.liquid || s.tracer.method != SurfaceMethod::mesh ||
+        scene.mesh_triangles == 0 || camera.samples_per_pixel() != 1 ||
+        context.info().max_vertex_storage_blocks < 1) {
+        return "";
+    }
+    // Camera-space depth of the dual grid's box (the triangles lie in it, in cells -1 to N).
+    double nearest = std::numeric_limits<double>::infinity(), farthest = 0;
+    for (int corner = 0; corner < 8; ++corner) {
+        const glm::dvec3 c((corner & 1) ? s.volume.cells.x + 1 : -2,
+                           (corner & 2) ? s.volume.cells.y + 1 : -2,
+                           (corner & 4) ? s.volume.cells.z + 1 : -2);
+        const glm::dvec3 world = s.volume.origin + s.volume.cell_size * c;
+        const double z = glm::dot(world - camera.position(), camera.forward());
+        nearest = std::min(nearest, z);
+        farthest = std::max(farthest, z);
+    }
+    if (!(nearest > 0)) return "";
+    first_hits = "raster";
+    return fmt::format(
+        "#define RASTER_FIRST_HITS 1\n#define RASTER_NEAR {:.9e}f\n"
+        "#define RASTER_FAR {:.9e}f\n",
+        0.5 * nearest, 2.0 * farthest);
+}
 
 void GlRenderer::Impl::build_photon_map() {
     Stopwatch watch;
@@ -169,6 +225,7 @@ GlRenderer::GlRenderer(const RenderSettings& settings, std::span<const float> va
         m.context.write(m.volume, values.data(), values.size() * sizeof(float));
         mesh.write(m.volume, layout.cells_at, layout.triangles_at);
         m.scene.mesh_at = layout.cells_at;
+        m.mesh_triangles_at = layout.triangles_at;
         m.scene.mesh_triangles = mesh.triangles();
         m.compile_seconds += mesh.compile_seconds();
     }
@@ -177,17 +234,8 @@ GlRenderer::GlRenderer(const RenderSettings& settings, std::span<const float> va
     // 7.8 s); LBMTRACE_GL_FILL=texture or buffer chooses. A volume past the driver's 3D texture
     // size stays in the buffer.
     const bool llvmpipe = m.context.info().renderer.find("llvmpipe") != std::string::npos;
-    bool in_texture = !llvmpipe;
-    if (const char* mode = std::getenv("LBMTRACE_GL_FILL"); mode && *mode) {
-        const std::string choice = mode;
-        if (choice != "texture" && choice != "buffer") {
-            throw InputError(fmt::format(
-                "LBMTRACE_GL_FILL={}: expected texture or buffer (where the GL tracer keeps the "
-                "fill levels)",
-                choice));
-        }
-        in_texture = choice == "texture";
-    }
+    bool in_texture = environment_choice("LBMTRACE_GL_FILL", "texture", "buffer", !llvmpipe,
+                                         "where the GL tracer keeps the fill levels");
     const glm::ivec3 cells = s.volume.cells;
     const int texture_limit = m.context.info().max_3d_texture_size;
     in_texture = in_texture && m.scene.liquid && cells.x <= texture_limit &&
@@ -213,8 +261,9 @@ GlRenderer::GlRenderer(const RenderSettings& settings, std::span<const float> va
         m.loop_limit = std::max(1, std::atoi(limit));
     }
     m.loop_guard = m.context.allocate(2 * sizeof(std::uint32_t), "the loop guard");
+    const std::string raster_defines = m.choose_first_hits();
     m.header = gl_trace_header() + (force_float ? "#define LBMTRACE_FLOAT_ONLY 1\n" : "") +
-               (in_texture ? "#define FILL_TEXTURE 1\n" : "") +
+               raster_defines + (in_texture ? "#define FILL_TEXTURE 1\n" : "") +
                (m.guard ? fmt::format("#define LOOP_GUARD 1\n#define LOOP_LIMIT {}\n", m.loop_limit)
                         : std::string()) +
                trace_defines(s, m.camera, m.scene, ShaderDialect::glsl);
@@ -246,6 +295,12 @@ GlRenderer::GlRenderer(const RenderSettings& settings, std::span<const float> va
     } else {
         m.frame = m.program("trace_frame.comp");
     }
+    if (!raster_defines.empty()) {
+        m.raster = m.context.compile_raster("the mesh's first hits (raster)", m.header,
+                                            gl_raster_vertex(), gl_raster_fragment());
+        m.compile_seconds += m.raster->build_seconds();
+        m.raster_ids = m.context.allocate(pixels * sizeof(std::int32_t), "the drawn triangles");
+    }
     m.context.finish();
 }
 
@@ -259,6 +314,10 @@ Image GlRenderer::render(render::RenderStats* stats) {
     m.context.bind(m.image, image_binding);
     m.context.bind(m.counts, counts_binding);
     m.context.bind(m.sums, sums_binding);
+    if (m.raster) {
+        m.context.draw_ids(*m.raster, 3 * m.scene.mesh_triangles, w, h, m.raster_ids);
+        m.context.bind(m.raster_ids, raster_ids_binding);
+    }
     if (m.layers_pass) {
         m.context.bind(m.layers, viewspace_layers_binding);
         m.context.run(*m.layers_pass, {groups_for(w, 8), groups_for(h, 8), 1});
@@ -364,6 +423,34 @@ double GlRenderer::compile_seconds() const {
 
 double GlRenderer::upload_seconds() const {
     return impl_->upload_seconds;
+}
+
+std::vector<std::int32_t> GlRenderer::drawn_triangles() {
+    Impl& m = *impl_;
+    if (!m.raster)
+        throw std::logic_error("GlRenderer::drawn_triangles: the first hits are not rasterised");
+    const int w = m.camera.width(), h = m.camera.height();
+    std::vector<std::int32_t> bottom_up(std::size_t(w) * h), ids(bottom_up.size());
+    m.context.read(m.raster_ids, bottom_up.data(), bottom_up.size() * sizeof(std::int32_t));
+    for (int py = 0; py < h; ++py)
+        std::copy_n(bottom_up.begin() + std::ptrdiff_t(w) * (h - 1 - py), w,
+                    ids.begin() + std::ptrdiff_t(w) * py);
+    return ids;
+}
+
+std::vector<float> GlRenderer::mesh_triangles() {
+    Impl& m = *impl_;
+    if (m.settings.tracer.method != SurfaceMethod::mesh || !m.scene.liquid)
+        throw std::logic_error("GlRenderer::mesh_triangles: the method is not mesh");
+    std::vector<float> values(std::size_t(m.scene.mesh_triangles) * 18);
+    if (!values.empty())
+        m.context.read(m.volume, values.data(), values.size() * sizeof(float),
+                       std::size_t(m.mesh_triangles_at) * sizeof(float));
+    return values;
+}
+
+const std::string& GlRenderer::first_hits() const {
+    return impl_->first_hits;
 }
 
 bool GlRenderer::fill_in_texture() const {

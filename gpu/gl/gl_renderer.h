@@ -68,6 +68,17 @@ class GlRenderer {
     /// Whether the shaders read the fill levels from an R32F 3D texture (the default except on
     /// llvmpipe; LBMTRACE_GL_FILL=texture|buffer chooses) rather than the storage buffer.
     bool fill_in_texture() const;
+    /// How the mesh method's camera rays find their first hits: "raster" (the raster pipeline
+    /// draws the mesh, the drawn triangle is re-intersected exactly; one sample per pixel, the
+    /// default there) or "traced" (walked over the dual cells as every other ray is; always so
+    /// for the other methods). LBMTRACE_GL_FIRST_HITS=raster|traced chooses.
+    const std::string& first_hits() const;
+    /// With rasterised first hits, the last render()'s drawn triangle per pixel (x fastest, top
+    /// row first; -1 where none covers the pixel's centre); std::logic_error otherwise.
+    std::vector<std::int32_t> drawn_triangles();
+    /// The mesh method's triangles as the tracer reads them: 18 floats each (3 positions, then
+    /// 3 unit vertex normals, in cells); std::logic_error for any other method.
+    std::vector<float> mesh_triangles();
     const GlInfo& device() const;
 
   private:

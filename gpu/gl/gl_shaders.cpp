@@ -63,6 +63,14 @@ std::vector<GlSource> gl_mesh_program(std::string_view entry) {
             {fmt::format("gpu/gl/shaders/{}", entry), embedded(entry).text}};
 }
 
+std::vector<GlSource> gl_raster_vertex() {
+    return {{"gpu/gl/shaders/raster/first_hits.vert", embedded("raster/first_hits.vert").text}};
+}
+
+std::vector<GlSource> gl_raster_fragment() {
+    return {{"gpu/gl/shaders/raster/first_hits.frag", embedded("raster/first_hits.frag").text}};
+}
+
 std::span<const char* const> gl_mesh_entries() {
     return mesh_entries;
 }

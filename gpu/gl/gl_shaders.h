@@ -38,6 +38,11 @@ std::vector<GlSource> gl_mesh_program(std::string_view entry);
 /// The mesh program's entries, in the order they run.
 std::span<const char* const> gl_mesh_entries();
 
+/// The sources of the raster pipeline's first-hit pass for the mesh method: the vertex and the
+/// fragment stage (gpu/gl/shaders/raster/first_hits.vert, .frag).
+std::vector<GlSource> gl_raster_vertex();
+std::vector<GlSource> gl_raster_fragment();
+
 /// The `#version` line and extensions every tracer entry starts with (the defines follow).
 std::string gl_trace_header();
 

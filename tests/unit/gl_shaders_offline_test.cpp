@@ -59,7 +59,7 @@ RenderSettings settings_for(const Variant& v) {
 /// The header and parts of `entry` for variant `v`, with `broken` (if not empty) replacing the
 /// first "walk_advance(inout Walk w)" of trace/dda.glsl.
 std::vector<GlSource> program(const Variant& v, const std::string& entry,
-                              const std::string& broken = "") {
+                              const std::string& broken = "", const std::string& extra = "") {
     const RenderSettings settings = settings_for(v);
     const glm::ivec3 cells = settings.volume.cells;
     const std::vector<float> values(
@@ -69,7 +69,7 @@ std::vector<GlSource> program(const Variant& v, const std::string& entry,
     std::string header = gpu::gl_trace_header();
     if (v.float_only) header += "#define LBMTRACE_FLOAT_ONLY 1\n";
     if (v.fill_texture && v.liquid) header += "#define FILL_TEXTURE 1\n";
-    header += "#define LOOP_GUARD 1\n#define LOOP_LIMIT 65535\n";
+    header += "#define LOOP_GUARD 1\n#define LOOP_LIMIT 65535\n" + extra;
     header +=
         gpu::trace_defines(settings, Camera(settings.camera), scene, gpu::ShaderDialect::glsl);
     std::vector<GlSource> sources{{entry + " (header)", header}};
@@ -84,11 +84,12 @@ std::vector<GlSource> program(const Variant& v, const std::string& entry,
 }
 
 /// glslangValidator's verdict on the joined sources: exit status and log with file names.
-test::CommandResult validate(const std::vector<GlSource>& sources, const fs::path& file) {
+test::CommandResult validate(const std::vector<GlSource>& sources, const fs::path& file,
+                             const char* stage = "comp") {
     std::string text;
     for (const GlSource& s : sources) text += s.text.back() == '\n' ? s.text : s.text + "\n";
     std::ofstream(file) << text;
-    test::CommandResult r = test::run_command(std::string(LBMTRACE_GLSLANG) + " -S comp " +
+    test::CommandResult r = test::run_command(std::string(LBMTRACE_GLSLANG) + " -S " + stage + " " +
                                               test::quoted(file) + " 2>&1");
     r.output = name_shader_log(r.output, sources);
     return r;
@@ -140,6 +141,32 @@ TEST_F(GlShadersOffline, EveryMeshEntryCompilesForEveryRefinementAndNormalMode) 
                 compiled += r.status == 0;
             }
     std::printf("%d mesh entry/variant pairs compiled with glslangValidator\n", compiled);
+}
+
+TEST_F(GlShadersOffline, TheRasterFirstHitStagesCompileWithTheFrameThatReadsThem) {
+    // The mesh method's first hits by the raster pipeline (raster/first_hits.vert, .frag), and
+    // the frame entry that reads the drawn triangles (RASTER_FIRST_HITS), with the defines the
+    // renderer adds (GlRenderer::Impl::choose_first_hits).
+    const std::string raster =
+        "#define RASTER_FIRST_HITS 1\n#define RASTER_NEAR 1.0e+00f\n#define RASTER_FAR 9.0e+01f\n";
+    int compiled = 0;
+    for (const Variant& v : variants) {
+        if (v.method != SurfaceMethod::mesh || !v.liquid) continue;
+        std::vector<GlSource> frame = program(v, "trace_frame.comp", "", raster);
+        const GlSource header = frame.front();
+        const std::vector<std::pair<std::vector<GlSource>, const char*>> stages{
+            {frame, "comp"},
+            {{header, gpu::gl_raster_vertex().front()}, "vert"},
+            {{header, gpu::gl_raster_fragment().front()}, "frag"}};
+        for (const auto& [sources, stage] : stages) {
+            const test::CommandResult r =
+                validate(sources, directory_ / (std::string("raster_check.") + stage), stage);
+            EXPECT_EQ(r.status, 0) << v.name << ", " << sources.back().name << ":\n" << r.output;
+            compiled += r.status == 0;
+        }
+    }
+    std::printf("%d raster stage/variant programs compiled with glslangValidator\n", compiled);
+    EXPECT_GE(compiled, 3);
 }
 
 TEST_F(GlShadersOffline, ASyntaxErrorNamesThePartAndItsLine) {

@@ -9,7 +9,9 @@
 // mesh, cast (and on GL viewspace) frames follow. --scaling adds issue 12's rows: trace and mesh
 // over frame size and over volume size.
 #include <algorithm>
+#include <cstdlib>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,6 +32,22 @@
 namespace lbmtrace::cli {
 
 namespace {
+
+/// Sets an environment variable for one scope and then restores what it was.
+class ScopedEnvironment {
+  public:
+    ScopedEnvironment(const char* name, const char* value) : name_(name) {
+        if (const char* before = std::getenv(name)) before_ = before;
+        setenv(name, value, 1);
+    }
+    ~ScopedEnvironment() { before_ ? setenv(name_, before_->c_str(), 1) : unsetenv(name_); }
+    ScopedEnvironment(const ScopedEnvironment&) = delete;
+    ScopedEnvironment& operator=(const ScopedEnvironment&) = delete;
+
+  private:
+    const char* name_;
+    std::optional<std::string> before_;
+};
 
 struct BenchRenderOptions {
     std::string scene = "golden/drop_splash/scene.json";
@@ -156,27 +174,35 @@ void bench_gpu(const Scene& scene, const RenderSettings& settings, const Snapsho
     // The port's other methods on the same frame: mesh (its own extraction and walk), cast (one
     // timed run, as the reference's) and, on GL, the view-space approximation, which has no
     // reference counterpart (its RMSE against the same depth-32 trace is its whole point).
+    // On GL the mesh frame is timed twice: its camera rays' first hits from the raster pipeline
+    // (the default at one sample per pixel) and walked like every other ray.
     struct PortMethod {
         const char* label;
         SurfaceMethod method;
         int runs;
+        bool walk_first_hits = false;
     };
-    std::vector<PortMethod> methods{{"mesh", SurfaceMethod::mesh, o.repeats},
-                                    {"cast 1/4", SurfaceMethod::cast, 1}};
+    std::vector<PortMethod> methods{{"mesh", SurfaceMethod::mesh, o.repeats}};
+    if (gl) methods.push_back({"mesh walk", SurfaceMethod::mesh, o.repeats, true});
+    methods.push_back({"cast 1/4", SurfaceMethod::cast, 1});
     if (gl) methods.push_back({"viewspace", SurfaceMethod::viewspace, o.repeats});
     for (const PortMethod& m : methods) {
         RenderSettings method_settings = settings;
         method_settings.tracer.method = m.method;
         method_settings.tracer.mesh_refine = 1;
         method_settings.tracer.cast_step = 0.25;
+        std::optional<ScopedEnvironment> walk;
+        if (m.walk_first_hits) walk.emplace("LBMTRACE_GL_FIRST_HITS", "traced");
         GpuFrame frame = render_gpu_frame(o.backend, method_settings, values, o.device, m.runs + 1);
         frame.run_seconds.erase(frame.run_seconds.begin());
         const double ms = median(frame.run_seconds) * 1e3;
         fmt::print(
             "  {} {:<9} {:8.1f} ms/frame (median of {}; setup {:.1f} ms), {:.2f}x the {} trace "
-            "frame, RMSE {:.4f}\n",
+            "frame, RMSE {:.4f}{}\n",
             o.backend, m.label, ms, frame.run_seconds.size(), frame.setup_seconds * 1e3,
-            ms / (seconds * 1e3), o.backend, compare_images(frame.image, reference).rms_error);
+            ms / (seconds * 1e3), o.backend, compare_images(frame.image, reference).rms_error,
+            m.method == SurfaceMethod::mesh && gl ? fmt::format("; first hits {}", frame.first_hits)
+                                                  : std::string());
     }
 
     // The port's HistoPyramid extraction beside the reference's marching cubes on the same

@@ -122,7 +122,7 @@ int render_gpu(const Scene& scene, const RenderSettings& settings, const Snapsho
         fmt::print(
             "{}: {}x{}, {} spp, depth {}, {}, {} float on {}: frame {:.1f} ms (setup {:.1f} "
             "ms, of it {} compile {:.1f} ms{}), {} rays ({} camera, {} secondary, {} shadow, "
-            "{} contact), {:.2f} Mrays/s -> {}\n",
+            "{} contact), {:.2f} Mrays/s{} -> {}\n",
             scene.name, frame.image.width, frame.image.height, settings.camera.samples_per_pixel,
             settings.tracer.max_depth, method_text(settings.tracer), gl ? "GL" : "OpenCL",
             frame.device, frame.stats.seconds * 1e3, frame.setup_seconds * 1e3,
@@ -131,7 +131,8 @@ int render_gpu(const Scene& scene, const RenderSettings& settings, const Snapsho
                 ? fmt::format(", photon map {:.1f} ms", frame.stats.photons.seconds * 1e3)
                 : std::string(),
             r.total(), r.camera, r.secondary, r.shadow, r.contact,
-            double(r.total()) / std::max(frame.stats.seconds, 1e-9) / 1e6, o.out);
+            double(r.total()) / std::max(frame.stats.seconds, 1e-9) / 1e6,
+            frame.first_hits == "raster" ? ", camera rays' first hits rasterised" : "", o.out);
     }
     return 0;
 }

@@ -118,6 +118,7 @@ GpuFrame render_gl_frame([[maybe_unused]] const RenderSettings& settings,
     frame.device = renderer.device().renderer;
     render_runs(renderer, runs, frame);
     frame.loop_iterations = renderer.most_loop_iterations();
+    frame.first_hits = renderer.first_hits();
     return frame;
 #else
     throw_no_gl();

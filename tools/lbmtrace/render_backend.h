@@ -39,6 +39,9 @@ struct GpuFrame {
     std::vector<double> run_seconds;  ///< every timed run's
     /// GL on llvmpipe: the most loop iterations one invocation ran (its limit is 65535); else 0.
     std::uint32_t loop_iterations = 0;
+    /// GL, mesh method: "raster" where the camera rays' first hits came from the raster
+    /// pipeline (GlRenderer::first_hits); else "traced".
+    std::string first_hits = "traced";
 };
 
 /// Renders `values` (the fill levels of settings.volume.cells, or empty for no liquid) on the

@@ -40,6 +40,9 @@ void main() {
     }
     Events none = NO_EVENTS;
     real3 eye = EYE;
+#if RASTER_FIRST_HITS
+    camera_triangle = raster_camera_triangle(px, py);
+#endif
     vec2 offset = sample_offset(px, py, u_sample);
     real3 d = camera_direction(px, py, offset);
     sum += trace_ray(eye, d, c, none);

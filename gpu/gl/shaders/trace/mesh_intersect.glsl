@@ -36,9 +36,52 @@ real3 mesh_vertex(int k, int r) {
     return real3(vec3(volume_values[at], volume_values[at + 1], volume_values[at + 2]));
 }
 
+// The ray o + t d (cells) against triangle k: 0 where its line misses the triangle, 1 where it
+// meets it at t within [lo, hi], 2 where it meets it outside. From the triangle's plane as the
+// reference recomputes it: t, the side (1: the ray leaves the liquid), the barycentrics u, w and
+// the unnormalised geometric normal.
+int mesh_triangle(int k, real3 o, real3 d, real lo, real hi, out real t, out int side,
+                  out real u_out, out real w_out, out real3 outward_out) {
+    real3 p0 = mesh_vertex(k, 0), p1 = mesh_vertex(k, 1), p2 = mesh_vertex(k, 2);
+    // Moller-Trumbore for the barycentrics, with a rounding margin on the edges so that
+    // rays through a shared edge do not slip between its two triangles.
+    precise real3 e1 = p1 - p0, e2 = p2 - p0;
+    precise real3 pv = cross(d, e2);
+    precise real det = dot(e1, pv);
+    if (det == real(0)) return 0;
+    precise real inv = real(1) / det;
+    precise real3 tv = o - p0;
+    precise real u = dot(tv, pv) * inv;
+    precise real3 qv = cross(tv, e1);
+    precise real w = dot(d, qv) * inv;
+    real margin = MESH_EDGE_MARGIN;
+    precise real uw = u + w, upper = real(1) + margin;
+    if (u < -margin || w < -margin || uw > upper) return 0;
+    precise real3 outward = cross(e1, e2);
+    precise real along = dot(d, outward);
+    precise real th = along != real(0) ? dot(p0 - o, outward) / along : dot(e2, qv) * inv;
+    t = th;
+    side = int(along > real(0));
+    u_out = u;
+    w_out = w;
+    outward_out = outward;
+    return th >= lo && th <= hi ? 1 : 2;
+}
+
+// The shading normal of triangle k at barycentrics (u, w): its vertex normals blended, else the
+// geometric one.
+vec3 mesh_normal(int k, real u, real w, real3 outward) {
+    precise real3 blend = (real(1) - u - w) * mesh_vertex(k, 3) + u * mesh_vertex(k, 4) +
+                          w * mesh_vertex(k, 5);
+    precise real len = sqrt(dot(blend, blend));
+    precise real area2 = sqrt(dot(outward, outward));
+    return len > MESH_MIN_NORMAL ? vec3(blend / len)
+           : area2 > real(0)    ? vec3(outward / area2)
+                                : vec3(0.0f);
+}
+
 // The ray o + t d (cells) against the triangles of dual cell c over [lo, hi]: the nearest hit's
-// t, from the triangle's plane as the reference recomputes it, its normal (vertex normals
-// blended, else the geometric one) and side.
+// t, its normal and side.
 bool mesh_cell_hit(ivec3 c, real3 o, real3 d, real lo, real hi, inout real t, inout vec3 normal,
                    inout int inside) {
     int at = MESH_CELLS(c);
@@ -46,35 +89,16 @@ bool mesh_cell_hit(ivec3 c, real3 o, real3 d, real lo, real hi, inout real t, in
     bool found = false;
     for (int k = first; k < first + count; ++k) {
         LOOP_TICK;
-        real3 p0 = mesh_vertex(k, 0), p1 = mesh_vertex(k, 1), p2 = mesh_vertex(k, 2);
-        // Moller-Trumbore for the barycentrics, with a rounding margin on the edges so that
-        // rays through a shared edge do not slip between its two triangles.
-        precise real3 e1 = p1 - p0, e2 = p2 - p0;
-        precise real3 pv = cross(d, e2);
-        precise real det = dot(e1, pv);
-        if (det == real(0)) continue;
-        precise real inv = real(1) / det;
-        precise real3 tv = o - p0;
-        precise real u = dot(tv, pv) * inv;
-        precise real3 qv = cross(tv, e1);
-        precise real w = dot(d, qv) * inv;
-        real margin = MESH_EDGE_MARGIN;
-        precise real uw = u + w, upper = real(1) + margin;
-        if (u < -margin || w < -margin || uw > upper) continue;
-        precise real3 outward = cross(e1, e2);
-        precise real along = dot(d, outward);
-        precise real th = along != real(0) ? dot(p0 - o, outward) / along : dot(e2, qv) * inv;
-        if (!(th >= lo && th <= hi) || (found && !(th < t))) continue;
+        real th, u, w;
+        real3 outward;
+        int side;
+        if (mesh_triangle(k, o, d, lo, hi, th, side, u, w, outward) != 1 ||
+            (found && !(th < t)))
+            continue;
         found = true;
         t = th;
-        inside = int(along > real(0));
-        precise real3 blend = (real(1) - u - w) * mesh_vertex(k, 3) + u * mesh_vertex(k, 4) +
-                              w * mesh_vertex(k, 5);
-        precise real len = sqrt(dot(blend, blend));
-        precise real area2 = sqrt(dot(outward, outward));
-        normal = len > MESH_MIN_NORMAL ? vec3(blend / len)
-                 : area2 > real(0)    ? vec3(outward / area2)
-                                      : vec3(0.0f);
+        inside = side;
+        normal = mesh_normal(k, u, w, outward);
     }
     return found;
 }
@@ -124,5 +148,65 @@ bool mesh_walk(real3 origin, real3 direction, vec3 o, vec3 d, float t_min, float
     if (!found) return false;
     t = float(clamp(th, real(t_min), real(t_max)));
     return true;
+}
+
+// First hits. With RASTER_FIRST_HITS (one sample per pixel, the host's choice) the raster
+// pipeline has drawn the mesh (raster/first_hits.vert, .frag): per pixel the index of the
+// nearest triangle that covers its centre, -1 for none, bottom row first. The frame entry sets
+// camera_triangle from it before tracing the pixel's camera ray (level 1):
+// - MESH_NONE where neither the pixel nor its 8 neighbours show a triangle: the camera ray
+//   meets no triangle (coverage at the pixel centre is the ray's test; the neighbours take up
+//   the rounding of the projection at the mesh's silhouette);
+// - the drawn triangle, re-intersected exactly as the walk does (mesh_triangle);
+// - MESH_WALK elsewhere, and wherever that triangle's exact test fails (the ray passes through
+//   an edge the raster gave to its neighbour): the walk over dual cells decides.
+#define MESH_WALK (-2)
+#define MESH_NONE (-1)
+int camera_triangle = MESH_WALK;
+
+#if RASTER_FIRST_HITS
+layout(std430, binding = 18) readonly buffer RasterBuffer {
+    int raster_ids[];
+};
+
+int raster_camera_triangle(int px, int py) {
+    int row = HEIGHT - 1 - py;
+    int drawn = raster_ids[px + WIDTH * row];
+    if (drawn >= 0) return drawn;
+    for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+            int x = px + dx, y = row + dy;
+            if (x < 0 || y < 0 || x >= WIDTH || y >= HEIGHT) continue;
+            if (raster_ids[x + WIDTH * y] >= 0) return MESH_WALK;
+        }
+    }
+    return MESH_NONE;
+}
+#endif
+
+// The mesh's first hit of the world ray over [t_min, t_max]: the camera ray's from the raster
+// pipeline's triangle where there is one (above), every other ray's by the walk.
+bool mesh_hit(real3 origin, real3 direction, vec3 o, vec3 d, float t_min, float t_max, int level,
+              out float t, out vec3 normal, out int inside) {
+    if (level == 1 && camera_triangle != MESH_WALK) {
+        if (camera_triangle == MESH_NONE) return false;
+        precise real3 od =
+            (origin - real3(VOLUME_ORIGIN_X, VOLUME_ORIGIN_Y, VOLUME_ORIGIN_Z)) / real(CELL_SIZE);
+        precise real3 dd = direction / real(CELL_SIZE);
+        real th, u, w;
+        real3 outward;
+        int side;
+        int met = mesh_triangle(camera_triangle, od, dd, real(t_min), real(t_max), th, side, u,
+                                w, outward);
+        // Met beyond t_max: the nearest triangle lies behind the opaque scene.
+        if (met == 2) return false;
+        if (met == 1) {
+            t = float(clamp(th, real(t_min), real(t_max)));
+            inside = side;
+            normal = mesh_normal(camera_triangle, u, w, outward);
+            return true;
+        }
+    }
+    return mesh_walk(origin, direction, o, d, t_min, t_max, t, normal, inside);
 }
 #endif

@@ -210,7 +210,7 @@ bool intersect_liquid(real3 origin, real3 direction, float t_min, float t_max, o
     if (!cast_cells(o, d, t_min, t_max, t, normal, inside)) return false;
     t = clamp(t, t_min, t_max);
 #elif METHOD_MESH
-    if (!mesh_walk(origin, direction, o, d, t_min, t_max, t, normal, inside)) return false;
+    if (!mesh_hit(origin, direction, o, d, t_min, t_max, level, t, normal, inside)) return false;
 #else
     if (!trace_cells(o, d, t_min, t_max, t, normal, inside, sink, level)) return false;
 #endif
