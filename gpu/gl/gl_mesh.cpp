@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -24,7 +26,17 @@ enum Binding : int {
     level_size_binding = 4,
     out_binding = 5,
     centres_binding = 6,
+    count_table_binding = 7,
 };
+
+/// Entries of the count table (mesh/count_table.comp): 256 inside masks x 64 face decisions.
+constexpr std::size_t count_table_entries = 256 * 64;
+
+/// The count table is integer logic alone, the same for every volume, driver and context: the
+/// first extraction of the process builds it on its device and keeps a copy; later ones upload it.
+std::mutex count_table_mutex;
+std::vector<std::uint32_t> count_table_copy;
+double count_table_build_seconds = 0;
 
 constexpr int group = 64;
 
@@ -57,6 +69,11 @@ GlMesh::GlMesh(GlContext& context, const glm::ivec3& cells, const GlBuffer& valu
             "#define REFINE {}\n#define NORMALS_SMOOTH {}\n",
             cells.x, cells.y, cells.z, float(iso), refine, int(normals == NormalMode::smooth));
     const GlProgram count = program("mesh/count_triangles.comp");
+    std::optional<GlProgram> table_program;
+    {
+        const std::lock_guard<std::mutex> lock(count_table_mutex);
+        if (count_table_copy.empty()) table_program = program("mesh/count_table.comp", true);
+    }
     const GlProgram sum_base = program("mesh/sum_base.comp", true);
     const GlProgram sum_level = program("mesh/sum_level.comp", true);
     Stopwatch watch;
@@ -79,6 +96,24 @@ GlMesh::GlMesh(GlContext& context, const glm::ivec3& cells, const GlBuffer& valu
     context_.bind(sums_, sums_binding);
     context_.bind(level_at_, level_at_binding);
     context_.bind(level_size_, level_size_binding);
+    count_table_ =
+        context_.allocate(count_table_entries * sizeof(std::uint32_t), "the mesh's count table");
+    context_.bind(count_table_, count_table_binding);
+    {
+        const std::lock_guard<std::mutex> lock(count_table_mutex);
+        if (count_table_copy.empty()) {
+            Stopwatch table;
+            context_.run(*table_program, {groups_for(count_table_entries, group), 1, 1});
+            std::vector<std::uint32_t> counts(count_table_entries);
+            context_.read(count_table_, counts.data(), counts.size() * sizeof(std::uint32_t));
+            count_table_copy = std::move(counts);
+            table_seconds_ = table.seconds();
+            count_table_build_seconds = table_seconds_;
+        } else {
+            context_.write(count_table_, count_table_copy.data(),
+                           count_table_copy.size() * sizeof(std::uint32_t));
+        }
+    }
 
     context_.run(count, {groups_for(cells.x + 1, 4), groups_for(cells.y + 1, 4),
                          groups_for(cells.z + 1, 4)});
@@ -124,6 +159,11 @@ std::int64_t GlMesh::write(GlBuffer& out, std::int64_t cells_at, std::int64_t tr
     std::uint32_t made = 0;
     context_.read(centres, &made, sizeof(made));
     return made;
+}
+
+double gl_count_table_seconds() {
+    const std::lock_guard<std::mutex> lock(count_table_mutex);
+    return count_table_build_seconds;
 }
 
 MeshSoup extract_gl_mesh_soup(GlContext& context, const glm::ivec3& cells,

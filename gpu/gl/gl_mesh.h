@@ -36,6 +36,9 @@ class GlMesh {
     /// Seconds of the driver's compiles, and of the counts and sums (the constructor's rest).
     double compile_seconds() const { return compile_seconds_; }
     double pyramid_seconds() const { return pyramid_seconds_; }
+    /// Of the pyramid's seconds, building the count table (mesh/count_table.comp): done by the
+    /// first extraction of the process, which keeps it for the later ones (0 for those).
+    double table_seconds() const { return table_seconds_; }
 
   private:
     /// `scene_free`: an entry that uses none of the volume's defines (the sums).
@@ -45,11 +48,15 @@ class GlMesh {
     glm::ivec3 cells_;
     GlBuffer values_;
     std::string header_;
-    GlBuffer base_, sums_, level_at_, level_size_;
+    GlBuffer base_, sums_, level_at_, level_size_, count_table_;
     int levels_ = 0;
     std::int64_t triangles_ = 0;
-    double compile_seconds_ = 0, pyramid_seconds_ = 0;
+    double compile_seconds_ = 0, pyramid_seconds_ = 0, table_seconds_ = 0;
 };
+
+/// How long this process's first extraction took to build the count table (its dispatch and
+/// read-back, mesh/count_table.comp); 0 before any.
+double gl_count_table_seconds();
 
 /// Extracts on `context` and reads the result back.
 MeshSoup extract_gl_mesh_soup(GlContext& context, const glm::ivec3& cells,

@@ -28,9 +28,9 @@ constexpr const char* trace_entries[] = {
     "build_min_max.comp",  "trace_frame.comp",      "record_ray.comp",     "trace_photons.comp",
     "record_photons.comp", "viewspace_layers.comp", "viewspace_frame.comp"};
 
-constexpr const char* mesh_entries[] = {"mesh/count_triangles.comp", "mesh/sum_base.comp",
-                                        "mesh/sum_level.comp", "mesh/dual_cell_ranges.comp",
-                                        "mesh/write_triangles.comp"};
+constexpr const char* mesh_entries[] = {"mesh/count_table.comp",      "mesh/count_triangles.comp",
+                                        "mesh/sum_base.comp",         "mesh/sum_level.comp",
+                                        "mesh/dual_cell_ranges.comp", "mesh/write_triangles.comp"};
 
 const ShaderFile& embedded(std::string_view path) {
     for (const ShaderFile& file : gl_shader_files()) {

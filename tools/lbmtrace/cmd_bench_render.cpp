@@ -232,6 +232,12 @@ void bench_gpu(const Scene& scene, const RenderSettings& settings, const Snapsho
             port_ms / ref_ms,
             port.triangles == reference_triangles ? "" : " (TRIANGLE COUNTS DIFFER)");
     }
+    if (gl) {
+        fmt::print(
+            "  (the GL count table, triangles per cube case, was built once for the process in "
+            "{:.1f} ms, by the first mesh frame's setup)\n",
+            gl_count_table_seconds() * 1e3);
+    }
 }
 
 int bench_render(const BenchRenderOptions& o, const GlobalOptions& g) {

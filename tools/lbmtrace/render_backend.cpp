@@ -132,6 +132,14 @@ GpuFrame render_gpu_frame(const std::string& backend, const RenderSettings& sett
     throw std::logic_error("render_gpu_frame: backend " + backend);
 }
 
+double gl_count_table_seconds() {
+#if LBMTRACE_WITH_GL
+    return gpu::gl_count_table_seconds();
+#else
+    return 0;
+#endif
+}
+
 GpuExtraction time_gl_extraction([[maybe_unused]] const glm::ivec3& cells,
                                  [[maybe_unused]] std::span<const float> values,
                                  [[maybe_unused]] double iso, [[maybe_unused]] int refine,

@@ -70,6 +70,10 @@ GpuExtraction time_opencl_extraction(const glm::ivec3& cells, std::span<const fl
                                      double iso, int refine, NormalMode normals,
                                      const std::string& device, int runs);
 
+/// GL: how long this process took to build the HistoPyramid's count table, once, at its first
+/// extraction (gpu::gl_count_table_seconds); 0 before any, or without GL.
+double gl_count_table_seconds();
+
 /// The same for the GL HistoPyramid (gpu/gl/gl_mesh.h). InputError when this build has no GL.
 GpuExtraction time_gl_extraction(const glm::ivec3& cells, std::span<const float> values, double iso,
                                  int refine, NormalMode normals, const std::string& device,

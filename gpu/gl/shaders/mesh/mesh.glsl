@@ -34,6 +34,10 @@ layout(std430, binding = 3) readonly buffer MeshLevelAt { int64_t level_at[]; };
 layout(std430, binding = 4) readonly buffer MeshLevelSize { int64_t level_size[]; };
 layout(std430, binding = 5) buffer MeshOut { float mesh_out[]; };  // out
 layout(std430, binding = 6) buffer MeshCentres { uint centres[]; };
+// Triangles per cube case (no CL counterpart): entry inside + 256 joined, inside the corners'
+// mask and joined the ambiguous faces' decisions (mesh_decided_triangles); written by
+// count_table.comp, read by count_triangles.
+layout(std430, binding = 7) buffer MeshCountTable { uint count_table[]; };
 
 // ---- tables -------------------------------------------------------------------------------
 // Corner n at (n & 1, (n >> 1) & 1, n >> 2). Edge e runs along axis e / 4 from EDGE_LOWER[e]
@@ -215,13 +219,35 @@ void mesh_sub_cell_corners(float c[8], ivec3 s, out float w[8]) {
         next[MESH_FACE_EDGES[4 * f + (k)]] =                                                \
             MESH_FACE_EDGES[4 * f + (joined ? ((k) + 3) & 3 : ((k) + 1) & 3)];
 
-// Face f of face_segments (the CL's loop body over f; `in` is ins, a GLSL keyword).
-void mesh_face_segment(int f, int inside, float w[8], inout int next[12]) {
-    int ins[4];
-    ins[0] = (inside >> MESH_FACE_CORNERS[4 * f]) & 1;
-    ins[1] = (inside >> MESH_FACE_CORNERS[4 * f + 1]) & 1;
-    ins[2] = (inside >> MESH_FACE_CORNERS[4 * f + 2]) & 1;
+// Face f's corners inside (the CL's `in`, a GLSL keyword), in the face's order.
+#define MESH_FACE_INSIDE                                  \
+    int ins[4];                                           \
+    ins[0] = (inside >> MESH_FACE_CORNERS[4 * f]) & 1;     \
+    ins[1] = (inside >> MESH_FACE_CORNERS[4 * f + 1]) & 1; \
+    ins[2] = (inside >> MESH_FACE_CORNERS[4 * f + 2]) & 1; \
     ins[3] = (inside >> MESH_FACE_CORNERS[4 * f + 3]) & 1;
+
+// Whether face f has its inside corners on a diagonal (4 crossings): the one case its segments
+// depend on the values, through the asymptotic decider, and not on the inside mask alone.
+bool mesh_face_ambiguous(int f, int inside) {
+    MESH_FACE_INSIDE
+    return ins[0] == ins[2] && ins[1] == ins[3] && ins[0] != ins[1];
+}
+
+// The asymptotic decider of an ambiguous face f: whether the face's bilinear interpolant, its
+// corners in ascending index order (the same order, so the same bits, in both cells that share
+// the face), is above ISO at its saddle: then the inside corners join through the face's centre.
+bool mesh_face_joined(int f, float w[8]) {
+    const float a00 = w[MESH_FACE_SORTED[4 * f]], a10 = w[MESH_FACE_SORTED[4 * f + 1]],
+                a01 = w[MESH_FACE_SORTED[4 * f + 2]], a11 = w[MESH_FACE_SORTED[4 * f + 3]];
+    precise float saddle = (a00 * a11 - a10 * a01) / (a00 + a11 - a10 - a01);
+    return saddle > ISO;
+}
+
+// Face f of face_segments (the CL's loop body over f), the decider's answer given: `joined`
+// matters only where the face is ambiguous.
+void mesh_face_segment(int f, int inside, bool joined, inout int next[12]) {
+    MESH_FACE_INSIDE
     int crossings = 0, entry = 0, exit = 0;
     MESH_FACE_CROSSING(0)
     MESH_FACE_CROSSING(1)
@@ -230,16 +256,8 @@ void mesh_face_segment(int f, int inside, float w[8], inout int next[12]) {
     if (crossings == 2) {
         next[MESH_FACE_EDGES[4 * f + entry]] = MESH_FACE_EDGES[4 * f + exit];
     } else if (crossings == 4) {
-        // Inside corners on a diagonal: the asymptotic decider on the face's bilinear
-        // interpolant, its corners in ascending index order (the same order, so the same
-        // bits, in both cells that share the face).
-        const float a00 = w[MESH_FACE_SORTED[4 * f]], a10 = w[MESH_FACE_SORTED[4 * f + 1]],
-                    a01 = w[MESH_FACE_SORTED[4 * f + 2]], a11 = w[MESH_FACE_SORTED[4 * f + 3]];
-        precise float saddle = (a00 * a11 - a10 * a01) / (a00 + a11 - a10 - a01);
-        // Above ISO the inside corners join through the face's centre: each segment cuts
-        // off an outside corner (entry k to the exit before it); else each cuts off an
-        // inside corner (entry k to the exit after it).
-        const bool joined = saddle > ISO;
+        // Above ISO each segment cuts off an outside corner (entry k to the exit before it);
+        // else each cuts off an inside corner (entry k to the exit after it).
         MESH_SADDLE_SEGMENT(0)
         MESH_SADDLE_SEGMENT(1)
         MESH_SADDLE_SEGMENT(2)
@@ -250,9 +268,8 @@ void mesh_face_segment(int f, int inside, float w[8], inout int next[12]) {
 #define MESH_INSIDE_BIT(n) \
     if (w[n] > ISO) inside |= 1 << (n);
 
-// The face segments of a cube: next[e] is the crossed edge where the segment that starts at
-// crossed edge e ends (-1: e not crossed). Inside is value > ISO. Returns the inside mask.
-int mesh_face_segments(float w[8], out int next[12]) {
+// The inside mask of a cube's corners (inside is value > ISO).
+int mesh_inside_mask(float w[8]) {
     int inside = 0;
     MESH_INSIDE_BIT(0)
     MESH_INSIDE_BIT(1)
@@ -262,14 +279,43 @@ int mesh_face_segments(float w[8], out int next[12]) {
     MESH_INSIDE_BIT(5)
     MESH_INSIDE_BIT(6)
     MESH_INSIDE_BIT(7)
+    return inside;
+}
+
+#define MESH_DECIDE(f) \
+    if (mesh_face_ambiguous(f, inside) && mesh_face_joined(f, w)) joined |= 1 << (f);
+
+// Bit f: the ambiguous face f joins its inside corners (mesh_face_joined); 0 for the others.
+int mesh_joined_faces(int inside, float w[8]) {
+    int joined = 0;
+    if (inside == 0 || inside == 255) return 0;
+    MESH_DECIDE(0)
+    MESH_DECIDE(1)
+    MESH_DECIDE(2)
+    MESH_DECIDE(3)
+    MESH_DECIDE(4)
+    MESH_DECIDE(5)
+    return joined;
+}
+
+// The face segments of a cube from its inside mask and its faces' decisions (bit f of
+// `joined`): next[e] is the crossed edge where the segment that starts at crossed edge e ends
+// (-1: e not crossed).
+void mesh_decided_segments(int inside, int joined, out int next[12]) {
     next = int[12](-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1);
-    if (inside == 0 || inside == 255) return inside;
-    mesh_face_segment(0, inside, w, next);
-    mesh_face_segment(1, inside, w, next);
-    mesh_face_segment(2, inside, w, next);
-    mesh_face_segment(3, inside, w, next);
-    mesh_face_segment(4, inside, w, next);
-    mesh_face_segment(5, inside, w, next);
+    if (inside == 0 || inside == 255) return;
+    mesh_face_segment(0, inside, (joined & 1) != 0, next);
+    mesh_face_segment(1, inside, (joined & 2) != 0, next);
+    mesh_face_segment(2, inside, (joined & 4) != 0, next);
+    mesh_face_segment(3, inside, (joined & 8) != 0, next);
+    mesh_face_segment(4, inside, (joined & 16) != 0, next);
+    mesh_face_segment(5, inside, (joined & 32) != 0, next);
+}
+
+// The face segments of a cube with corner values w. Returns the inside mask.
+int mesh_face_segments(float w[8], out int next[12]) {
+    const int inside = mesh_inside_mask(w);
+    mesh_decided_segments(inside, mesh_joined_faces(inside, w), next);
     return inside;
 }
 
@@ -305,14 +351,23 @@ int mesh_next_loop(int next[12], inout bool used[12], inout int loop[12]) {
                                false, false, false)
 #define MESH_ZERO_LOOP int[12](0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0)
 
-int mesh_cube_triangles(float w[8]) {
+// The triangles of a cube with this inside mask and these decisions (mesh_decided_segments):
+// the count_table entry inside + 256 joined (count_table.comp).
+int mesh_decided_triangles(int inside, int joined) {
     int next[12];
-    mesh_face_segments(w, next);
+    mesh_decided_segments(inside, joined, next);
     bool used[12] = MESH_NO_EDGES;
     int loop[12] = MESH_ZERO_LOOP, count = 0, m;
     while ((m = mesh_next_loop(next, used, loop)) > 0)
         count += mesh_fan_apex(loop, m) >= 0 ? m - 2 : m;
     return count;
+}
+
+// The triangles of a cube with corner values w: the table's entry for its inside mask and its
+// ambiguous faces' decisions (the case analysis is done once per entry, not per cube).
+int mesh_cube_triangles(float w[8]) {
+    const int inside = mesh_inside_mask(w);
+    return int(count_table[inside + 256 * mesh_joined_faces(inside, w)]);
 }
 
 // ---- level 0 and the sums -----------------------------------------------------------------
