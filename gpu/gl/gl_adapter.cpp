@@ -161,6 +161,7 @@ struct GlBuffer::Impl {
 
 struct GlTexture::Impl {
     GLuint name = 0;
+    GLenum format = GL_R32F;
     ~Impl() {
         if (name) glDeleteTextures(1, &name);
     }
@@ -510,7 +511,7 @@ void GlContext::bind(const GlBuffer& buffer, int binding) {
 }
 
 GlTexture GlContext::texture_3d(const glm::ivec3& size, const float* values,
-                                const std::string& what) {
+                                const std::string& what, int channels) {
     const int limit = impl_->info.max_3d_texture_size;
     if (size.x > limit || size.y > limit || size.z > limit) {
         throw std::runtime_error(fmt::format(
@@ -518,17 +519,31 @@ GlTexture GlContext::texture_3d(const glm::ivec3& size, const float* values,
             "on {}",
             what, size.x, size.y, size.z, limit, impl_->info.renderer));
     }
+    if (channels != 1 && channels != 2) {
+        throw std::logic_error(fmt::format("GlContext::texture_3d: {} channels", channels));
+    }
     GlTexture texture;
     texture.impl_ = std::make_shared<GlTexture::Impl>();
     glCreateTextures(GL_TEXTURE_3D, 1, &texture.impl_->name);
     const GLuint name = texture.impl_->name;
-    glTextureStorage3D(name, 1, GL_R32F, size.x, size.y, size.z);
+    texture.impl_->format = channels == 1 ? GL_R32F : GL_RG32F;
+    glTextureStorage3D(name, 1, texture.impl_->format, size.x, size.y, size.z);
     glTextureParameteri(name, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
     glTextureParameteri(name, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
-    glTextureSubImage3D(name, 0, 0, 0, 0, size.x, size.y, size.z, GL_RED, GL_FLOAT, values);
-    check_gl(fmt::format("making the {}x{}x{} R32F texture of {}", size.x, size.y, size.z, what));
+    if (values) {
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+        glTextureSubImage3D(name, 0, 0, 0, 0, size.x, size.y, size.z,
+                            channels == 1 ? GL_RED : GL_RG, GL_FLOAT, values);
+    }
+    check_gl(fmt::format("making the {}x{}x{} {} texture of {}", size.x, size.y, size.z,
+                         channels == 1 ? "R32F" : "RG32F", what));
     return texture;
+}
+
+void GlContext::bind_image(const GlTexture& texture, int unit) {
+    glBindImageTexture(GLuint(unit), texture.impl_->name, 0, GL_TRUE, 0, GL_WRITE_ONLY,
+                       texture.impl_->format);
+    check_gl(fmt::format("binding a texture at image unit {}", unit));
 }
 
 void GlContext::bind(const GlTexture& texture, int unit) {

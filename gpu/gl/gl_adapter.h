@@ -52,7 +52,8 @@ class GlBuffer {
     std::size_t bytes_ = 0;
 };
 
-/// A 3D texture of one float channel (R32F), read with texelFetch (no filtering).
+/// A 3D texture of one or two float channels (R32F, RG32F), read with texelFetch (no
+/// filtering), written by compute shaders as an image.
 class GlTexture {
   public:
     GlTexture() = default;
@@ -118,9 +119,14 @@ class GlContext {
     void read(const GlBuffer& buffer, void* data, std::size_t bytes, std::size_t offset = 0);
     /// Binds `buffer` to the SSBO binding point `binding` for the runs that follow.
     void bind(const GlBuffer& buffer, int binding);
-    /// A size.x x size.y x size.z R32F 3D texture holding `values` (x fastest); `what` names it
-    /// in errors. std::runtime_error past the driver's GL_MAX_3D_TEXTURE_SIZE.
-    GlTexture texture_3d(const glm::ivec3& size, const float* values, const std::string& what);
+    /// A size.x x size.y x size.z 3D texture of `channels` floats a texel (1: R32F, 2: RG32F)
+    /// holding `values` (x fastest, channels interleaved; null: undefined until a shader writes
+    /// it); `what` names it in errors. std::runtime_error past GL_MAX_3D_TEXTURE_SIZE.
+    GlTexture texture_3d(const glm::ivec3& size, const float* values, const std::string& what,
+                         int channels = 1);
+    /// Binds `texture` to image unit `unit` for a shader to write (an image3D with
+    /// layout(binding = unit) and the texture's format).
+    void bind_image(const GlTexture& texture, int unit);
     /// Binds `texture` to texture unit `unit` (a sampler3D with layout(binding = unit)).
     void bind(const GlTexture& texture, int unit);
     void uniform(const GlProgram& program, int location, std::int32_t value);

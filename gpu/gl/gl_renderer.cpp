@@ -43,8 +43,11 @@ enum Binding : int {
     raster_ids_binding = 18,
 };
 
-/// The texture unit of the fill levels' 3D texture (trace/volume.glsl, FILL_TEXTURE).
+/// The texture units of the fill levels' and the min/max grid's 3D textures, and the image unit
+/// build_min_max.comp writes the grid through (trace/volume.glsl, FILL_TEXTURE).
 constexpr int fill_texture_unit = 0;
+constexpr int ranges_texture_unit = 1;
+constexpr int ranges_image_unit = 0;
 
 /// A two-way switch from the environment: true for `yes`, false for `no`, `otherwise` where the
 /// variable is unset or empty; InputError naming the variable, its value and `what` it chooses
@@ -77,10 +80,11 @@ struct GlRenderer::Impl {
     std::optional<GlProgram> raster;       ///< mesh: the first hits drawn (raster/first_hits.*)
     GlBuffer raster_ids;                   ///< per pixel the triangle drawn there, or -1
     GlBuffer volume, ranges, boxes, environment, map, image, counts, sums;
-    GlBuffer layers;      ///< viewspace: 8 floats a pixel (trace/viewspace.glsl)
-    GlTexture fill;       ///< the fill levels as an R32F 3D texture (unit 0), unless in `volume`
-    GlBuffer loop_guard;  ///< llvmpipe: invocations at the loop limit, the largest count
-    bool guard = false;   ///< the driver is llvmpipe: the shaders count their loops
+    GlBuffer layers;  ///< viewspace: 8 floats a pixel (trace/viewspace.glsl)
+    GlTexture fill;   ///< the fill levels as an R32F 3D texture (unit 0), unless in `volume`
+    GlTexture ranges_texture;  ///< with `fill`: the min/max grid as RG32F (unit 1), not `ranges`
+    GlBuffer loop_guard;       ///< llvmpipe: invocations at the loop limit, the largest count
+    bool guard = false;        ///< the driver is llvmpipe: the shaders count their loops
     int loop_limit = llvmpipe_loop_limit;
     std::uint32_t most_loop_iterations = 0;
     GlBuffer log_events, log_count, log_result;  ///< record()'s, made at its first call
@@ -128,6 +132,7 @@ struct GlRenderer::Impl {
         if (guard) context.bind(loop_guard, loop_guard_binding);
         context.bind(volume, volume_binding);
         if (fill) context.bind(fill, fill_texture_unit);
+        if (ranges_texture) context.bind(ranges_texture, ranges_texture_unit);
         context.bind(ranges, ranges_binding);
         context.bind(boxes, boxes_binding);
         context.bind(environment, environment_binding);
@@ -229,10 +234,10 @@ GlRenderer::GlRenderer(const RenderSettings& settings, std::span<const float> va
         m.scene.mesh_triangles = mesh.triangles();
         m.compile_seconds += mesh.compile_seconds();
     }
-    // The fill levels as a 3D texture (texel fetches), except on llvmpipe, where the storage
-    // buffer is faster (bench render --backend gl: trace 591 against 642 ms, cast 3.0 against
-    // 7.8 s); LBMTRACE_GL_FILL=texture or buffer chooses. A volume past the driver's 3D texture
-    // size stays in the buffer.
+    // The fill levels and the min/max grid as 3D textures (texel fetches), except on llvmpipe,
+    // where the storage buffers are as fast or faster (bench render --backend gl: trace 694
+    // against 697 ms, cast 9.9 against 4.7 s); LBMTRACE_GL_FILL=texture or buffer chooses. A
+    // volume past the driver's 3D texture size stays in the buffers.
     const bool llvmpipe = m.context.info().renderer.find("llvmpipe") != std::string::npos;
     bool in_texture = environment_choice("LBMTRACE_GL_FILL", "texture", "buffer", !llvmpipe,
                                          "where the GL tracer keeps the fill levels");
@@ -269,14 +274,22 @@ GlRenderer::GlRenderer(const RenderSettings& settings, std::span<const float> va
                trace_defines(s, m.camera, m.scene, ShaderDialect::glsl);
 
     const glm::ivec3 blocks = m.scene.blocks;
-    m.ranges = m.context.allocate(std::size_t(blocks.x) * blocks.y * blocks.z * 2 * sizeof(float),
-                                  "the min/max grid");
+    // The min/max grid goes where the fill levels go: a storage buffer, or an RG32F texture
+    // written through an image (build_min_max.comp).
+    if (in_texture) {
+        m.ranges_texture = m.context.texture_3d(blocks, nullptr, "the min/max grid", 2);
+        m.ranges = m.context.allocate(4, "the min/max buffer (unused: the grid is a texture)");
+    } else {
+        m.ranges = m.context.allocate(
+            std::size_t(blocks.x) * blocks.y * blocks.z * 2 * sizeof(float), "the min/max grid");
+    }
     m.boxes = m.upload(m.scene.boxes, "the boxes");
     m.environment = m.upload(m.scene.environment_rgb, "the environment map");
     m.map = m.upload({}, "the caustic map");
     if (m.scene.liquid) {
         GlProgram min_max = m.program("build_min_max.comp");
         m.bind_scene();
+        if (m.ranges_texture) m.context.bind_image(m.ranges_texture, ranges_image_unit);
         m.context.run(min_max,
                       {groups_for(blocks.x, 4), groups_for(blocks.y, 4), groups_for(blocks.z, 4)});
     }

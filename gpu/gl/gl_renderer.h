@@ -65,8 +65,9 @@ class GlRenderer {
     /// Seconds the fill levels took from the host to the driver (the buffer's upload, to
     /// glFinish): with the OpenCL simulation, the GL end of the host-copy hand-over.
     double upload_seconds() const;
-    /// Whether the shaders read the fill levels from an R32F 3D texture (the default except on
-    /// llvmpipe; LBMTRACE_GL_FILL=texture|buffer chooses) rather than the storage buffer.
+    /// Whether the shaders read the fill levels from an R32F 3D texture and the min/max grid
+    /// from an RG32F one (the default except on llvmpipe; LBMTRACE_GL_FILL=texture|buffer
+    /// chooses) rather than from storage buffers.
     bool fill_in_texture() const;
     /// How the mesh method's camera rays find their first hits: "raster" (the raster pipeline
     /// draws the mesh, the drawn triangle is re-intersected exactly; one sample per pixel, the

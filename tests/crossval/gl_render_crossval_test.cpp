@@ -43,8 +43,10 @@ TEST(GoldenOnGlFloatOnly, SphereFramesMatchTheGoldenWithoutDoubles) {
 
 TEST(FillTextureOnGl, FramesAreTheStorageBuffersBitForBit) {
     // LBMTRACE_GL_FILL=texture (the default off llvmpipe) reads the fill levels with texelFetch
-    // from an R32F 3D texture: the same floats, so every method's frame is the buffer's exactly
-    // (mesh reads the fill only to ask whether a point lies in the liquid).
+    // from an R32F 3D texture and the min/max grid from an RG32F one that build_min_max.comp
+    // writes as an image: the same floats, so every method's frame is the buffers' exactly (mesh
+    // reads the fill only to ask whether a point lies in the liquid; trace, its photons and
+    // viewspace walk the min/max grid).
     const test::GoldenStep g = test::golden_step("drop_splash", 700);
     for (const SurfaceMethod method : {SurfaceMethod::trace, SurfaceMethod::cast,
                                        SurfaceMethod::mesh, SurfaceMethod::viewspace}) {

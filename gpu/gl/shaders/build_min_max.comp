@@ -5,6 +5,11 @@
 
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
 
+#if defined(FILL_TEXTURE) && FILL_TEXTURE
+// The min/max blocks' texture (volume.glsl's ranges_texture), written here.
+layout(binding = 0, rg32f) uniform writeonly image3D ranges_image;
+#endif
+
 void main() {
     int bx = int(gl_GlobalInvocationID.x), by = int(gl_GlobalInvocationID.y),
         bz = int(gl_GlobalInvocationID.z);
@@ -19,5 +24,9 @@ void main() {
                 a = cl_fmin(a, x);
                 b = cl_fmax(b, x);
             }
+#if defined(FILL_TEXTURE) && FILL_TEXTURE
+    imageStore(ranges_image, ivec3(bx, by, bz), vec4(a, b, 0.0f, 0.0f));
+#else
     ranges[bx + BX * (by + BY * bz)] = vec2(a, b);
+#endif
 }

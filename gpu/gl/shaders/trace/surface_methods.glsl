@@ -129,8 +129,7 @@ bool trace_cells(vec3 o, vec3 d, float t_min, float t_max, out float t_root,
     for (walk_init(block, blocks, of, df, seg_in, seg_out); block.done == 0 && !found;
          walk_advance(block)) {
         LOOP_TICK;
-        int b = block.cell[0] + BX * (block.cell[1] + BY * block.cell[2]);
-        vec2 range = ranges[b];
+        vec2 range = RANGE_AT(block.cell[0], block.cell[1], block.cell[2]);
         if (!(range.x <= ISO && ISO <= range.y)) continue;
         Lattice cells = grid;
         for (int a = 0; a < 3; ++a) {

@@ -3,9 +3,10 @@
 // Reference counterparts: reference/render/volume.h, reference/render/min_max_grid.h.
 //
 // Differs from volume.cl: the buffers are the global SSBOs below, not pointer parameters; the
-// min/max kernel's body is the entry build_min_max.comp; with FILL_TEXTURE (the host's default but on llvmpipe)
-// the fill levels are read from an R32F 3D texture, texel by texel (texelFetch returns the stored
-// float, so the values, and every result, are the buffer's bit for bit).
+// min/max kernel's body is the entry build_min_max.comp; with FILL_TEXTURE (the host's default
+// but on llvmpipe) the fill levels are read from an R32F 3D texture and the min/max blocks from
+// an RG32F one, texel by texel (texelFetch returns the stored floats, so the values, and every
+// result, are the buffers' bit for bit).
 
 #define WITH_LIQUID (NX > 0 && NY > 0 && NZ > 0)
 
@@ -21,11 +22,15 @@ layout(std430, binding = 1) buffer RangesBuffer {
 
 #if defined(FILL_TEXTURE) && FILL_TEXTURE
 // The fill levels as NX x NY x NZ texels on texture unit 0; the buffer above then holds the
-// mesh method's data only (from MESH_AT on).
+// mesh method's data only (from MESH_AT on). The min/max blocks as BX x BY x BZ RG32F texels
+// on texture unit 1, written by build_min_max.comp through image unit 0 (RangesBuffer unused).
 layout(binding = 0) uniform sampler3D fill_texture;
+layout(binding = 1) uniform sampler3D ranges_texture;
 #define FILL_AT(i, j, k) texelFetch(fill_texture, ivec3(i, j, k), 0).r
+#define RANGE_AT(bx, by, bz) texelFetch(ranges_texture, ivec3(bx, by, bz), 0).rg
 #else
 #define FILL_AT(i, j, k) volume_values[(i) + NX * ((j) + NY * (k))]
+#define RANGE_AT(bx, by, bz) ranges[(bx) + BX * ((by) + BY * (bz))]
 #endif
 
 float cell_value(int i, int j, int k) {
