@@ -356,7 +356,7 @@ void ClSimulation::Impl::run_ghosts() {
         if (!host.periodic[axis]) continue;
         ghosts.set_arg(0, std::int32_t(axis));
         const std::size_t a = extent[axis == 0 ? 1 : 0], b = extent[axis == 2 ? 1 : 2];
-        context.run(ghosts, {2, a, b}, {0, 0, 0});
+        context.run(ghosts, {2, a, b}, {2, 1, b});
     }
 }
 
@@ -414,7 +414,7 @@ ClSimulation::ClSimulation(const Scene& scene, const lbm::SimulationOptions& opt
     if (m.plan.bubbles)
         m.gas = start_gas_regions(m.host.shape, m.host.flags, m.host.fill, m.host.periodic,
                                   m.host.atmosphere_face, m.host.rho);
-    for (const int width : {8, 4, 2})
+    for (const int width : {16, 8, 4, 2})
         if (m.host.shape.nx % width == 0) {
             m.vector_width = width;
             break;

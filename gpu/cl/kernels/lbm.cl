@@ -330,85 +330,93 @@ __kernel void stream_collide_vector(__global const float* restrict src,
     floatv dm = (floatv)(0.0f);
     const floatv own_fill = VLOAD(fill + cell);
 #endif
+    if (all(TO_INTV(VLOAD(flags + cell)) == CELL_FLUID)) {
+        // Bulk fluid away from walls and interface (no near-wall bit): pure pull, as the
+        // reference's vectorised runs; every test below would pass the value through.
 #pragma unroll
-    for (int i = 1; i < LATTICE_Q; ++i) {
-        const int n = cell - direction_offset(i);
-        const intv neighbour_type = load_types(flags, n);
-        const intv wall = neighbour_type == CELL_WALL;
-        const floatv leaving = OWN(opposite[i]);
-        floatv arriving = select(VLOAD(src + i * CELLS + n), leaving, wall);
-#if MOVING_WALLS
-        const intv face = TO_INTV(VLOAD(wall_face + n));
-        for (int w = 0; w < 6; ++w) {
-            const float term = 6.0f * weight[i] *
-                               (ex[i] * wall_ux[w] + ey[i] * wall_uy[w] + ez[i] * wall_uz[w]);
-            arriving += select((floatv)(0.0f), (floatv)(term), wall & (face == w + 1));
-        }
-#endif
-#if FREE_SURFACE
-        const intv gas = neighbour_type == CELL_GAS;
-        const intv fluid = neighbour_type == CELL_FLUID;
-        fluid_neighbour |= fluid;
-        from_gas |= select((intv)(0), (intv)(1 << i), gas);
-        const floatv flow = arriving - leaving;
-        const floatv s =
-            select(select(own_fill, VLOAD(fill + n), flow > 0.0f), (floatv)(1.0f), fluid);
-        dm += select((floatv)(0.0f), s * flow, interface & ~wall & ~gas);
-#endif
-        f[i] = arriving;
-    }
-
-#if FREE_SURFACE
-    const intv rebuild = interface & (from_gas != 0);
-    if (any(rebuild)) {
-        floatv prho = (floatv)(0.0f), pjx = prho, pjy = prho, pjz = prho;
-#pragma unroll
-        for (int i = 0; i < LATTICE_Q; ++i) {
-            const floatv own = OWN(i);
-            prho += own;
-            pjx += ex[i] * own;
-            pjy += ey[i] * own;
-            pjz += ez[i] * own;
-        }
-        prho += 1.0f;
-        const float shift = WITH_FORCE ? 0.5f : 0.0f;
-        const floatv ux = pjx / prho - shift * GX, uy = pjy / prho - shift * GY,
-                     uz = pjz / prho - shift * GZ;
-        const floatv u2 = ux * ux + uy * uy + uz * uz;
+        for (int i = 1; i < LATTICE_Q; ++i)
+            f[i] = VLOAD(src + i * CELLS + cell - direction_offset(i));
+    } else {
 #pragma unroll
         for (int i = 1; i < LATTICE_Q; ++i) {
-            const intv take = rebuild & ((from_gas & (1 << i)) != 0);
-            if (!any(take)) continue;
-#if BUBBLES
-            float lanes[VW];
-            for (int k = 0; k < VW; ++k) {
-                const int label = bubble[cell + k - direction_offset(i)];
-                lanes[k] = label >= 0 ? bubble_rho[label] : 1.0f;
+            const int n = cell - direction_offset(i);
+            const intv neighbour_type = load_types(flags, n);
+            const intv wall = neighbour_type == CELL_WALL;
+            const floatv leaving = OWN(opposite[i]);
+            floatv arriving = select(VLOAD(src + i * CELLS + n), leaving, wall);
+#if MOVING_WALLS
+            const intv face = TO_INTV(VLOAD(wall_face + n));
+            for (int w = 0; w < 6; ++w) {
+                const float term = 6.0f * weight[i] *
+                                   (ex[i] * wall_ux[w] + ey[i] * wall_uy[w] + ez[i] * wall_uz[w]);
+                arriving += select((floatv)(0.0f), (floatv)(term), wall & (face == w + 1));
             }
-            const floatv rho_gas = VLOAD(lanes);
-#else
-            const floatv rho_gas = (floatv)(1.0f);
 #endif
-            const floatv eu = ex[i] * ux + ey[i] * uy + ez[i] * uz;
-            const floatv post_opposite = OWN(opposite[i]);
-            const floatv rebuilt =
-                2.0f * weight[i] * ((rho_gas - 1.0f) + rho_gas * (4.5f * eu * eu - 1.5f * u2)) -
-                post_opposite;
-            f[i] = select(f[i], rebuilt, take);
-            // gas_outflow, lane by lane, for cells with no fluid neighbour.
-            const floatv out = own_fill * (post_opposite - rebuilt);
-            const intv sends = take & ~fluid_neighbour & (out > KAPPA);
-            if (any(sends)) {
-                dm -= select((floatv)(0.0f), out, sends);
-                for (int k = 0; k < VW; ++k)
-                    if (((int*)&sends)[k] != 0)
-                        near_filling[neighbour(x + k, y, z, opposite[i])] = 1;
+#if FREE_SURFACE
+            const intv gas = neighbour_type == CELL_GAS;
+            const intv fluid = neighbour_type == CELL_FLUID;
+            fluid_neighbour |= fluid;
+            from_gas |= select((intv)(0), (intv)(1 << i), gas);
+            const floatv flow = arriving - leaving;
+            const floatv s =
+                select(select(own_fill, VLOAD(fill + n), flow > 0.0f), (floatv)(1.0f), fluid);
+            dm += select((floatv)(0.0f), s * flow, interface & ~wall & ~gas);
+#endif
+            f[i] = arriving;
+        }
+
+#if FREE_SURFACE
+        const intv rebuild = interface & (from_gas != 0);
+        if (any(rebuild)) {
+            floatv prho = (floatv)(0.0f), pjx = prho, pjy = prho, pjz = prho;
+#pragma unroll
+            for (int i = 0; i < LATTICE_Q; ++i) {
+                const floatv own = OWN(i);
+                prho += own;
+                pjx += ex[i] * own;
+                pjy += ey[i] * own;
+                pjz += ez[i] * own;
+            }
+            prho += 1.0f;
+            const float shift = WITH_FORCE ? 0.5f : 0.0f;
+            const floatv ux = pjx / prho - shift * GX, uy = pjy / prho - shift * GY,
+                         uz = pjz / prho - shift * GZ;
+            const floatv u2 = ux * ux + uy * uy + uz * uz;
+#pragma unroll
+            for (int i = 1; i < LATTICE_Q; ++i) {
+                const intv take = rebuild & ((from_gas & (1 << i)) != 0);
+                if (!any(take)) continue;
+#if BUBBLES
+                float lanes[VW];
+                for (int k = 0; k < VW; ++k) {
+                    const int label = bubble[cell + k - direction_offset(i)];
+                    lanes[k] = label >= 0 ? bubble_rho[label] : 1.0f;
+                }
+                const floatv rho_gas = VLOAD(lanes);
+#else
+                const floatv rho_gas = (floatv)(1.0f);
+#endif
+                const floatv eu = ex[i] * ux + ey[i] * uy + ez[i] * uz;
+                const floatv post_opposite = OWN(opposite[i]);
+                const floatv rebuilt =
+                    2.0f * weight[i] * ((rho_gas - 1.0f) + rho_gas * (4.5f * eu * eu - 1.5f * u2)) -
+                    post_opposite;
+                f[i] = select(f[i], rebuilt, take);
+                // gas_outflow, lane by lane, for cells with no fluid neighbour.
+                const floatv out = own_fill * (post_opposite - rebuilt);
+                const intv sends = take & ~fluid_neighbour & (out > KAPPA);
+                if (any(sends)) {
+                    dm -= select((floatv)(0.0f), out, sends);
+                    for (int k = 0; k < VW; ++k)
+                        if (((int*)&sends)[k] != 0)
+                            near_filling[neighbour(x + k, y, z, opposite[i])] = 1;
+                }
             }
         }
-    }
 #endif
-    // Every liquid cell feels the body force, droplets and films included.
-    const floatv force_on = (floatv)(WITH_FORCE ? 1.0f : 0.0f);
+    }
+    // Every liquid cell feels the body force, droplets and films included. Without a force the
+    // force terms are left out, not added as zeros (as the reference's collision leaves them).
 
     floatv drho = (floatv)(0.0f), jx = drho, jy = drho, jz = drho;
 #pragma unroll
@@ -420,9 +428,13 @@ __kernel void stream_collide_vector(__global const float* restrict src,
     }
     const floatv rho = 1.0f + drho;
     const floatv inv_rho = 1.0f / rho;
-    const floatv gx = force_on * GX, gy = force_on * GY, gz = force_on * GZ;
+#if WITH_FORCE
+    const floatv gx = (floatv)(GX), gy = (floatv)(GY), gz = (floatv)(GZ);
     floatv ux = jx * inv_rho + 0.5f * gx, uy = jy * inv_rho + 0.5f * gy,
            uz = jz * inv_rho + 0.5f * gz;
+#else
+    floatv ux = jx * inv_rho, uy = jy * inv_rho, uz = jz * inv_rho;
+#endif
     floatv u2 = ux * ux + uy * uy + uz * uz;
 #if WITH_CLAMP
     const intv clamped = liquid & (u2 > CLAMP_U2);
@@ -435,8 +447,10 @@ __kernel void stream_collide_vector(__global const float* restrict src,
         atomic_add(&status[1], count);
     }
 #endif
+#if WITH_FORCE
     const floatv fx = rho * gx, fy = rho * gy, fz = rho * gz;
     const floatv uf = ux * fx + uy * fy + uz * fz;
+#endif
 
     floatv omega_plus = (floatv)(OMEGA_PLUS), omega_minus = (floatv)(OMEGA_MINUS);
 #if COLLISION_SMAGORINSKY
@@ -462,25 +476,36 @@ __kernel void stream_collide_vector(__global const float* restrict src,
         omega_minus = omega_plus;
     }
 #endif
+#if WITH_FORCE
     const floatv source_plus = 1.0f - 0.5f * omega_plus;
     const floatv source_minus = 1.0f - 0.5f * omega_minus;
+#endif
 
+#if WITH_FORCE
     f[0] += -omega_plus * (f[0] - weight[0] * (drho - 1.5f * rho * u2)) +
             source_plus * weight[0] * (-3.0f * uf);
+#else
+    f[0] += -omega_plus * (f[0] - weight[0] * (drho - 1.5f * rho * u2));
+#endif
 #pragma unroll
     for (int i = 1; i < LATTICE_Q; ++i) {
         if (opposite[i] < i) continue;
         const int o = opposite[i];
         const floatv eu = ex[i] * ux + ey[i] * uy + ez[i] * uz;
-        const floatv ef = ex[i] * fx + ey[i] * fy + ez[i] * fz;
         const floatv even = 0.5f * (f[i] + f[o]);
         const floatv odd = 0.5f * (f[i] - f[o]);
         const floatv even_eq = weight[i] * (drho + rho * (4.5f * eu * eu - 1.5f * u2));
         const floatv odd_eq = weight[i] * rho * 3.0f * eu;
+#if WITH_FORCE
+        const floatv ef = ex[i] * fx + ey[i] * fy + ez[i] * fz;
         const floatv d_even = -omega_plus * (even - even_eq) +
                               source_plus * weight[i] * (9.0f * eu * ef - 3.0f * uf);
         const floatv d_odd =
             -omega_minus * (odd - odd_eq) + source_minus * weight[i] * 3.0f * ef;
+#else
+        const floatv d_even = -omega_plus * (even - even_eq);
+        const floatv d_odd = -omega_minus * (odd - odd_eq);
+#endif
         f[i] += d_even + d_odd;
         f[o] += d_even - d_odd;
     }
