@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <mutex>
-#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -69,11 +68,7 @@ GlMesh::GlMesh(GlContext& context, const glm::ivec3& cells, const GlBuffer& valu
             "#define REFINE {}\n#define NORMALS_SMOOTH {}\n",
             cells.x, cells.y, cells.z, float(iso), refine, int(normals == NormalMode::smooth));
     const GlProgram count = program("mesh/count_triangles.comp");
-    std::optional<GlProgram> table_program;
-    {
-        const std::lock_guard<std::mutex> lock(count_table_mutex);
-        if (count_table_copy.empty()) table_program = program("mesh/count_table.comp", true);
-    }
+    load_count_table();
     const GlProgram sum_base = program("mesh/sum_base.comp", true);
     const GlProgram sum_level = program("mesh/sum_level.comp", true);
     Stopwatch watch;
@@ -96,24 +91,7 @@ GlMesh::GlMesh(GlContext& context, const glm::ivec3& cells, const GlBuffer& valu
     context_.bind(sums_, sums_binding);
     context_.bind(level_at_, level_at_binding);
     context_.bind(level_size_, level_size_binding);
-    count_table_ =
-        context_.allocate(count_table_entries * sizeof(std::uint32_t), "the mesh's count table");
     context_.bind(count_table_, count_table_binding);
-    {
-        const std::lock_guard<std::mutex> lock(count_table_mutex);
-        if (count_table_copy.empty()) {
-            Stopwatch table;
-            context_.run(*table_program, {groups_for(count_table_entries, group), 1, 1});
-            std::vector<std::uint32_t> counts(count_table_entries);
-            context_.read(count_table_, counts.data(), counts.size() * sizeof(std::uint32_t));
-            count_table_copy = std::move(counts);
-            table_seconds_ = table.seconds();
-            count_table_build_seconds = table_seconds_;
-        } else {
-            context_.write(count_table_, count_table_copy.data(),
-                           count_table_copy.size() * sizeof(std::uint32_t));
-        }
-    }
 
     context_.run(count, {groups_for(cells.x + 1, 4), groups_for(cells.y + 1, 4),
                          groups_for(cells.z + 1, 4)});
@@ -130,6 +108,25 @@ GlMesh::GlMesh(GlContext& context, const glm::ivec3& cells, const GlBuffer& valu
     context_.read(sums_, &top, sizeof(top), std::size_t(at.back()) * sizeof(std::uint32_t));
     triangles_ = top;
     pyramid_seconds_ = watch.seconds();
+}
+
+void GlMesh::load_count_table() {
+    count_table_ =
+        context_.allocate(count_table_entries * sizeof(std::uint32_t), "the mesh's count table");
+    const std::lock_guard<std::mutex> lock(count_table_mutex);
+    if (!count_table_copy.empty()) {
+        context_.write(count_table_, count_table_copy.data(),
+                       count_table_copy.size() * sizeof(std::uint32_t));
+        return;
+    }
+    const GlProgram build = program("mesh/count_table.comp", true);
+    Stopwatch table;
+    context_.bind(count_table_, count_table_binding);
+    context_.run(build, {groups_for(count_table_entries, group), 1, 1});
+    std::vector<std::uint32_t> counts(count_table_entries);
+    context_.read(count_table_, counts.data(), counts.size() * sizeof(std::uint32_t));
+    count_table_copy = std::move(counts);
+    count_table_build_seconds = table.seconds();
 }
 
 std::int64_t GlMesh::dual_cells() const {

@@ -36,13 +36,13 @@ class GlMesh {
     /// Seconds of the driver's compiles, and of the counts and sums (the constructor's rest).
     double compile_seconds() const { return compile_seconds_; }
     double pyramid_seconds() const { return pyramid_seconds_; }
-    /// Of the pyramid's seconds, building the count table (mesh/count_table.comp): done by the
-    /// first extraction of the process, which keeps it for the later ones (0 for those).
-    double table_seconds() const { return table_seconds_; }
 
   private:
     /// `scene_free`: an entry that uses none of the volume's defines (the sums).
     GlProgram program(const char* entry, bool scene_free = false);
+    /// The count table into count_table_: built on this device by the process's first
+    /// extraction (outside the pyramid's seconds; gl_count_table_seconds), uploaded after that.
+    void load_count_table();
 
     GlContext& context_;
     glm::ivec3 cells_;
@@ -51,7 +51,7 @@ class GlMesh {
     GlBuffer base_, sums_, level_at_, level_size_, count_table_;
     int levels_ = 0;
     std::int64_t triangles_ = 0;
-    double compile_seconds_ = 0, pyramid_seconds_ = 0, table_seconds_ = 0;
+    double compile_seconds_ = 0, pyramid_seconds_ = 0;
 };
 
 /// How long this process's first extraction took to build the count table (its dispatch and

@@ -91,9 +91,7 @@ struct GlRenderer::Impl {
     render::PhotonStats photons;
     double compile_seconds = 0;
     double upload_seconds = 0;  ///< the fill levels' upload, to the driver's finish
-    bool fill_in_texture = false;
     bool reverse_photons = false;
-    std::string first_hits = "traced";   ///< how the mesh method finds its camera rays' hits
     std::int64_t mesh_triangles_at = 0;  ///< mesh: where the triangles start in `volume` (floats)
 
     Impl(const RenderSettings& s, const std::string& device, bool reverse)
@@ -170,7 +168,6 @@ std::string GlRenderer::Impl::choose_first_hits() {
         farthest = std::max(farthest, z);
     }
     if (!(nearest > 0)) return "";
-    first_hits = "raster";
     return fmt::format(
         "#define RASTER_FIRST_HITS 1\n#define RASTER_NEAR {:.9e}f\n"
         "#define RASTER_FAR {:.9e}f\n",
@@ -245,7 +242,6 @@ GlRenderer::GlRenderer(const RenderSettings& settings, std::span<const float> va
     const int texture_limit = m.context.info().max_3d_texture_size;
     in_texture = in_texture && m.scene.liquid && cells.x <= texture_limit &&
                  cells.y <= texture_limit && cells.z <= texture_limit;
-    m.fill_in_texture = in_texture;
     if (in_texture) {
         Stopwatch texture;
         m.fill = m.context.texture_3d(cells, values.data(), "the fill levels");
@@ -455,19 +451,19 @@ std::vector<float> GlRenderer::mesh_triangles() {
     Impl& m = *impl_;
     if (m.settings.tracer.method != SurfaceMethod::mesh || !m.scene.liquid)
         throw std::logic_error("GlRenderer::mesh_triangles: the method is not mesh");
-    std::vector<float> values(std::size_t(m.scene.mesh_triangles) * 18);
+    std::vector<float> values(std::size_t(m.scene.mesh_triangles) * mesh_triangle_floats);
     if (!values.empty())
         m.context.read(m.volume, values.data(), values.size() * sizeof(float),
                        std::size_t(m.mesh_triangles_at) * sizeof(float));
     return values;
 }
 
-const std::string& GlRenderer::first_hits() const {
-    return impl_->first_hits;
+std::string GlRenderer::first_hits() const {
+    return impl_->raster ? "raster" : "traced";
 }
 
 bool GlRenderer::fill_in_texture() const {
-    return impl_->fill_in_texture;
+    return bool(impl_->fill);
 }
 
 const GlInfo& GlRenderer::device() const {

@@ -73,7 +73,7 @@ class GlRenderer {
     /// draws the mesh, the drawn triangle is re-intersected exactly; one sample per pixel, the
     /// default there) or "traced" (walked over the dual cells as every other ray is; always so
     /// for the other methods). LBMTRACE_GL_FIRST_HITS=raster|traced chooses.
-    const std::string& first_hits() const;
+    std::string first_hits() const;
     /// With rasterised first hits, the last render()'s drawn triangle per pixel (x fastest, top
     /// row first; -1 where none covers the pixel's centre); std::logic_error otherwise.
     std::vector<std::int32_t> drawn_triangles();

@@ -240,13 +240,22 @@ void check_every_field(const Extract& extract, const char* backend, bool all_mod
         backend, worst_vertex, vertex_bound, worst_normal, normal_bound, centres);
 }
 
+/// The ports' extractions of the 0.5 level, as compare() calls them.
+auto opencl_extraction(ClContext& context) {
+    return [&context](const Volume<float>& v, int refine, NormalMode normals) {
+        return gpu::extract_mesh_soup(context, v.cells(), v.values(), 0.5, refine, normals);
+    };
+}
+
+auto gl_extraction(GlContext& context) {
+    return [&context](const Volume<float>& v, int refine, NormalMode normals) {
+        return gpu::extract_gl_mesh_soup(context, v.cells(), v.values(), 0.5, refine, normals);
+    };
+}
+
 TEST(ClMeshCrossval, MatchesTheReferenceTriangleForTriangle) {
     ClContext context("");
-    check_every_field(
-        [&](const Volume<float>& v, int refine, NormalMode normals) {
-            return gpu::extract_mesh_soup(context, v.cells(), v.values(), 0.5, refine, normals);
-        },
-        "OpenCL");
+    check_every_field(opencl_extraction(context), "OpenCL");
 }
 
 // The GL port's HistoPyramid (gpu/gl/gl_mesh.h, shaders/mesh/), the same checks and bounds, on
@@ -255,11 +264,7 @@ TEST(ClMeshCrossval, MatchesTheReferenceTriangleForTriangle) {
 // clean-clone CI, 16 took 66 s here).
 TEST(GlMeshCrossval, MatchesTheReferenceTriangleForTriangle) {
     GlContext context("");
-    check_every_field(
-        [&](const Volume<float>& v, int refine, NormalMode normals) {
-            return gpu::extract_gl_mesh_soup(context, v.cells(), v.values(), 0.5, refine, normals);
-        },
-        "GL", false);
+    check_every_field(gl_extraction(context), "GL", false);
 }
 
 // Issue 11's "on every golden volume": the stored volumes of the golden frames, at refine 1 with
@@ -274,20 +279,9 @@ TEST_P(MeshOnGoldenVolumes, BothPortsMatchTheReferenceTriangleForTriangle) {
                              std::to_string(GetParam().second) + " refine 1 " +
                              normal_mode_name(normals);
     ClContext cl("");
-    expect_match(compare(
-                     [&](const Volume<float>& v, int refine, NormalMode n) {
-                         return gpu::extract_mesh_soup(cl, v.cells(), v.values(), 0.5, refine, n);
-                     },
-                     g.volume, 1, normals),
-                 "OpenCL", what);
+    expect_match(compare(opencl_extraction(cl), g.volume, 1, normals), "OpenCL", what);
     GlContext gl("");
-    expect_match(compare(
-                     [&](const Volume<float>& v, int refine, NormalMode n) {
-                         return gpu::extract_gl_mesh_soup(gl, v.cells(), v.values(), 0.5, refine,
-                                                          n);
-                     },
-                     g.volume, 1, normals),
-                 "GL", what);
+    expect_match(compare(gl_extraction(gl), g.volume, 1, normals), "GL", what);
 }
 
 INSTANTIATE_TEST_SUITE_P(Golden, MeshOnGoldenVolumes, test::golden_trace_steps(),

@@ -10,7 +10,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <optional>
 #include <string>
@@ -21,7 +20,9 @@
 
 #include "common/camera.h"
 #include "common/errors.h"
+#include "common/scoped_environment.h"
 #include "gpu/gl/gl_renderer.h"
+#include "gpu/trace_host.h"
 #include "reference/render/embree_adapter.h"
 #include "reference/render/liquid_intersector.h"
 #include "reference/render/surface_methods.h"
@@ -41,10 +42,11 @@ test::GoldenStep mesh_step(const std::string& scene, int step) {
 }
 
 /// Moller-Trumbore in double: the t at which the ray (cells) meets triangle `k` of `triangles`
-/// (18 floats each, positions first), barycentrics allowed `margin` outside; nullopt if it misses.
+/// (gpu::mesh_triangle_floats each, positions first), barycentrics allowed `margin` outside;
+/// nullopt if it misses.
 std::optional<double> triangle_t(const std::vector<float>& triangles, std::int32_t k,
                                  const glm::dvec3& o, const glm::dvec3& d, double margin) {
-    const float* v = &triangles[18 * std::size_t(k)];
+    const float* v = &triangles[gpu::mesh_triangle_floats * std::size_t(k)];
     const glm::dvec3 p0(v[0], v[1], v[2]), p1(v[3], v[4], v[5]), p2(v[6], v[7], v[8]);
     const glm::dvec3 e1 = p1 - p0, e2 = p2 - p0, pv = glm::cross(d, e2);
     const double det = glm::dot(e1, pv);
@@ -54,18 +56,6 @@ std::optional<double> triangle_t(const std::vector<float>& triangles, std::int32
     if (u < -margin || w < -margin || u + w > 1 + margin) return std::nullopt;
     return glm::dot(e2, qv) / det;
 }
-
-/// Sets an environment variable for one scope.
-class ScopedEnv {
-  public:
-    ScopedEnv(const char* name, const char* value) : name_(name) { setenv(name, value, 1); }
-    ~ScopedEnv() { unsetenv(name_); }
-    ScopedEnv(const ScopedEnv&) = delete;
-    ScopedEnv& operator=(const ScopedEnv&) = delete;
-
-  private:
-    const char* name_;
-};
 
 class RasterFirstHitsOnGl : public ::testing::TestWithParam<std::pair<std::string, int>> {};
 
@@ -133,7 +123,7 @@ TEST_P(RasterFirstHitsOnGl, DrawTheReferenceMeshsFirstHitsAndLeaveTheFrameAsTrac
 
     // The frame with every camera ray walked: the drawn triangle is re-intersected exactly, and
     // where the raster cannot decide the ray walks, so the frames are the same.
-    const ScopedEnv traced("LBMTRACE_GL_FIRST_HITS", "traced");
+    const ScopedEnvironment traced("LBMTRACE_GL_FIRST_HITS", "traced");
     gpu::GlRenderer walked(s, g.volume.values());
     ASSERT_EQ(walked.first_hits(), "traced");
     const Image walked_frame = walked.render();
@@ -154,7 +144,7 @@ INSTANTIATE_TEST_SUITE_P(GoldenMeshFrames, RasterFirstHitsOnGl,
 TEST(RasterFirstHitsOnGl, AreRefusedAsAskedAndLeftOutWhereTheyCannotServe) {
     test::GoldenStep g = mesh_step("sphere", 0);
     {
-        const ScopedEnv bad("LBMTRACE_GL_FIRST_HITS", "rasterised");
+        const ScopedEnvironment bad("LBMTRACE_GL_FIRST_HITS", "rasterised");
         EXPECT_THROW(gpu::GlRenderer(g.settings, g.volume.values()), InputError);
     }
     // Jittered samples are not pixel centres: walked.

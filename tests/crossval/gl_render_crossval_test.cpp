@@ -9,7 +9,6 @@
 // - ray logs of 100 pixels spread over each golden trace frame, recorded by the trace shader;
 // - the fill levels read from a 3D texture give the storage buffer's frames bit for bit.
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <string>
@@ -18,6 +17,7 @@
 #include <gtest/gtest.h>
 
 #include "common/errors.h"
+#include "common/scoped_environment.h"
 #include "gpu/gl/gl_renderer.h"
 #include "tests/crossval/gpu_render_checks.h"
 
@@ -58,12 +58,11 @@ TEST(FillTextureOnGl, FramesAreTheStorageBuffersBitForBit) {
         settings.caustics.photons = 1 << 14;
         std::vector<Image> frames;
         for (const char* mode : {"texture", "buffer"}) {
-            ::setenv("LBMTRACE_GL_FILL", mode, 1);
+            const ScopedEnvironment fill("LBMTRACE_GL_FILL", mode);
             gpu::GlRenderer gl(settings, g.volume.values());
             EXPECT_EQ(gl.fill_in_texture(), std::string(mode) == "texture");
             frames.push_back(gl.render());
         }
-        ::unsetenv("LBMTRACE_GL_FILL");
         const std::size_t n = frames[0].pixels.size();
         std::size_t differ = 0;
         for (std::size_t i = 0; i < n; ++i)
@@ -72,10 +71,9 @@ TEST(FillTextureOnGl, FramesAreTheStorageBuffersBitForBit) {
                     surface_method_name(method), differ, n);
         EXPECT_EQ(differ, 0u) << surface_method_name(method);
     }
-    ::setenv("LBMTRACE_GL_FILL", "neither", 1);
+    const ScopedEnvironment neither("LBMTRACE_GL_FILL", "neither");
     const test::GoldenStep s = test::golden_step("sphere", 0);
     EXPECT_THROW(gpu::GlRenderer(s.settings, s.volume.values()), InputError);
-    ::unsetenv("LBMTRACE_GL_FILL");
 }
 
 TEST(CausticMapOnGl, MatchesTheReferencePhotonByPhoton) {

@@ -9,7 +9,6 @@
 // mesh, cast (and on GL viewspace) frames follow. --scaling adds issue 12's rows: trace and mesh
 // over frame size and over volume size.
 #include <algorithm>
-#include <cstdlib>
 #include <memory>
 #include <optional>
 #include <string>
@@ -21,6 +20,7 @@
 #include "common/image_compare.h"
 #include "common/planner.h"
 #include "common/scene.h"
+#include "common/scoped_environment.h"
 #include "common/timing.h"
 #include "reference/lbm/simulation.h"
 #include "reference/render/marching_cubes.h"
@@ -32,22 +32,6 @@
 namespace lbmtrace::cli {
 
 namespace {
-
-/// Sets an environment variable for one scope and then restores what it was.
-class ScopedEnvironment {
-  public:
-    ScopedEnvironment(const char* name, const char* value) : name_(name) {
-        if (const char* before = std::getenv(name)) before_ = before;
-        setenv(name, value, 1);
-    }
-    ~ScopedEnvironment() { before_ ? setenv(name_, before_->c_str(), 1) : unsetenv(name_); }
-    ScopedEnvironment(const ScopedEnvironment&) = delete;
-    ScopedEnvironment& operator=(const ScopedEnvironment&) = delete;
-
-  private:
-    const char* name_;
-    std::optional<std::string> before_;
-};
 
 struct BenchRenderOptions {
     std::string scene = "golden/drop_splash/scene.json";

@@ -315,7 +315,8 @@ __kernel void stream_collide_vector(__global const float* restrict src,
                                     __global uchar* restrict near_filling) {
     const int x = get_global_id(0) * VW, y = get_global_id(1), z = get_global_id(2);
     const int cell = storage_index(x, y, z);
-    const intv type = load_types(flags, cell);
+    const intv own_flags = TO_INTV(VLOAD(flags + cell));
+    const intv type = own_flags & CELL_TYPE_MASK;
     const intv liquid = (type == CELL_FLUID) | (type == CELL_INTERFACE);
     if (!any(liquid)) return;
 
@@ -330,7 +331,7 @@ __kernel void stream_collide_vector(__global const float* restrict src,
     floatv dm = (floatv)(0.0f);
     const floatv own_fill = VLOAD(fill + cell);
 #endif
-    if (all(TO_INTV(VLOAD(flags + cell)) == CELL_FLUID)) {
+    if (all(own_flags == CELL_FLUID)) {
         // Bulk fluid away from walls and interface (no near-wall bit): pure pull, as the
         // reference's vectorised runs; every test below would pass the value through.
 #pragma unroll

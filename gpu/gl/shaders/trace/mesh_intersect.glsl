@@ -103,13 +103,21 @@ bool mesh_cell_hit(ivec3 c, real3 o, real3 d, real lo, real hi, inout real t, in
     return found;
 }
 
+// The world ray in cells, in real: the triangles are tested in it.
+void mesh_ray_cells(real3 origin, real3 direction, out real3 od, out real3 dd) {
+    precise real3 o = (origin - real3(VOLUME_ORIGIN_X, VOLUME_ORIGIN_Y, VOLUME_ORIGIN_Z)) /
+                      real(CELL_SIZE);
+    precise real3 d = direction / real(CELL_SIZE);
+    od = o;
+    dd = d;
+}
+
 // The first triangle hit of the ray over [t_min, t_max]: o + t d in cells (float, for the walk),
 // origin and direction the world ray (the triangles are tested in real). t clamped to the range.
 bool mesh_walk(real3 origin, real3 direction, vec3 o, vec3 d, float t_min, float t_max,
                out float t, out vec3 normal, out int inside) {
-    precise real3 od =
-        (origin - real3(VOLUME_ORIGIN_X, VOLUME_ORIGIN_Y, VOLUME_ORIGIN_Z)) / real(CELL_SIZE);
-    precise real3 dd = direction / real(CELL_SIZE);
+    real3 od, dd;
+    mesh_ray_cells(origin, direction, od, dd);
     float of[3] = float[3](o.x, o.y, o.z), df[3] = float[3](d.x, d.y, d.z);
     Lattice grid = Lattice(int[3](0, 0, 0), 1, int[3](-1, -1, -1), int[3](NX, NY, NZ));
     float seg_in = t_min, seg_out = t_max;
@@ -190,9 +198,8 @@ bool mesh_hit(real3 origin, real3 direction, vec3 o, vec3 d, float t_min, float 
               out float t, out vec3 normal, out int inside) {
     if (level == 1 && camera_triangle != MESH_WALK) {
         if (camera_triangle == MESH_NONE) return false;
-        precise real3 od =
-            (origin - real3(VOLUME_ORIGIN_X, VOLUME_ORIGIN_Y, VOLUME_ORIGIN_Z)) / real(CELL_SIZE);
-        precise real3 dd = direction / real(CELL_SIZE);
+        real3 od, dd;
+        mesh_ray_cells(origin, direction, od, dd);
         real th, u, w;
         real3 outward;
         int side;
