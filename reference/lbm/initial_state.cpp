@@ -19,7 +19,8 @@ void set_equilibrium(LatticeState<T>& state, int buffer, std::int64_t cell, T rh
 }
 
 template <class T>
-DomainFacts initialise(LatticeState<T>& state, const Scene& scene, bool full_pipeline) {
+DomainFacts initialise(LatticeState<T>& state, const Scene& scene, bool full_pipeline,
+                       bool two_buffers) {
     const InitialState init = rasterise_initial_state(scene, full_pipeline);
     const GridShape& s = init.shape;
     state.shape = s;
@@ -35,7 +36,13 @@ DomainFacts initialise(LatticeState<T>& state, const Scene& scene, bool full_pip
     for (std::int64_t cell = 0; cell < cells; ++cell) density[cell] = T(init.density[cell]);
 
     // Distributions: equilibrium at rest (post-collision momentum rho g / 2, Guo).
-    for (auto& buffer : state.distributions) buffer.assign(std::size_t(cells) * d3q19::q, T(0));
+    state.in_place = !init.free_surface() && !two_buffers;
+    state.streamed = false;
+    state.distributions[0].assign(std::size_t(cells) * d3q19::q, T(0));
+    if (state.in_place)
+        state.distributions[1] = {};
+    else
+        state.distributions[1].assign(std::size_t(cells) * d3q19::q, T(0));
     // (0 is the rest state at rho = 1: the lattice stores f_i - w_i.)
     const glm::dvec3 g = scene.physics.gravity;
     const T hx = T(0.5 * g.x), hy = T(0.5 * g.y), hz = T(0.5 * g.z);
@@ -71,8 +78,8 @@ DomainFacts initialise(LatticeState<T>& state, const Scene& scene, bool full_pip
     return init.facts;
 }
 
-template DomainFacts initialise(LatticeState<float>&, const Scene&, bool);
-template DomainFacts initialise(LatticeState<double>&, const Scene&, bool);
+template DomainFacts initialise(LatticeState<float>&, const Scene&, bool, bool);
+template DomainFacts initialise(LatticeState<double>&, const Scene&, bool, bool);
 template void set_equilibrium(LatticeState<float>&, int, std::int64_t, float, float, float, float);
 template void set_equilibrium(LatticeState<double>&, int, std::int64_t, double, double, double,
                               double);

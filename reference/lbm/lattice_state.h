@@ -1,6 +1,6 @@
 #pragma once
-// Storage of the lattice: structure of arrays with a one-cell ghost layer, two distribution
-// buffers (pull streaming reads one and writes the other), flags and the free-surface fields.
+// Storage of the lattice: structure of arrays with a one-cell ghost layer, the distributions
+// (two buffers for pull streaming, or one streamed in place), flags and the free-surface fields.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -19,8 +19,15 @@ struct LatticeState {
     /// Moving-wall velocity per face (x-, x+, y-, y+, z-, z+); zero for resting walls.
     std::array<std::array<T, 3>, 6> wall_velocity{};
 
-    std::vector<T> distributions[2];      ///< 19 direction-major blocks of storage_cells values
-    int current = 0;                      ///< buffer holding the post-collision state of this step
+    std::vector<T> distributions[2];  ///< 19 direction-major blocks of storage_cells values
+    int current = 0;                  ///< buffer holding the post-collision state of this step
+    /// One buffer, streamed in place (the AA pattern: stream_collide.h); distributions[1] stays
+    /// empty and `current` 0. Only without free surface.
+    bool in_place = false;
+    /// In place, between two sweeps of a pair: the buffer holds each direction already streamed
+    /// (slot opp(i) of cell x + e_i holds the post-collision f_i of x), not the canonical
+    /// post-collision state that f() describes. settle_in_place() turns it back.
+    bool streamed = false;
     std::vector<std::uint8_t> flags;      ///< CellType | near_wall
     std::vector<std::uint8_t> wall_face;  ///< ghost cells: face index + 1 of a moving wall, else 0
 

@@ -51,7 +51,8 @@ bool is_liquid(std::uint8_t flags) {
 template <class T>
 Simulation<T>::Simulation(const Scene& scene, const SimulationOptions& options)
     : scene_(scene), options_(options) {
-    const DomainFacts facts = initialise(state_, scene_, options_.full_pipeline);
+    const DomainFacts facts =
+        initialise(state_, scene_, options_.full_pipeline, options_.two_buffers);
     plan_ = plan_simulation(scene_, facts, options_.full_pipeline);
     has_liquid_ = facts.has_liquid;
     free_surface_ = plan_.free_surface;
@@ -67,7 +68,13 @@ Simulation<T>::Simulation(const Scene& scene, const SimulationOptions& options)
 }
 
 template <class T>
-void Simulation<T>::step() {
+void Simulation<T>::advance(int steps) {
+    for (int i = 0; i < steps; ++i) sweep_step();
+    settle_in_place(state_);
+}
+
+template <class T>
+void Simulation<T>::sweep_step() {
     if (!has_liquid_) {  // nothing moves in an all-gas domain
         ++step_;
         return;
@@ -79,12 +86,21 @@ void Simulation<T>::step() {
     const SweepReport report = stream_collide(state_, params_, scene_.physics.collision, stages);
     ++step_;
     clamped_ += report.clamped;
-    if (report.unstable) report_instability();
+    if (report.unstable) {
+        settle_in_place(state_);
+        report_instability();
+    }
     if (report.implausible) {
-        if (options_.strict) throw InstabilityError(describe_implausible() + " (--strict)");
-        if (implausible_steps_++ == 0 && options_.warn)
+        // Only a message reads the state; a counted step keeps the in-place pair going.
+        if (options_.strict) {
+            settle_in_place(state_);
+            throw InstabilityError(describe_implausible() + " (--strict)");
+        }
+        if (implausible_steps_++ == 0 && options_.warn) {
+            settle_in_place(state_);
             options_.warn(describe_implausible() +
                           "; not a result: stop with --strict (later steps are counted only)");
+        }
     }
     if (free_surface_) convert_and_redistribute(state_, scene_.physics, params_, with_force_);
     if (plan_.bubbles) update_bubbles(state_);

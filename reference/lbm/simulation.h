@@ -27,10 +27,12 @@ class Simulation {
     explicit Simulation(const Scene& scene, const SimulationOptions& options = {});
 
     /// One time step; throws InstabilityError naming the step, the cell and the values.
-    void step();
-    void advance(int steps) {
-        for (int i = 0; i < steps; ++i) step();
-    }
+    void step() { advance(1); }
+    /// `steps` time steps. In place they run as pairs of sweeps, and an odd count ends with
+    /// settle_in_place, so the state read afterwards is always the post-collision one.
+    void advance(int steps);
+    /// Whether the distributions are one buffer streamed in place (SimulationOptions::two_buffers).
+    bool in_place() const { return state_.in_place; }
 
     std::int64_t steps_done() const { return step_; }
     /// Steps in which some cell left the plausible range (see SimulationOptions::strict).
@@ -60,7 +62,7 @@ class Simulation {
     void set_distribution(int i, int x, int y, int z, double value);
     const LatticeState<T>& state() const { return state_; }
 
-    /// Everything that evolves (both distribution buffers, flags, free-surface fields, bubbles,
+    /// Everything that evolves (the distribution buffers, flags, free-surface fields, bubbles,
     /// the step and the counters) as checkpoint sections; restore_state puts it back into a
     /// simulation built from the same scene, which then goes on bitwise as the saved one would.
     /// Every grid section must have this scene's size (InputError naming it otherwise).
@@ -68,6 +70,8 @@ class Simulation {
     void restore_state(const CheckpointSections& in);
 
   private:
+    /// One time step's sweeps; in place, the state may be left streamed (advance settles it).
+    void sweep_step();
     [[noreturn]] void report_instability() const;
     /// The first liquid cell outside the plausible range, as a message naming step and values.
     std::string describe_implausible() const;

@@ -1,5 +1,7 @@
 #include "reference/lbm/stream_collide.h"
 
+#include <algorithm>
+#include <stdexcept>
 #include <vector>
 
 #include <tbb/blocked_range.h>
@@ -50,37 +52,83 @@ template <class T, CollisionModel model, bool with_force>
     clamped += row_clamped;
 }
 
+/// Which of the three sweeps a pass is: pull streaming between two buffers, or the first or
+/// second sweep of an in-place pair (stream_collide.h).
+enum class Layout { pull, in_place_first, in_place_second };
+
+/// One row's addresses, indexed by direction i and the row's x: `in` what streams into the cell
+/// along e_i, `out` the cell's own post-collision f_opp(i) (what a wall returns as f_i), `dst`
+/// where the cell's new f_i goes. With A_j the buffer's block of direction j and x the cell:
+///   pull:   in A_i[x - e_i] (source buffer), out A_opp(i)[x], dst A_i[x] (other buffer);
+///   first:  in A_i[x - e_i], out A_opp(i)[x], dst A_opp(i)[x + e_i];
+///   second: in A_opp(i)[x], out A_i[x - e_i], dst A_i[x].
+/// After the first sweep A_opp(i)[x + e_i] holds f*_i of x: the second's in is what streamed
+/// in along e_i, its out the cell's own f*_opp(i) sent to a wall (it sits in the wall's slot).
+template <class T>
+struct Rows {
+    const T* in[19];
+    const T* out[19];
+    T* dst[19];
+};
+
+template <class T>
+Rows<T> row_addresses(LatticeState<T>& state, Layout layout, std::int64_t base) {
+    Rows<T> r;
+    const int src = state.current, dst = 1 - src;
+    for (int i = 0; i < d3q19::q; ++i) {
+        const int o = d3q19::opposite[i];
+        const std::int64_t off = state.offset(i);
+        switch (layout) {
+            case Layout::pull:
+                r.in[i] = state.f(src, i) + base - off;
+                r.out[i] = state.f(src, o) + base;
+                r.dst[i] = state.f(dst, i) + base;
+                break;
+            case Layout::in_place_first:
+                r.in[i] = state.f(0, i) + base - off;
+                r.out[i] = state.f(0, o) + base;
+                r.dst[i] = state.f(0, o) + base + off;
+                break;
+            case Layout::in_place_second:
+                r.in[i] = state.f(0, o) + base;
+                r.out[i] = state.f(0, i) + base - off;
+                r.dst[i] = state.f(0, i) + base;
+                break;
+        }
+    }
+    return r;
+}
+
 /// Sweep 1: pull the distributions that stream into `cell`; walls bounce back (halfway, with
 /// the moving-wall term 6 w_i rho_0 e_i.u_w). For interface cells, also the mass exchange
 /// dm_i = s_i (f_in - f_out), s = 1 against fluid, the upwind fill against interface, 0
 /// against walls (gas: see reconstruct_from_gas). Returns a bit mask of the directions that
 /// arrive from gas.
 /// Without free surface (no gas in the domain) the gas and interface work is compiled out.
+/// `in[i][x]` is the value that streams in along e_i, `out[i][x]` the cell's own post-collision
+/// f_opp(i), which a wall sends back (Rows).
 template <class T, bool free_surface>
-[[gnu::always_inline]] inline std::uint32_t stream_and_exchange_mass(const LatticeState<T>& state,
-                                                                     std::int64_t cell, T (&f)[19],
-                                                                     T& dm, bool interface,
-                                                                     bool& fluid_neighbour) {
-    const int src = state.current;
+[[gnu::always_inline]] inline std::uint32_t stream_and_exchange_mass(
+    const LatticeState<T>& state, const T* const (&in)[19], const T* const (&out_of)[19], int x,
+    std::int64_t cell, T (&f)[19], T& dm, bool interface, bool& fluid_neighbour) {
     std::uint32_t from_gas = 0;
-    f[0] = state.f(src, 0)[cell];
+    f[0] = in[0][x];
     for (int i = 1; i < d3q19::q; ++i) {
         const std::int64_t n = cell - state.offset(i);
         const std::uint8_t type = state.flags[n] & cell_type_mask;
-        const int o = d3q19::opposite[i];
-        const T out = state.f(src, o)[cell];
+        const T out = out_of[i][x];
         if (type == cell_wall) {
-            T in = out;
+            T back = out;
             if (const int face = state.wall_face[n]) {
                 const auto& u = state.wall_velocity[face - 1];
                 const auto& e = d3q19::e[i];
-                in += T(6 * d3q19::w[i]) * (T(e[0]) * u[0] + T(e[1]) * u[1] + T(e[2]) * u[2]);
+                back += T(6 * d3q19::w[i]) * (T(e[0]) * u[0] + T(e[1]) * u[1] + T(e[2]) * u[2]);
             }
-            f[i] = in;
+            f[i] = back;
             continue;
         }
         if constexpr (!free_surface) {
-            f[i] = state.f(src, i)[n];
+            f[i] = in[i][x];
             continue;
         }
         if (type == cell_gas) {
@@ -88,7 +136,7 @@ template <class T, bool free_surface>
             continue;
         }
         fluid_neighbour |= type == cell_fluid;
-        f[i] = state.f(src, i)[n];
+        f[i] = in[i][x];
         if (interface) {
             // s = 1 against fluid; against interface the fill of the cell the net flow leaves
             // (donor-cell upwinding, the same s on both sides of the link).
@@ -123,15 +171,16 @@ inline void reconstruct_from_gas(const LatticeState<T>& state, const CollisionPa
 /// surface every liquid cell is a fluid cell and nothing streams in from gas.
 template <class T, CollisionModel model, bool with_force, bool free_surface>
 inline void stream_collide_cell(LatticeState<T>& state, const CollisionParams<T>& p,
-                                std::int64_t cell, unsigned& bad, std::int64_t& clamped) {
+                                const Rows<T>& rows, int x, std::int64_t cell, unsigned& bad,
+                                std::int64_t& clamped) {
     const std::uint8_t type = state.flags[cell] & cell_type_mask;
     if (type != cell_fluid && (!free_surface || type != cell_interface)) return;
     const bool interface = free_surface && type == cell_interface;
     T f[19];
     T dm = 0;
     bool fluid_neighbour = false;
-    const std::uint32_t from_gas =
-        stream_and_exchange_mass<T, free_surface>(state, cell, f, dm, interface, fluid_neighbour);
+    const std::uint32_t from_gas = stream_and_exchange_mass<T, free_surface>(
+        state, rows.in, rows.out, x, cell, f, dm, interface, fluid_neighbour);
     if constexpr (free_surface) {
         if (interface)
             reconstruct_from_gas(state, p, cell, from_gas, with_force, fluid_neighbour, f, dm);
@@ -141,8 +190,7 @@ inline void stream_collide_cell(LatticeState<T>& state, const CollisionParams<T>
     // Sweep 3: every liquid cell feels the body force, droplets and films included.
     CollisionResult<T> r;
     collide<T, model, with_force>(f, p, r);
-    const int dst = 1 - state.current;
-    for (int i = 0; i < d3q19::q; ++i) state.f(dst, i)[cell] = f[i];
+    for (int i = 0; i < d3q19::q; ++i) rows.dst[i][x] = f[i];
     if constexpr (free_surface) {
         if (interface) {
             state.mass[cell] += dm;
@@ -154,23 +202,20 @@ inline void stream_collide_cell(LatticeState<T>& state, const CollisionParams<T>
     clamped += r.clamped;
 }
 
-template <class T, CollisionModel model, bool with_force, bool free_surface>
+template <class T, CollisionModel model, bool with_force, bool free_surface, Layout layout>
 SweepReport sweep(LatticeState<T>& state, const CollisionParams<T>& p) {
+    static_assert(layout == Layout::pull || !free_surface, "in place only without free surface");
     const GridShape& s = state.shape;
     const int rows = s.ny * s.nz;
     std::vector<unsigned> row_bad(rows, 0);
     std::vector<std::int64_t> row_clamped(rows, 0);
-    const int src = state.current, dst = 1 - src;
     tbb::parallel_for(tbb::blocked_range<int>(0, rows, 8), [&](const tbb::blocked_range<int>& r) {
         for (int row = r.begin(); row != r.end(); ++row) {
             const int y = row % s.ny, z = row / s.ny;
             const std::int64_t base = s.index(0, y, z);
-            const T* src_row[19];
-            T* dst_row[19];
-            for (int i = 0; i < d3q19::q; ++i) {
-                src_row[i] = state.f(src, i) + base - state.offset(i);
-                dst_row[i] = state.f(dst, i) + base;
-            }
+            const Rows<T> addresses = row_addresses(state, layout, base);
+            const auto& src_row = addresses.in;
+            const auto& dst_row = addresses.dst;
             // 38 streams per row are more than the hardware prefetchers follow: ask for the
             // next row's lines while this one is computed.
             if (row + prefetch_rows < rows) {
@@ -196,15 +241,16 @@ SweepReport sweep(LatticeState<T>& state, const CollisionParams<T>& p) {
                     x = end;
                     continue;
                 }
-                stream_collide_cell<T, model, with_force, free_surface>(state, p, base + x, bad,
-                                                                        clamped);
+                stream_collide_cell<T, model, with_force, free_surface>(state, p, addresses, x,
+                                                                        base + x, bad, clamped);
                 ++x;
             }
             row_bad[row] = bad;
             row_clamped[row] = clamped;
         }
     });
-    state.current = dst;
+    if constexpr (layout == Layout::pull) state.current = 1 - state.current;
+    state.streamed = layout == Layout::in_place_first;
     SweepReport report;
     for (int row = 0; row < rows; ++row) {
         report.unstable |= (row_bad[row] & 1u) != 0;
@@ -214,14 +260,21 @@ SweepReport sweep(LatticeState<T>& state, const CollisionParams<T>& p) {
     return report;
 }
 
+template <class T, CollisionModel model, Layout layout>
+SweepReport plain_sweep(LatticeState<T>& state, const CollisionParams<T>& p, bool with_force) {
+    return with_force ? sweep<T, model, true, false, layout>(state, p)
+                      : sweep<T, model, false, false, layout>(state, p);
+}
+
 template <class T, CollisionModel model>
 SweepReport sweep_with(LatticeState<T>& state, const CollisionParams<T>& p, bool with_force,
                        bool free_surface) {
     if (free_surface)
-        return with_force ? sweep<T, model, true, true>(state, p)
-                          : sweep<T, model, false, true>(state, p);
-    return with_force ? sweep<T, model, true, false>(state, p)
-                      : sweep<T, model, false, false>(state, p);
+        return with_force ? sweep<T, model, true, true, Layout::pull>(state, p)
+                          : sweep<T, model, false, true, Layout::pull>(state, p);
+    if (!state.in_place) return plain_sweep<T, model, Layout::pull>(state, p, with_force);
+    if (state.streamed) return plain_sweep<T, model, Layout::in_place_second>(state, p, with_force);
+    return plain_sweep<T, model, Layout::in_place_first>(state, p, with_force);
 }
 
 }  // namespace
@@ -229,27 +282,69 @@ SweepReport sweep_with(LatticeState<T>& state, const CollisionParams<T>& p, bool
 template <class T>
 SweepReport stream_collide(LatticeState<T>& state, const CollisionParams<T>& params,
                            CollisionModel model, const SweepStages& stages) {
+    if (state.in_place && stages.free_surface)
+        throw std::logic_error("stream_collide: in-place streaming without free surface only");
     // Periodic faces: refresh the ghost copies of exactly the directions pulled across them.
-    if (stages.periodic_exchange)
+    // The second in-place sweep pulls nothing from neighbours.
+    const bool first_in_place = state.in_place && !state.streamed;
+    if (stages.periodic_exchange && !(state.in_place && state.streamed))
         for (int i = 1; i < d3q19::q; ++i)
             copy_periodic_ghosts(state.shape, state.periodic, state.f(state.current, i),
                                  pulled_sides(i));
     const bool with_force = stages.force, free_surface = stages.free_surface;
+    SweepReport report;
     switch (model) {
         case CollisionModel::bgk:
-            return sweep_with<T, CollisionModel::bgk>(state, params, with_force, free_surface);
+            report = sweep_with<T, CollisionModel::bgk>(state, params, with_force, free_surface);
+            break;
         case CollisionModel::trt:
-            return sweep_with<T, CollisionModel::trt>(state, params, with_force, free_surface);
+            report = sweep_with<T, CollisionModel::trt>(state, params, with_force, free_surface);
+            break;
         case CollisionModel::smagorinsky:
-            return sweep_with<T, CollisionModel::smagorinsky>(state, params, with_force,
-                                                              free_surface);
+            report =
+                sweep_with<T, CollisionModel::smagorinsky>(state, params, with_force, free_surface);
+            break;
     }
-    return {};
+    // The first in-place sweep pushed across periodic faces into the ghost layers: hand each
+    // direction's values to the interior cells they belong to. Block A_j holds f*_opp(j), which
+    // moves along -e_j: into the ghost layer A_j is pulled from.
+    if (first_in_place && stages.periodic_exchange)
+        for (int j = 1; j < d3q19::q; ++j)
+            fold_periodic_ghosts(state.shape, state.periodic, state.f(0, j), pulled_sides(j));
+    return report;
+}
+
+template <class T>
+void settle_in_place(LatticeState<T>& state) {
+    if (!state.in_place || !state.streamed) return;
+    // f*_j of x sits in A_opp(j)[x + e_j]: exchange each opposite pair's blocks with the shift.
+    const GridShape& s = state.shape;
+    std::vector<T> held(std::size_t(state.cells()));
+    for (int j = 1; j < d3q19::q; j += 2) {
+        const int o = d3q19::opposite[j];
+        T* a_j = state.f(0, j);
+        T* a_o = state.f(0, o);
+        std::copy(a_o, a_o + state.cells(), held.begin());
+        const std::int64_t off_j = state.offset(j), off_o = state.offset(o);
+        const auto interior = [&](auto&& move) {
+            tbb::parallel_for(0, s.nz, [&](int z) {
+                for (int y = 0; y < s.ny; ++y) {
+                    const std::int64_t base = s.index(0, y, z);
+                    for (int x = 0; x < s.nx; ++x) move(base + x);
+                }
+            });
+        };
+        interior([&](std::int64_t cell) { a_o[cell] = a_j[cell + off_o]; });
+        interior([&](std::int64_t cell) { a_j[cell] = held[std::size_t(cell + off_j)]; });
+    }
+    state.streamed = false;
 }
 
 template SweepReport stream_collide(LatticeState<float>&, const CollisionParams<float>&,
                                     CollisionModel, const SweepStages&);
 template SweepReport stream_collide(LatticeState<double>&, const CollisionParams<double>&,
                                     CollisionModel, const SweepStages&);
+template void settle_in_place(LatticeState<float>&);
+template void settle_in_place(LatticeState<double>&);
 
 }  // namespace lbmtrace::lbm

@@ -28,8 +28,23 @@ struct SweepStages {
 /// Gas and wall cells are skipped; interface cells also update their mass and density. Without
 /// stages.free_surface the domain must hold no gas: the sweep is instantiated without the gas
 /// and interface branches (not a branch per cell).
+///
+/// With state.in_place (no free surface only) the one buffer is updated in place, two sweeps
+/// to a pair (Bailey et al.'s AA pattern). The first pulls each f_i from x - e_i as the
+/// two-buffer sweep does, collides, and writes f*_i where the second will read it, slot
+/// opp(i) of x + e_i (the slots x read: no two cells touch the same value, so rows run in
+/// parallel); it leaves state.streamed set. The second reads and writes its own cell only. Each
+/// cell sees the same 19 values in the same order as in the two-buffer sweep, so the results are
+/// bitwise those of pull streaming; the buffer is read and written once a sweep, with no line
+/// written that was not read first (no write-allocate traffic) and half the memory.
 template <class T>
 SweepReport stream_collide(LatticeState<T>& state, const CollisionParams<T>& params,
                            CollisionModel model, const SweepStages& stages);
+
+/// After an odd number of in-place sweeps: moves every interior cell's streamed values back
+/// into its own slots, so that f() reads the post-collision state again; clears state.streamed.
+/// Does nothing otherwise. Wall and ghost slots are left as they are (nothing reads them).
+template <class T>
+void settle_in_place(LatticeState<T>& state);
 
 }  // namespace lbmtrace::lbm

@@ -1,18 +1,24 @@
-// Pull streaming on tiny grids: a perturbation of one distribution lands where the lattice
-// sends it, across periodic faces, and comes back from walls (halfway bounce-back).
+// Streaming on tiny grids: a perturbation of one distribution lands where the lattice sends it,
+// across periodic faces, and comes back from walls (halfway bounce-back); in-place streaming
+// gives pull streaming's state bit for bit.
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <string>
 
 #include <gtest/gtest.h>
 
-#include "common/lattice.h"
 #include "common/cell_flags.h"
+#include "common/lattice.h"
 #include "reference/lbm/simulation.h"
 #include "tests/support/scenes.h"
 
 namespace lbmtrace {
 namespace {
 
+using lbm::cell_fluid;
 using lbm::Simulation;
+using lbm::SimulationOptions;
 
 constexpr double delta = 1e-3;
 
@@ -88,6 +94,122 @@ TEST(Streaming, ClosedBoxConservesMassExactly) {
     std::printf("closed box, 200 steps: relative mass drift %.3g (bound 1e-12)\n", drift);
     EXPECT_LT(drift, 1e-12);
     EXPECT_FALSE(sim.free_surface());
+}
+
+/// One case of the in-place comparison: faces, collision model, force, obstacles.
+struct InPlaceCase {
+    std::string name;
+    Scene scene;
+};
+
+std::vector<InPlaceCase> in_place_cases() {
+    std::vector<InPlaceCase> cases;
+    {
+        Scene s = test::box_scene(12, 10, 8, BoundaryType::periodic);
+        s.physics.collision = CollisionModel::trt;
+        s.physics.tau = 0.6;
+        cases.push_back({"periodic box, TRT", s});
+    }
+    {
+        // A lid (moving wall) over a channel periodic in x and z, with an obstacle inside and
+        // one on the x = 0 face, so that periodic ghosts of walls are pulled and pushed into.
+        Scene s = test::box_scene(11, 9, 7, BoundaryType::periodic);
+        test::set_axis(s, 1, BoundaryType::wall);
+        s.faces[3].type = BoundaryType::moving_wall;
+        s.faces[3].velocity = {0.05, 0.0, 0.02};
+        s.physics.collision = CollisionModel::smagorinsky;
+        s.physics.smagorinsky_constant = 0.17;
+        s.physics.tau = 0.55;
+        Shape inside, on_face;
+        inside.kind = on_face.kind = Shape::Kind::box;
+        inside.min = {4.0, 3.0, 2.0}, inside.max = {7.0, 5.0, 4.0};
+        on_face.min = {-1.0, 1.0, 3.0}, on_face.max = {2.0, 3.0, 5.0};
+        s.obstacles = {inside, on_face};
+        cases.push_back({"lid over periodic channel with obstacles, Smagorinsky", s});
+    }
+    {
+        // Poiseuille-like: gravity along the periodic x axis between walls, BGK.
+        Scene s = test::box_scene(9, 8, 6, BoundaryType::wall);
+        test::set_axis(s, 0, BoundaryType::periodic);
+        s.physics.gravity = {1e-5, 0.0, 0.0};
+        s.physics.tau = 0.8;
+        cases.push_back({"forced channel, BGK", s});
+    }
+    return cases;
+}
+
+/// The same pseudo-random perturbation of every liquid cell's distributions in `sim`.
+template <class T>
+void perturb(Simulation<T>& sim) {
+    const GridShape& s = sim.shape();
+    std::uint32_t h = 12345;
+    for (int z = 0; z < s.nz; ++z)
+        for (int y = 0; y < s.ny; ++y)
+            for (int x = 0; x < s.nx; ++x) {
+                if (sim.cell_type(x, y, z) != cell_fluid) continue;
+                for (int i = 0; i < d3q19::q; ++i) {
+                    h = h * 1664525u + 1013904223u;
+                    const double r = double(h >> 8) / double(1u << 24) - 0.5;
+                    sim.set_distribution(i, x, y, z, sim.distribution(i, x, y, z) + 2e-3 * r);
+                }
+            }
+}
+
+/// Fluid cells' distributions that differ between the two simulations (exact comparison).
+template <class T>
+std::int64_t differing_distributions(const Simulation<T>& a, const Simulation<T>& b) {
+    const GridShape& s = a.shape();
+    std::int64_t differ = 0;
+    for (int z = 0; z < s.nz; ++z)
+        for (int y = 0; y < s.ny; ++y)
+            for (int x = 0; x < s.nx; ++x) {
+                if (a.cell_type(x, y, z) != cell_fluid) continue;
+                for (int i = 0; i < d3q19::q; ++i)
+                    differ += !(a.distribution(i, x, y, z) == b.distribution(i, x, y, z));
+            }
+    return differ;
+}
+
+template <class T>
+void expect_in_place_equals_pull(const char* precision) {
+    SimulationOptions pull_options;
+    pull_options.two_buffers = true;
+    for (const InPlaceCase& c : in_place_cases()) {
+        Simulation<T> in_place(c.scene), pull(c.scene, pull_options);
+        ASSERT_TRUE(in_place.in_place()) << c.name;
+        ASSERT_FALSE(pull.in_place()) << c.name;
+        EXPECT_TRUE(in_place.state().distributions[1].empty()) << c.name;
+        perturb(in_place);
+        perturb(pull);
+        // Odd and even counts, single steps and runs of several: each ends settled.
+        std::int64_t done = 0;
+        for (const int steps : {1, 2, 1, 5, 8, 3}) {
+            in_place.advance(steps);
+            pull.advance(steps);
+            done += steps;
+            const std::int64_t differ = differing_distributions(in_place, pull);
+            std::printf("%s, %s, after %lld steps: %lld distributions differ (bound 0)\n",
+                        c.name.c_str(), precision, (long long)done, (long long)differ);
+            EXPECT_EQ(differ, 0) << c.name << " after " << done << " steps";
+            EXPECT_EQ(in_place.stats().mass, pull.stats().mass) << c.name;
+        }
+        // The flow is not trivial: the lid, the force or the perturbation moved it.
+        EXPECT_GT(in_place.stats().max_velocity, 1e-5) << c.name;
+    }
+}
+
+TEST(Streaming, InPlaceEqualsPullBitForBitInDouble) {
+    expect_in_place_equals_pull<double>("double");
+}
+
+TEST(Streaming, InPlaceEqualsPullBitForBitInFloat) {
+    expect_in_place_equals_pull<float>("float");
+}
+
+TEST(Streaming, FreeSurfaceKeepsTwoBuffers) {
+    Simulation<float> sim(test::box_scene(6, 8, 6, BoundaryType::wall, 4.0));
+    EXPECT_TRUE(sim.free_surface());
+    EXPECT_FALSE(sim.in_place());
 }
 
 }  // namespace

@@ -72,15 +72,17 @@ struct LbmFigure {
 
 /// Median MLUPs of `steps` time steps, over `repeats` runs, after `warmup_steps` steps.
 /// `full_pipeline`: every stage on (--full-pipeline), to measure what the lean plan saves.
+/// `two_buffers`: pull streaming instead of streaming in place (SimulationOptions).
 template <class T>
 LbmFigure lbm_figure(const Scene& scene, int threads, int steps, int repeats, int warmup_steps,
-                     bool full_pipeline = false) {
+                     bool full_pipeline = false, bool two_buffers = false) {
     std::vector<double> rates;
     LbmFigure figure;
     tbb::task_arena arena(threads);
     arena.execute([&] {
         lbm::SimulationOptions options;
         options.full_pipeline = full_pipeline;
+        options.two_buffers = two_buffers;
         lbm::Simulation<T> sim(scene, options);
         sim.advance(std::max(1, warmup_steps));
         const double cells = double(sim.shape().interior_cells());
@@ -201,6 +203,12 @@ int bench_lbm(const BenchOptions& o, const GlobalOptions& g) {
         half_roof(plain, roof_float));
     row(fmt::format("plain D3Q19 TRT double, {} threads", threads), plain_double, roof_double,
         half_roof(plain_double, roof_double));
+    // The same box streamed with pull streaming's two buffers: what streaming in place gains.
+    const LbmFigure pull_figure = lbm_figure<float>(box, threads, steps, o.repeats, 1, false, true);
+    row(fmt::format("plain float two buffers, {} thr", threads), pull_figure.mlups, roof_float,
+        fmt::format("in place is {:.2f}x this, in {:.1f} against {:.1f} B a cell",
+                    plain / pull_figure.mlups, plain_figure.bytes_per_cell,
+                    pull_figure.bytes_per_cell));
     row(fmt::format("drop_splash free surface, {} thr", threads), free_surface, roof_float,
         fmt::format("time per cell <= 1.3x plain: {:.2f}x, {}", plain / free_surface,
                     plain / free_surface <= 1.3 ? "met" : "MISSED"));
