@@ -138,35 +138,36 @@ std::vector<InPlaceCase> in_place_cases() {
     return cases;
 }
 
-/// The same pseudo-random perturbation of every liquid cell's distributions in `sim`.
-template <class T>
-void perturb(Simulation<T>& sim) {
+/// visit(i, x, y, z) for every direction of every fluid cell of `sim`, in index order.
+template <class T, class Visit>
+void for_each_fluid_distribution(const Simulation<T>& sim, Visit&& visit) {
     const GridShape& s = sim.shape();
-    std::uint32_t h = 12345;
     for (int z = 0; z < s.nz; ++z)
         for (int y = 0; y < s.ny; ++y)
             for (int x = 0; x < s.nx; ++x) {
                 if (sim.cell_type(x, y, z) != cell_fluid) continue;
-                for (int i = 0; i < d3q19::q; ++i) {
-                    h = h * 1664525u + 1013904223u;
-                    const double r = double(h >> 8) / double(1u << 24) - 0.5;
-                    sim.set_distribution(i, x, y, z, sim.distribution(i, x, y, z) + 2e-3 * r);
-                }
+                for (int i = 0; i < d3q19::q; ++i) visit(i, x, y, z);
             }
+}
+
+/// The same pseudo-random perturbation of every fluid cell's distributions in `sim`.
+template <class T>
+void perturb(Simulation<T>& sim) {
+    std::uint32_t h = 12345;
+    for_each_fluid_distribution(sim, [&](int i, int x, int y, int z) {
+        h = h * 1664525u + 1013904223u;
+        const double r = double(h >> 8) / double(1u << 24) - 0.5;
+        sim.set_distribution(i, x, y, z, sim.distribution(i, x, y, z) + 2e-3 * r);
+    });
 }
 
 /// Fluid cells' distributions that differ between the two simulations (exact comparison).
 template <class T>
 std::int64_t differing_distributions(const Simulation<T>& a, const Simulation<T>& b) {
-    const GridShape& s = a.shape();
     std::int64_t differ = 0;
-    for (int z = 0; z < s.nz; ++z)
-        for (int y = 0; y < s.ny; ++y)
-            for (int x = 0; x < s.nx; ++x) {
-                if (a.cell_type(x, y, z) != cell_fluid) continue;
-                for (int i = 0; i < d3q19::q; ++i)
-                    differ += !(a.distribution(i, x, y, z) == b.distribution(i, x, y, z));
-            }
+    for_each_fluid_distribution(a, [&](int i, int x, int y, int z) {
+        differ += !(a.distribution(i, x, y, z) == b.distribution(i, x, y, z));
+    });
     return differ;
 }
 
