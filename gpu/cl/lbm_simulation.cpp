@@ -165,12 +165,19 @@ struct ClSimulation::Impl {
     ClContext context;
     ClProgram program;
     ClKernel stream_collide, ghosts, mark, convert, weigh, gather, finish;
+    ClKernel fold, settle_hold, settle_pair;
     std::array<std::size_t, 3> global{}, local{};
     int vector_width = 1;  ///< cells per work-item of stream-collide (1: the scalar kernel)
     std::array<std::size_t, 3> vector_global{}, vector_local{};
 
     ClBuffer f[2];
     int current = 0;
+    /// One distribution buffer streamed in place (no free surface, the vector kernel, and not
+    /// SimulationOptions::two_buffers); f[1] is then a placeholder of one float.
+    bool in_place = false;
+    /// In place, after the first sweep of a pair: each value sits where the second reads it.
+    bool streamed = false;
+    ClBuffer held;  ///< settle's two blocks, allocated when first needed
     ClBuffer flags, wall_face, mass, rho, fill[2], excess, excess_weight, conversion, next_flags;
     ClBuffer near_filling, near_emptying;
     ClBuffer bubble, bubble_rho, status;
@@ -196,6 +203,10 @@ struct ClSimulation::Impl {
     void fetch();
     void fetch_flags();
     void run_ghosts();
+    /// In place: the first sweep's pushes across periodic faces to their interior cells.
+    void run_fold();
+    /// In place, after an odd number of sweeps: back to the post-collision layout.
+    void settle();
     /// After set_distribution: the host's distributions to the device, with their ghosts.
     void write_host_distributions() {
         if (!host_written) return;
@@ -242,6 +253,7 @@ std::string ClSimulation::Impl::defines() const {
     define("SY", std::to_string(s.sy()));
     define("CELLS", std::to_string(s.storage_cells()));
     define("VW", std::to_string(vector_width));
+    define("IN_PLACE", std::to_string(int(in_place)));
     define("PERIODIC_X", std::to_string(int(host.periodic[0])));
     define("PERIODIC_Y", std::to_string(int(host.periodic[1])));
     define("PERIODIC_Z", std::to_string(int(host.periodic[2])));
@@ -287,9 +299,11 @@ std::string ClSimulation::Impl::defines() const {
 void ClSimulation::Impl::upload() {
     const std::size_t n = cells();
     const std::size_t fbytes = n * 19 * sizeof(float);
-    for (int b = 0; b < 2; ++b) f[b] = context.allocate(fbytes, fmt::format("distributions {}", b));
+    f[0] = context.allocate(fbytes, "distributions 0");
+    f[1] = context.allocate(in_place ? sizeof(float) : fbytes, "distributions 1");
     context.write(f[0], host.distributions.data(), fbytes);
     current = 0;
+    streamed = false;
     flags = context.allocate(n, "flags");
     context.write(flags, host.flags.data(), n);
     wall_face = context.allocate(n, "wall faces");
@@ -360,6 +374,36 @@ void ClSimulation::Impl::run_ghosts() {
     }
 }
 
+void ClSimulation::Impl::run_fold() {
+    const GridShape& s = host.shape;
+    const std::size_t extent[3] = {std::size_t(s.sx()), std::size_t(s.sy()), std::size_t(s.sz())};
+    fold.set_arg(1, f[0]);
+    for (int axis = 2; axis >= 0; --axis) {
+        if (!host.periodic[axis]) continue;
+        fold.set_arg(0, std::int32_t(axis));
+        const std::size_t a = extent[axis == 0 ? 1 : 0], b = extent[axis == 2 ? 1 : 2];
+        context.run(fold, {2, a, b}, {2, 1, b});
+    }
+}
+
+void ClSimulation::Impl::settle() {
+    if (!in_place || !streamed) return;
+    const std::size_t n = cells();
+    if (held.bytes() == 0) held = context.allocate(2 * n * sizeof(float), "settle blocks");
+    settle_hold.set_arg(1, f[0]);
+    settle_hold.set_arg(2, held);
+    settle_pair.set_arg(1, f[0]);
+    settle_pair.set_arg(2, held);
+    for (int j = 1; j < d3q19::q; j += 2) {
+        settle_hold.set_arg(0, std::int32_t(j));
+        context.run(settle_hold, {n, 1, 1}, {0, 0, 0});
+        settle_pair.set_arg(0, std::int32_t(j));
+        context.run(settle_pair, global, local);
+    }
+    streamed = false;
+    run_ghosts();  // the next first sweep pulls across periodic faces again
+}
+
 double ClSimulation::Impl::cell_rho(std::int64_t cell) const {
     double rho = 1.0;
     for (int i = 0; i < 19; ++i) rho += double(host.f(i)[cell]);
@@ -419,6 +463,7 @@ ClSimulation::ClSimulation(const Scene& scene, const lbm::SimulationOptions& opt
             m.vector_width = width;
             break;
         }
+    m.in_place = !m.plan.free_surface && m.vector_width > 1 && !options.two_buffers;
     if (m.host.shape.storage_cells() * 19 >= std::numeric_limits<std::int32_t>::max())
         throw InputError(
             fmt::format("{}: {}x{}x{} cells are too many for the OpenCL port's 32-bit "
@@ -433,6 +478,11 @@ ClSimulation::ClSimulation(const Scene& scene, const lbm::SimulationOptions& opt
     m.stream_collide = m.context.kernel(
         m.program, m.vector_width > 1 ? "stream_collide_vector" : "stream_collide");
     m.ghosts = m.context.kernel(m.program, "refresh_periodic_ghosts");
+    if (m.in_place) {
+        m.fold = m.context.kernel(m.program, "fold_periodic_ghosts");
+        m.settle_hold = m.context.kernel(m.program, "settle_hold");
+        m.settle_pair = m.context.kernel(m.program, "settle_pair");
+    }
     if (m.plan.free_surface) {
         m.mark = m.context.kernel(m.program, "mark_conversions");
         m.convert = m.context.kernel(m.program, "convert_cells");
@@ -456,14 +506,19 @@ ClSimulation::ClSimulation(const Scene& scene, const lbm::SimulationOptions& opt
 
 ClSimulation::~ClSimulation() = default;
 
-void ClSimulation::step() {
+void ClSimulation::advance(int steps) {
+    for (int i = 0; i < steps; ++i) sweep_step();
+    impl_->settle();
+}
+
+void ClSimulation::sweep_step() {
     Impl& m = *impl_;
     if (!m.has_liquid) {  // nothing moves in an all-gas domain
         ++m.step;
         return;
     }
     m.write_host_distributions();
-    const int src = m.current, dst = 1 - src;
+    const int src = m.current, dst = m.in_place ? src : 1 - src;
     ClKernel& sc = m.stream_collide;
     sc.set_arg(0, m.f[src]);
     sc.set_arg(1, m.f[dst]);
@@ -476,11 +531,14 @@ void ClSimulation::step() {
     sc.set_arg(8, m.bubble_rho);
     sc.set_arg(9, m.status);
     sc.set_arg(10, m.near_filling);
-    if (m.vector_width > 1)
+    if (m.vector_width > 1) {
+        sc.set_arg(11, std::int32_t(m.streamed));
         m.context.run(sc, m.vector_global, m.vector_local);
-    else
+    } else {
         m.context.run(sc, m.global, m.local);
+    }
     m.current = dst;
+    if (m.in_place) m.streamed = !m.streamed;
     ++m.step;
     m.host_fresh = false;
     m.flags_fresh = !m.plan.free_surface;
@@ -493,7 +551,10 @@ void ClSimulation::step() {
         const std::int32_t zero[2] = {0, 0};
         m.context.write(m.status, zero, sizeof zero);
     }
-    if (status[0] != 0) m.report_instability();
+    if (status[0] != 0) {
+        m.settle();
+        m.report_instability();
+    }
 
     if (m.plan.free_surface) {
         m.mark.set_arg(0, m.flags);
@@ -542,7 +603,10 @@ void ClSimulation::step() {
         m.finish.set_arg(3, m.flags);
         m.context.run(m.finish, m.global, m.local);
     }
-    m.run_ghosts();
+    if (m.in_place && m.streamed)
+        m.run_fold();
+    else
+        m.run_ghosts();
     if (m.plan.bubbles) {
         // Region labelling on the host (cl_gas_regions.h; see the class comment). The volumes
         // count the empty share of interface cells, so the fill levels come along.
@@ -625,6 +689,9 @@ std::int64_t ClSimulation::steps_done() const {
 }
 bool ClSimulation::free_surface() const {
     return impl_->plan.free_surface;
+}
+bool ClSimulation::in_place() const {
+    return impl_->in_place;
 }
 bool ClSimulation::with_force() const {
     return impl_->plan.force;

@@ -39,10 +39,14 @@ class ClSimulation {
     ClSimulation& operator=(const ClSimulation&) = delete;
 
     /// One time step; throws InstabilityError naming the step, the cell and the values.
-    void step();
-    void advance(int steps) {
-        for (int i = 0; i < steps; ++i) step();
-    }
+    void step() { advance(1); }
+    /// `steps` time steps. Without free surface the distributions are one buffer streamed in
+    /// place (the reference's pattern, reference/lbm/stream_collide.h) in pairs of sweeps; an
+    /// odd count ends by moving the values back, so what is read afterwards is the
+    /// post-collision state as with two buffers.
+    void advance(int steps);
+    /// Whether the distributions are one buffer streamed in place.
+    bool in_place() const;
     /// Waits until the device has done what was enqueued (for timing).
     void finish();
 
@@ -86,6 +90,8 @@ class ClSimulation {
     void restore_state(const CheckpointSections& in);
 
   private:
+    /// One time step's sweeps; in place, the state may be left streamed (advance settles it).
+    void sweep_step();
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

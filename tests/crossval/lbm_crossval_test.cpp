@@ -1,6 +1,7 @@
 // The OpenCL simulation against the CPU reference, both in float: the same cell flags step by
 // step on drop_splash, the same fields after a few steps, the reference's mass bound, and the
-// same Poiseuille fields on the plain path, and a shear wave set distribution by distribution.
+// same Poiseuille fields on the plain path, and a shear wave set distribution by distribution;
+// the port's in-place streaming against its own two buffers.
 // Each test prints what it measured beside its bound.
 #include <algorithm>
 #include <chrono>
@@ -20,6 +21,7 @@
 #include "reference/lbm/collision.h"
 #include "reference/lbm/simulation.h"
 #include "tests/support/scenes.h"
+#include "tests/support/streaming_cases.h"
 
 namespace lbmtrace {
 namespace {
@@ -356,6 +358,32 @@ TEST(LbmCrossval, LidCavityFieldsAgree) {
     check_plain_fields(reference, exact, *port,
                        fmt::format("lid cavity 16^3 BGK after {} steps", steps));
     std::printf("  (%.2f s)\n", seconds_since(start));
+}
+
+/// The port streams in place without free surface, as the reference does; with two buffers
+/// (SimulationOptions::two_buffers) it pulls. The two must give the same values bit for bit on
+/// every streaming path (tests/support/streaming_cases.h), odd step counts included.
+TEST(LbmCrossval, InPlaceEqualsTwoBuffersBitForBit) {
+    lbm::SimulationOptions pull_options;
+    pull_options.two_buffers = true;
+    for (const test::StreamingCase& c : test::streaming_cases()) {
+        gpu::ClSimulation in_place(c.scene, lbm::SimulationOptions{}), pull(c.scene, pull_options);
+        ASSERT_TRUE(in_place.in_place()) << c.name;
+        ASSERT_FALSE(pull.in_place()) << c.name;
+        test::perturb_fluid_distributions(in_place);
+        test::perturb_fluid_distributions(pull);
+        std::int64_t done = 0;
+        for (const int steps : {1, 2, 1, 5, 8, 3}) {
+            in_place.advance(steps);
+            pull.advance(steps);
+            done += steps;
+            const std::int64_t differ = test::differing_fluid_distributions(in_place, pull);
+            std::printf("OpenCL %s, after %lld steps: %lld distributions differ (bound 0)\n",
+                        c.name.c_str(), (long long)done, (long long)differ);
+            EXPECT_EQ(differ, 0) << c.name << " after " << done << " steps";
+        }
+        EXPECT_GT(in_place.stats().max_velocity, 1e-5) << c.name;
+    }
 }
 
 }  // namespace

@@ -12,11 +12,11 @@
 #include "common/lattice.h"
 #include "reference/lbm/simulation.h"
 #include "tests/support/scenes.h"
+#include "tests/support/streaming_cases.h"
 
 namespace lbmtrace {
 namespace {
 
-using lbm::cell_fluid;
 using lbm::Simulation;
 using lbm::SimulationOptions;
 
@@ -96,99 +96,24 @@ TEST(Streaming, ClosedBoxConservesMassExactly) {
     EXPECT_FALSE(sim.free_surface());
 }
 
-/// One case of the in-place comparison: faces, collision model, force, obstacles.
-struct InPlaceCase {
-    std::string name;
-    Scene scene;
-};
-
-std::vector<InPlaceCase> in_place_cases() {
-    std::vector<InPlaceCase> cases;
-    {
-        Scene s = test::box_scene(12, 10, 8, BoundaryType::periodic);
-        s.physics.collision = CollisionModel::trt;
-        s.physics.tau = 0.6;
-        cases.push_back({"periodic box, TRT", s});
-    }
-    {
-        // A lid (moving wall) over a channel periodic in x and z, with an obstacle inside and
-        // one on the x = 0 face, so that periodic ghosts of walls are pulled and pushed into.
-        Scene s = test::box_scene(11, 9, 7, BoundaryType::periodic);
-        test::set_axis(s, 1, BoundaryType::wall);
-        s.faces[3].type = BoundaryType::moving_wall;
-        s.faces[3].velocity = {0.05, 0.0, 0.02};
-        s.physics.collision = CollisionModel::smagorinsky;
-        s.physics.smagorinsky_constant = 0.17;
-        s.physics.tau = 0.55;
-        Shape inside, on_face;
-        inside.kind = on_face.kind = Shape::Kind::box;
-        inside.min = {4.0, 3.0, 2.0}, inside.max = {7.0, 5.0, 4.0};
-        on_face.min = {-1.0, 1.0, 3.0}, on_face.max = {2.0, 3.0, 5.0};
-        s.obstacles = {inside, on_face};
-        cases.push_back({"lid over periodic channel with obstacles, Smagorinsky", s});
-    }
-    {
-        // Poiseuille-like: gravity along the periodic x axis between walls, BGK.
-        Scene s = test::box_scene(9, 8, 6, BoundaryType::wall);
-        test::set_axis(s, 0, BoundaryType::periodic);
-        s.physics.gravity = {1e-5, 0.0, 0.0};
-        s.physics.tau = 0.8;
-        cases.push_back({"forced channel, BGK", s});
-    }
-    return cases;
-}
-
-/// visit(i, x, y, z) for every direction of every fluid cell of `sim`, in index order.
-template <class T, class Visit>
-void for_each_fluid_distribution(const Simulation<T>& sim, Visit&& visit) {
-    const GridShape& s = sim.shape();
-    for (int z = 0; z < s.nz; ++z)
-        for (int y = 0; y < s.ny; ++y)
-            for (int x = 0; x < s.nx; ++x) {
-                if (sim.cell_type(x, y, z) != cell_fluid) continue;
-                for (int i = 0; i < d3q19::q; ++i) visit(i, x, y, z);
-            }
-}
-
-/// The same pseudo-random perturbation of every fluid cell's distributions in `sim`.
-template <class T>
-void perturb(Simulation<T>& sim) {
-    std::uint32_t h = 12345;
-    for_each_fluid_distribution(sim, [&](int i, int x, int y, int z) {
-        h = h * 1664525u + 1013904223u;
-        const double r = double(h >> 8) / double(1u << 24) - 0.5;
-        sim.set_distribution(i, x, y, z, sim.distribution(i, x, y, z) + 2e-3 * r);
-    });
-}
-
-/// Fluid cells' distributions that differ between the two simulations (exact comparison).
-template <class T>
-std::int64_t differing_distributions(const Simulation<T>& a, const Simulation<T>& b) {
-    std::int64_t differ = 0;
-    for_each_fluid_distribution(a, [&](int i, int x, int y, int z) {
-        differ += !(a.distribution(i, x, y, z) == b.distribution(i, x, y, z));
-    });
-    return differ;
-}
-
 template <class T>
 void expect_in_place_equals_pull(const char* precision) {
     SimulationOptions pull_options;
     pull_options.two_buffers = true;
-    for (const InPlaceCase& c : in_place_cases()) {
+    for (const test::StreamingCase& c : test::streaming_cases()) {
         Simulation<T> in_place(c.scene), pull(c.scene, pull_options);
         ASSERT_TRUE(in_place.in_place()) << c.name;
         ASSERT_FALSE(pull.in_place()) << c.name;
         EXPECT_TRUE(in_place.state().distributions[1].empty()) << c.name;
-        perturb(in_place);
-        perturb(pull);
+        test::perturb_fluid_distributions(in_place);
+        test::perturb_fluid_distributions(pull);
         // Odd and even counts, single steps and runs of several: each ends settled.
         std::int64_t done = 0;
         for (const int steps : {1, 2, 1, 5, 8, 3}) {
             in_place.advance(steps);
             pull.advance(steps);
             done += steps;
-            const std::int64_t differ = differing_distributions(in_place, pull);
+            const std::int64_t differ = test::differing_fluid_distributions(in_place, pull);
             std::printf("%s, %s, after %lld steps: %lld distributions differ (bound 0)\n",
                         c.name.c_str(), precision, (long long)done, (long long)differ);
             EXPECT_EQ(differ, 0) << c.name << " after " << done << " steps";

@@ -109,10 +109,13 @@ struct ClFigure {
     std::string device;
 };
 
-/// Median MLUPs of the OpenCL port, timed to the end of the device's work.
+/// Median MLUPs of the OpenCL port, timed to the end of the device's work. `two_buffers`: pull
+/// streaming instead of streaming in place (SimulationOptions).
 ClFigure opencl_mlups(const Scene& scene, const std::string& device, int steps, int repeats,
-                      int warmup_steps) {
-    gpu::ClSimulation sim(scene, lbm::SimulationOptions{}, device);
+                      int warmup_steps, bool two_buffers = false) {
+    lbm::SimulationOptions options;
+    options.two_buffers = two_buffers;
+    gpu::ClSimulation sim(scene, options, device);
     ClFigure figure;
     figure.compile_seconds = sim.compile_seconds();
     figure.device = sim.device().device;
@@ -249,6 +252,7 @@ int bench_lbm(const BenchOptions& o, const GlobalOptions& g) {
     if (o.backend == "opencl") {
 #if LBMTRACE_WITH_OPENCL
         const ClFigure cl_plain = opencl_mlups(box, o.device, steps, o.repeats, 1);
+        const ClFigure cl_pull = opencl_mlups(box, o.device, steps, o.repeats, 1, true);
         const ClFigure cl_splash = opencl_mlups(splash, o.device, steps, o.repeats, splash_warmup);
         say("");
         say(fmt::format("OpenCL on {} (kernels compiled in {:.2f} s plain, {:.2f} s free surface)",
@@ -260,6 +264,7 @@ int bench_lbm(const BenchOptions& o, const GlobalOptions& g) {
                             cl, ref, cl / ref, cl >= ref ? "met" : "MISSED"));
         };
         cl_row("plain D3Q19 TRT float", cl_plain.mlups, plain);
+        cl_row("plain float, port with two buffers", cl_pull.mlups, plain);
         cl_row("drop_splash free surface float", cl_splash.mlups, free_surface);
 #else
         throw_no_opencl();

@@ -302,8 +302,32 @@ inline intv load_types(__global const uchar* flags, int at) {
     return TO_INTV(VLOAD(flags + at)) & CELL_TYPE_MASK;
 }
 
-__kernel void stream_collide_vector(__global const float* restrict src,
-                                    __global float* restrict dst,
+// IN_PLACE (no free surface): src and dst are the one buffer, streamed in place in pairs of
+// sweeps (Bailey et al.'s AA pattern, as the reference's stream_collide.h). With x the cell
+// and A_j direction j's block:
+//   two buffers:           arriving A_i[x - e_i], leaving A_opp(i)[x], store A_i[x] (in dst);
+//   first sweep (second 0): arriving A_i[x - e_i], leaving A_opp(i)[x], store A_opp(i)[x + e_i];
+//   second sweep (1):       arriving A_opp(i)[x], leaving A_i[x - e_i], store A_i[x].
+// A work-item stores only where it loaded, so work-items stay independent.
+#if IN_PLACE
+#define F_RESTRICT
+#define ARRIVING(i) \
+    (second ? VLOAD(src + opposite[i] * CELLS + cell) \
+            : VLOAD(src + (i) * CELLS + cell - direction_offset(i)))
+#define LEAVING(i) \
+    (second ? VLOAD(src + (i) * CELLS + cell - direction_offset(i)) \
+            : VLOAD(src + opposite[i] * CELLS + cell))
+#define STORE_AT(i) \
+    (second ? dst + (i) * CELLS + cell : dst + opposite[i] * CELLS + cell + direction_offset(i))
+#else
+#define F_RESTRICT restrict
+#define ARRIVING(i) VLOAD(src + (i) * CELLS + cell - direction_offset(i))
+#define LEAVING(i) VLOAD(src + opposite[i] * CELLS + cell)
+#define STORE_AT(i) (dst + (i) * CELLS + cell)
+#endif
+
+__kernel void stream_collide_vector(__global const float* F_RESTRICT src,
+                                    __global float* F_RESTRICT dst,
                                     __global const uchar* restrict flags,
                                     __global const uchar* restrict wall_face,
                                     __global float* restrict mass,
@@ -312,7 +336,8 @@ __kernel void stream_collide_vector(__global const float* restrict src,
                                     __global const int* restrict bubble,
                                     __global const float* restrict bubble_rho,
                                     __global int* restrict status,
-                                    __global uchar* restrict near_filling) {
+                                    __global uchar* restrict near_filling,
+                                    const int second) {
     const int x = get_global_id(0) * VW, y = get_global_id(1), z = get_global_id(2);
     const int cell = storage_index(x, y, z);
     const intv own_flags = TO_INTV(VLOAD(flags + cell));
@@ -335,16 +360,15 @@ __kernel void stream_collide_vector(__global const float* restrict src,
         // Bulk fluid away from walls and interface (no near-wall bit): pure pull, as the
         // reference's vectorised runs; every test below would pass the value through.
 #pragma unroll
-        for (int i = 1; i < LATTICE_Q; ++i)
-            f[i] = VLOAD(src + i * CELLS + cell - direction_offset(i));
+        for (int i = 1; i < LATTICE_Q; ++i) f[i] = ARRIVING(i);
     } else {
 #pragma unroll
         for (int i = 1; i < LATTICE_Q; ++i) {
             const int n = cell - direction_offset(i);
             const intv neighbour_type = load_types(flags, n);
             const intv wall = neighbour_type == CELL_WALL;
-            const floatv leaving = OWN(opposite[i]);
-            floatv arriving = select(VLOAD(src + i * CELLS + n), leaving, wall);
+            const floatv leaving = LEAVING(i);
+            floatv arriving = select(ARRIVING(i), leaving, wall);
 #if MOVING_WALLS
             const intv face = TO_INTV(VLOAD(wall_face + n));
             for (int w = 0; w < 6; ++w) {
@@ -514,10 +538,17 @@ __kernel void stream_collide_vector(__global const float* restrict src,
     // Lanes of gas and wall cells keep what they held.
     if (all(liquid)) {
 #pragma unroll
-        for (int i = 0; i < LATTICE_Q; ++i) VSTORE(f[i], dst + i * CELLS + cell);
+        for (int i = 0; i < LATTICE_Q; ++i) VSTORE(f[i], STORE_AT(i));
     } else {
 #pragma unroll
-        for (int i = 0; i < LATTICE_Q; ++i) VSTORE(select(OWN(i), f[i], liquid), dst + i * CELLS + cell);
+        for (int i = 0; i < LATTICE_Q; ++i) {
+#if IN_PLACE
+            const floatv held = VLOAD(STORE_AT(i));
+#else
+            const floatv held = OWN(i);
+#endif
+            VSTORE(select(held, f[i], liquid), STORE_AT(i));
+        }
     }
 #undef OWN
 #if FREE_SURFACE
@@ -559,6 +590,48 @@ __kernel void refresh_periodic_ghosts(const int axis, __global float* restrict f
     fill[ghost] = fill[source];
 #endif
 }
+
+#if IN_PLACE
+// After the first in-place sweep: what it pushed across a periodic face into a ghost layer goes
+// to the interior cell it belongs to. Block j holds values moving along -e_j, so the low ghost
+// layer of an axis holds those of the blocks with e_j > 0 along it, the high one those with
+// e_j < 0. Launched per periodic axis in the order z, y, x (edges reach their cell last).
+__kernel void fold_periodic_ghosts(const int axis, __global float* f) {
+    const int side = get_global_id(0);
+    const int a = (int)get_global_id(1) - 1, b = (int)get_global_id(2) - 1;
+    int ghost, target;
+    if (axis == 0) {
+        ghost = storage_index(side ? NX : -1, a, b);
+        target = storage_index(side ? 0 : NX - 1, a, b);
+    } else if (axis == 1) {
+        ghost = storage_index(a, side ? NY : -1, b);
+        target = storage_index(a, side ? 0 : NY - 1, b);
+    } else {
+        ghost = storage_index(a, b, side ? NZ : -1);
+        target = storage_index(a, b, side ? 0 : NZ - 1);
+    }
+    for (int j = 1; j < LATTICE_Q; ++j) {
+        const int e = axis == 0 ? ex[j] : axis == 1 ? ey[j] : ez[j];
+        if (side ? e < 0 : e > 0) f[j * CELLS + target] = f[j * CELLS + ghost];
+    }
+}
+
+// After an odd number of in-place sweeps, the post-collision f_j of x sits in A_opp(j)[x + e_j].
+// settle_hold copies blocks j and opp(j) aside (over every storage cell), settle_pair puts each
+// back into its own cell (interior cells).
+__kernel void settle_hold(const int j, __global const float* f, __global float* held) {
+    const int cell = get_global_id(0);
+    held[cell] = f[j * CELLS + cell];
+    held[CELLS + cell] = f[opposite[j] * CELLS + cell];
+}
+
+__kernel void settle_pair(const int j, __global float* f, __global const float* held) {
+    const int cell = storage_index(get_global_id(0), get_global_id(1), get_global_id(2));
+    const int o = opposite[j];
+    f[o * CELLS + cell] = held[cell + direction_offset(o)];
+    f[j * CELLS + cell] = held[CELLS + cell + direction_offset(j)];
+}
+#endif
 
 #if FREE_SURFACE
 // ---------------------------------------------------------------------------------------------

@@ -1,0 +1,94 @@
+#pragma once
+// Scenes without free surface that exercise every streaming path (periodic wrap, walls, a
+// moving wall, obstacles on a periodic face, a body force, the three collision models), and
+// helpers that perturb and compare their fluid cells' distributions, for the tests that hold
+// in-place streaming against pull streaming's two buffers (reference and OpenCL port).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/cell_flags.h"
+#include "common/grid.h"
+#include "common/lattice.h"
+#include "common/scene.h"
+#include "tests/support/scenes.h"
+
+namespace lbmtrace::test {
+
+struct StreamingCase {
+    std::string name;
+    Scene scene;
+};
+
+/// The x sizes (12, 16, 8) are multiples of 4, 16 and 8: the OpenCL port's vector kernel, which
+/// streams in place, runs at each of those widths.
+inline std::vector<StreamingCase> streaming_cases() {
+    std::vector<StreamingCase> cases;
+    {
+        Scene s = box_scene(12, 10, 8, BoundaryType::periodic);
+        s.physics.collision = CollisionModel::trt;
+        s.physics.tau = 0.6;
+        cases.push_back({"periodic box, TRT", s});
+    }
+    {
+        // A lid (moving wall) over a channel periodic in x and z, with an obstacle inside and
+        // one on the x = 0 face, so that periodic ghosts of walls are pulled and pushed into.
+        Scene s = box_scene(16, 9, 7, BoundaryType::periodic);
+        set_axis(s, 1, BoundaryType::wall);
+        s.faces[3].type = BoundaryType::moving_wall;
+        s.faces[3].velocity = {0.05, 0.0, 0.02};
+        s.physics.collision = CollisionModel::smagorinsky;
+        s.physics.smagorinsky_constant = 0.17;
+        s.physics.tau = 0.55;
+        Shape inside, on_face;
+        inside.kind = on_face.kind = Shape::Kind::box;
+        inside.min = {6.0, 3.0, 2.0}, inside.max = {10.0, 5.0, 4.0};
+        on_face.min = {-1.0, 1.0, 3.0}, on_face.max = {2.0, 3.0, 5.0};
+        s.obstacles = {inside, on_face};
+        cases.push_back({"lid over periodic channel with obstacles, Smagorinsky", s});
+    }
+    {
+        // Poiseuille-like: gravity along the periodic x axis between walls, BGK.
+        Scene s = box_scene(8, 8, 6, BoundaryType::wall);
+        set_axis(s, 0, BoundaryType::periodic);
+        s.physics.gravity = {1e-5, 0.0, 0.0};
+        s.physics.tau = 0.8;
+        cases.push_back({"forced channel, BGK", s});
+    }
+    return cases;
+}
+
+/// visit(i, x, y, z) for every direction of every fluid cell of `sim`, in index order.
+template <class Sim, class Visit>
+void for_each_fluid_distribution(const Sim& sim, Visit&& visit) {
+    const GridShape& s = sim.shape();
+    for (int z = 0; z < s.nz; ++z)
+        for (int y = 0; y < s.ny; ++y)
+            for (int x = 0; x < s.nx; ++x) {
+                if (sim.cell_type(x, y, z) != lbm::cell_fluid) continue;
+                for (int i = 0; i < d3q19::q; ++i) visit(i, x, y, z);
+            }
+}
+
+/// The same pseudo-random perturbation (within 1e-3) of every fluid cell's distributions.
+template <class Sim>
+void perturb_fluid_distributions(Sim& sim) {
+    std::uint32_t h = 12345;
+    for_each_fluid_distribution(sim, [&](int i, int x, int y, int z) {
+        h = h * 1664525u + 1013904223u;
+        const double r = double(h >> 8) / double(1u << 24) - 0.5;
+        sim.set_distribution(i, x, y, z, sim.distribution(i, x, y, z) + 2e-3 * r);
+    });
+}
+
+/// Fluid cells' distributions that differ between two simulations (exact comparison).
+template <class Sim>
+std::int64_t differing_fluid_distributions(const Sim& a, const Sim& b) {
+    std::int64_t differ = 0;
+    for_each_fluid_distribution(a, [&](int i, int x, int y, int z) {
+        differ += !(a.distribution(i, x, y, z) == b.distribution(i, x, y, z));
+    });
+    return differ;
+}
+
+}  // namespace lbmtrace::test
