@@ -370,19 +370,7 @@ TEST(LbmCrossval, InPlaceEqualsTwoBuffersBitForBit) {
         gpu::ClSimulation in_place(c.scene, lbm::SimulationOptions{}), pull(c.scene, pull_options);
         ASSERT_TRUE(in_place.in_place()) << c.name;
         ASSERT_FALSE(pull.in_place()) << c.name;
-        test::perturb_fluid_distributions(in_place);
-        test::perturb_fluid_distributions(pull);
-        std::int64_t done = 0;
-        for (const int steps : {1, 2, 1, 5, 8, 3}) {
-            in_place.advance(steps);
-            pull.advance(steps);
-            done += steps;
-            const std::int64_t differ = test::differing_fluid_distributions(in_place, pull);
-            std::printf("OpenCL %s, after %lld steps: %lld distributions differ (bound 0)\n",
-                        c.name.c_str(), (long long)done, (long long)differ);
-            EXPECT_EQ(differ, 0) << c.name << " after " << done << " steps";
-        }
-        EXPECT_GT(in_place.stats().max_velocity, 1e-5) << c.name;
+        test::expect_same_run(in_place, pull, "OpenCL " + c.name);
     }
 }
 

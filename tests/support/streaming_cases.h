@@ -4,8 +4,11 @@
 // helpers that perturb and compare their fluid cells' distributions, for the tests that hold
 // in-place streaming against pull streaming's two buffers (reference and OpenCL port).
 #include <cstdint>
+#include <cstdio>
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "common/cell_flags.h"
 #include "common/grid.h"
@@ -89,6 +92,28 @@ std::int64_t differing_fluid_distributions(const Sim& a, const Sim& b) {
         differ += !(a.distribution(i, x, y, z) == b.distribution(i, x, y, z));
     });
     return differ;
+}
+
+/// Perturbs both simulations the same way, advances both by 1, 2, 1, 5, 8 and 3 steps (odd and
+/// even counts, single steps and runs, each ending settled) and expects the same fluid
+/// distributions and mass after each, printing the count beside its bound (0); then that the
+/// flow is not trivial (the lid, the force or the perturbation moved it).
+template <class Sim>
+void expect_same_run(Sim& in_place, Sim& pull, const std::string& what) {
+    perturb_fluid_distributions(in_place);
+    perturb_fluid_distributions(pull);
+    std::int64_t done = 0;
+    for (const int steps : {1, 2, 1, 5, 8, 3}) {
+        in_place.advance(steps);
+        pull.advance(steps);
+        done += steps;
+        const std::int64_t differ = differing_fluid_distributions(in_place, pull);
+        std::printf("%s, after %lld steps: %lld distributions differ (bound 0)\n", what.c_str(),
+                    (long long)done, (long long)differ);
+        EXPECT_EQ(differ, 0) << what << " after " << done << " steps";
+        EXPECT_EQ(in_place.stats().mass, pull.stats().mass) << what;
+    }
+    EXPECT_GT(in_place.stats().max_velocity, 1e-5) << what;
 }
 
 }  // namespace lbmtrace::test

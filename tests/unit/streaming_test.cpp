@@ -105,22 +105,7 @@ void expect_in_place_equals_pull(const char* precision) {
         ASSERT_TRUE(in_place.in_place()) << c.name;
         ASSERT_FALSE(pull.in_place()) << c.name;
         EXPECT_TRUE(in_place.state().distributions[1].empty()) << c.name;
-        test::perturb_fluid_distributions(in_place);
-        test::perturb_fluid_distributions(pull);
-        // Odd and even counts, single steps and runs of several: each ends settled.
-        std::int64_t done = 0;
-        for (const int steps : {1, 2, 1, 5, 8, 3}) {
-            in_place.advance(steps);
-            pull.advance(steps);
-            done += steps;
-            const std::int64_t differ = test::differing_fluid_distributions(in_place, pull);
-            std::printf("%s, %s, after %lld steps: %lld distributions differ (bound 0)\n",
-                        c.name.c_str(), precision, (long long)done, (long long)differ);
-            EXPECT_EQ(differ, 0) << c.name << " after " << done << " steps";
-            EXPECT_EQ(in_place.stats().mass, pull.stats().mass) << c.name;
-        }
-        // The flow is not trivial: the lid, the force or the perturbation moved it.
-        EXPECT_GT(in_place.stats().max_velocity, 1e-5) << c.name;
+        test::expect_same_run(in_place, pull, c.name + ", " + precision);
     }
 }
 

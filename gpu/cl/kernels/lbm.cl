@@ -568,22 +568,28 @@ __kernel void stream_collide_vector(__global const float* F_RESTRICT src,
 // periodic axis in the order x, y, z over (2, the other two storage extents), so that edges and
 // corners pick up what the earlier axes wrote.
 
+// The work-item's ghost cell (side 0: layer -1, side 1: layer N along `axis`) and the interior
+// cell it mirrors (layer N - 1 or 0); the other two coordinates from the global id, -1 based.
+inline void ghost_pair(const int axis, int* ghost, int* interior) {
+    const int side = get_global_id(0);
+    const int a = (int)get_global_id(1) - 1, b = (int)get_global_id(2) - 1;
+    if (axis == 0) {
+        *ghost = storage_index(side ? NX : -1, a, b);
+        *interior = storage_index(side ? 0 : NX - 1, a, b);
+    } else if (axis == 1) {
+        *ghost = storage_index(a, side ? NY : -1, b);
+        *interior = storage_index(a, side ? 0 : NY - 1, b);
+    } else {
+        *ghost = storage_index(a, b, side ? NZ : -1);
+        *interior = storage_index(a, b, side ? 0 : NZ - 1);
+    }
+}
+
 __kernel void refresh_periodic_ghosts(const int axis, __global float* restrict f,
                                       __global uchar* restrict flags,
                                       __global float* restrict fill) {
-    const int side = get_global_id(0);
-    const int a = (int)get_global_id(1) - 1, b = (int)get_global_id(2) - 1;
     int ghost, source;
-    if (axis == 0) {
-        ghost = storage_index(side ? NX : -1, a, b);
-        source = storage_index(side ? 0 : NX - 1, a, b);
-    } else if (axis == 1) {
-        ghost = storage_index(a, side ? NY : -1, b);
-        source = storage_index(a, side ? 0 : NY - 1, b);
-    } else {
-        ghost = storage_index(a, b, side ? NZ : -1);
-        source = storage_index(a, b, side ? 0 : NZ - 1);
-    }
+    ghost_pair(axis, &ghost, &source);
     for (int i = 0; i < LATTICE_Q; ++i) f[i * CELLS + ghost] = f[i * CELLS + source];
 #if FREE_SURFACE
     flags[ghost] = flags[source];
@@ -598,18 +604,8 @@ __kernel void refresh_periodic_ghosts(const int axis, __global float* restrict f
 // e_j < 0. Launched per periodic axis in the order z, y, x (edges reach their cell last).
 __kernel void fold_periodic_ghosts(const int axis, __global float* f) {
     const int side = get_global_id(0);
-    const int a = (int)get_global_id(1) - 1, b = (int)get_global_id(2) - 1;
     int ghost, target;
-    if (axis == 0) {
-        ghost = storage_index(side ? NX : -1, a, b);
-        target = storage_index(side ? 0 : NX - 1, a, b);
-    } else if (axis == 1) {
-        ghost = storage_index(a, side ? NY : -1, b);
-        target = storage_index(a, side ? 0 : NY - 1, b);
-    } else {
-        ghost = storage_index(a, b, side ? NZ : -1);
-        target = storage_index(a, b, side ? 0 : NZ - 1);
-    }
+    ghost_pair(axis, &ghost, &target);
     for (int j = 1; j < LATTICE_Q; ++j) {
         const int e = axis == 0 ? ex[j] : axis == 1 ? ey[j] : ez[j];
         if (side ? e < 0 : e > 0) f[j * CELLS + target] = f[j * CELLS + ghost];
