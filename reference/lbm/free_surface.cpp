@@ -93,20 +93,6 @@ void mark_conversions(LatticeState<T>& state, T kappa) {
     });
 }
 
-/// Coordinates of the neighbour of (x, y, z) in direction i, wrapped across periodic faces.
-template <class T>
-std::array<int, 3> neighbour_coords(const LatticeState<T>& state, int x, int y, int z, int i) {
-    const GridShape& s = state.shape;
-    std::array<int, 3> c = {x + d3q19::e[i][0], y + d3q19::e[i][1], z + d3q19::e[i][2]};
-    const int n[3] = {s.nx, s.ny, s.nz};
-    for (int a = 0; a < 3; ++a) {
-        if (!state.periodic[a]) continue;
-        if (c[a] < 0) c[a] += n[a];
-        if (c[a] >= n[a]) c[a] -= n[a];
-    }
-    return c;
-}
-
 template <class T>
 bool next_to_mark(const LatticeState<T>& state, int x, int y, int z, std::uint8_t mark) {
     for (int i = 1; i < d3q19::q; ++i)
@@ -289,12 +275,6 @@ void finish_conversion(LatticeState<T>& state) {
 }  // namespace
 
 template <class T>
-std::int64_t wrapped_neighbour(const LatticeState<T>& state, int x, int y, int z, int i) {
-    const auto c = neighbour_coords(state, x, y, z, i);
-    return state.shape.index(c[0], c[1], c[2]);
-}
-
-template <class T>
 void update_active_rows(LatticeState<T>& state) {
     const GridShape& s = state.shape;
     const int rows = s.ny * s.nz;
@@ -361,7 +341,5 @@ template ConversionCounts convert_and_redistribute(LatticeState<double>&, const 
                                                    const CollisionParams<double>&, bool);
 template void update_active_rows(LatticeState<float>&);
 template void update_active_rows(LatticeState<double>&);
-template std::int64_t wrapped_neighbour(const LatticeState<float>&, int, int, int, int);
-template std::int64_t wrapped_neighbour(const LatticeState<double>&, int, int, int, int);
 
 }  // namespace lbmtrace::lbm

@@ -3,6 +3,7 @@
 // distribute the excess mass of converted cells, update fill levels. Each sweep reads the state
 // its predecessor left and writes only its own cell, so the result does not depend on the
 // thread count.
+#include <array>
 #include <cstdint>
 
 #include "common/scene.h"
@@ -28,9 +29,28 @@ ConversionCounts convert_and_redistribute(LatticeState<T>& state, const Physics&
 template <class T>
 void update_active_rows(LatticeState<T>& state);
 
+/// Coordinates of the neighbour of (x, y, z) in direction i, wrapped across periodic faces.
+/// Inline: the conversion sweeps call it 18 times a cell.
+template <class T>
+inline std::array<int, 3> neighbour_coords(const LatticeState<T>& state, int x, int y, int z,
+                                           int i) {
+    const GridShape& s = state.shape;
+    std::array<int, 3> c = {x + d3q19::e[i][0], y + d3q19::e[i][1], z + d3q19::e[i][2]};
+    const int n[3] = {s.nx, s.ny, s.nz};
+    for (int a = 0; a < 3; ++a) {
+        if (!state.periodic[a]) continue;
+        if (c[a] < 0) c[a] += n[a];
+        if (c[a] >= n[a]) c[a] -= n[a];
+    }
+    return c;
+}
+
 /// Storage index of the neighbour of (x, y, z) in direction i, wrapped across periodic faces
 /// (a ghost cell of a wall face otherwise).
 template <class T>
-std::int64_t wrapped_neighbour(const LatticeState<T>& state, int x, int y, int z, int i);
+inline std::int64_t wrapped_neighbour(const LatticeState<T>& state, int x, int y, int z, int i) {
+    const auto c = neighbour_coords(state, x, y, z, i);
+    return state.shape.index(c[0], c[1], c[2]);
+}
 
 }  // namespace lbmtrace::lbm

@@ -52,6 +52,20 @@ template <class T, CollisionModel model, bool with_force>
     clamped += row_clamped;
 }
 
+inline bool is_liquid(std::uint8_t flags) {
+    const std::uint8_t type = flags & cell_type_mask;
+    return type == cell_fluid || type == cell_interface;
+}
+
+/// Whether the row of nx cells from storage index `base` holds a fluid or interface cell.
+template <class T>
+bool liquid_in_row(const LatticeState<T>& state, std::int64_t base) {
+    const std::uint8_t* flags = state.flags.data() + base;
+    for (int x = 0; x < state.shape.nx; ++x)
+        if (is_liquid(flags[x])) return true;
+    return false;
+}
+
 /// Which of the three sweeps a pass is: pull streaming between two buffers, or the first or
 /// second sweep of an in-place pair (stream_collide.h).
 enum class Layout { pull, in_place_first, in_place_second };
@@ -216,11 +230,14 @@ SweepReport sweep(LatticeState<T>& state, const CollisionParams<T>& p) {
             const Rows<T> addresses = row_addresses(state, layout, base);
             const auto& src_row = addresses.in;
             const auto& dst_row = addresses.dst;
+            // A row of gas and walls only has nothing to stream: its lines are not touched.
+            if (!liquid_in_row(state, base)) continue;
             // 38 streams per row are more than the hardware prefetchers follow: ask for the
-            // next row's lines while this one is computed.
-            if (row + prefetch_rows < rows) {
-                const int next = row + prefetch_rows;
-                const std::int64_t ahead = s.index(0, next % s.ny, next / s.ny) - base;
+            // next row's lines while this one is computed (unless it has nothing to stream).
+            const int next = row + prefetch_rows;
+            const std::int64_t ahead =
+                next < rows ? s.index(0, next % s.ny, next / s.ny) - base : 0;
+            if (next < rows && liquid_in_row(state, base + ahead)) {
                 for (int i = 0; i < d3q19::q; ++i)
                     for (int x = 0; x < s.nx; x += 64 / int(sizeof(T))) {
                         __builtin_prefetch(src_row[i] + ahead + x, 0, 3);
@@ -241,6 +258,9 @@ SweepReport sweep(LatticeState<T>& state, const CollisionParams<T>& p) {
                     x = end;
                     continue;
                 }
+                // Runs of gas and wall cells are skipped here, without a call per cell.
+                while (x < s.nx && !is_liquid(flags[x])) ++x;
+                if (x == s.nx || flags[x] == cell_fluid) continue;
                 stream_collide_cell<T, model, with_force, free_surface>(state, p, addresses, x,
                                                                         base + x, bad, clamped);
                 ++x;
