@@ -100,6 +100,14 @@ bool next_to_mark(const LatticeState<T>& state, int x, int y, int z, std::uint8_
     return false;
 }
 
+template <class T>
+bool next_to_interface(const LatticeState<T>& state, int x, int y, int z) {
+    for (int i = 1; i < d3q19::q; ++i)
+        if (type_of(state.flags[wrapped_neighbour(state, x, y, z, i)]) == cell_interface)
+            return true;
+    return false;
+}
+
 /// An emptied cell really becomes gas unless a neighbour fills: filling wins the conflict.
 template <class T>
 bool really_empties(const LatticeState<T>& state, int x, int y, int z) {
@@ -146,6 +154,12 @@ void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p, bool for
         const std::uint8_t type = type_of(next);
         const auto set_type = [&](std::uint8_t t) { next = (next & ~cell_type_mask) | t; };
         const std::uint8_t mark = state.conversion[cell];
+        // Gas with no interface neighbour receives nothing and is next to no mark (only
+        // interface cells are marked): it stays gas, without the two scans below.
+        if (type == cell_gas && !next_to_interface(state, x, y, z)) {
+            state.next_flags[cell] = next;
+            return;
+        }
         const T received =
             type == cell_gas ? liquid_from_droplets(state, p, previous, forced, x, y, z) : T(0);
         if (mark == convert_to_fluid) {
