@@ -201,6 +201,15 @@ void check_exr_header(const fs::path& path, std::int64_t max_pixels) {
             } else if (name == "tiles" && type == "tiledesc" && value_size == 9) {
                 tile_width = std::uint32_t(int32_at(at));
                 tile_height = std::uint32_t(int32_at(at + 4));
+                // OpenEXR allocates a whole tile's pixels per tile buffer: a 1830-byte file whose
+                // 64 x 48 image claimed 64 x 1441856 tiles made it allocate and free 1.1 GB
+                // (over 20 s under the fuzzer). A tile may exceed its image, not an image's size.
+                if (tile_width > max_image_size || tile_height > max_image_size ||
+                    tile_width * tile_height > max_pixels) {
+                    corrupt(at, fmt::format("tiles are {} x {} pixels; expected at most {} a "
+                                            "side and {} pixels",
+                                            tile_width, tile_height, max_image_size, max_pixels));
+                }
             } else if (name == "type" && type == "string") {
                 tiled = bytes_at(at, std::size_t(value_size)) == "tiledimage";
             }

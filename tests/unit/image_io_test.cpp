@@ -193,6 +193,19 @@ TEST_F(ImageIoTest, ExrWiderThanTheLargestFrameIsRefusedBeforeOpenExrAllocates) 
         << message;
 }
 
+// Found with the image fuzz target (clean-clone CI of e55982b): this 1830-byte EXR (a mutated
+// rgb_mipmap_tiled.exr) keeps its 64 x 48 data window but claims tiles of 64 x 1441856 pixels.
+// OpenEXR allocated a tile buffer of 1.1 GB and freeing it under ASan ran past the 10 s limit.
+TEST_F(ImageIoTest, ExrTilesLargerThanTheLargestFrameAreRefusedBeforeOpenExrAllocates) {
+    const fs::path tall = fs::path(LBMTRACE_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / "image" /
+                          "image_timeout_tall_tiles.exr";
+    const std::string message = input_error_message([&] { lbmtrace::read_image(tall); });
+    EXPECT_NE(message.find(tall.string()), std::string::npos) << message;
+    EXPECT_NE(message.find("tiles are 64 x 1441856 pixels; expected at most 16384 a side"),
+              std::string::npos)
+        << message;
+}
+
 // Found with the image fuzz target (clean-clone CI): the tEXt chunk of this 361-byte PNG
 // claims 1869636974 bytes. libpng allocated them (1.87 GB, ASan's out-of-memory report) while
 // OpenImageIO opened the file. The chunk walk refuses it first, naming the chunk and the lengths.
