@@ -16,6 +16,12 @@ inline constexpr std::uint8_t cell_type_mask = 0x0f;
 /// A liquid cell with at least one wall among its 18 neighbours (takes the general stream path).
 inline constexpr std::uint8_t near_wall = 0x10;
 
+/// Fluid or interface: a cell that streams, collides and holds liquid.
+inline bool is_liquid(std::uint8_t flags) {
+    const std::uint8_t type = flags & cell_type_mask;
+    return type == cell_fluid || type == cell_interface;
+}
+
 inline const char* cell_type_name(std::uint8_t flags) {
     switch (flags & cell_type_mask) {
         case cell_fluid:

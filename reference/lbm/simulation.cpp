@@ -41,11 +41,6 @@ CellMoments<T> cell_moments(const LatticeState<T>& state, const CollisionParams<
     return m;
 }
 
-bool is_liquid(std::uint8_t flags) {
-    const std::uint8_t type = flags & cell_type_mask;
-    return type == cell_fluid || type == cell_interface;
-}
-
 }  // namespace
 
 template <class T>

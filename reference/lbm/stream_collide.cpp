@@ -52,11 +52,6 @@ template <class T, CollisionModel model, bool with_force>
     clamped += row_clamped;
 }
 
-inline bool is_liquid(std::uint8_t flags) {
-    const std::uint8_t type = flags & cell_type_mask;
-    return type == cell_fluid || type == cell_interface;
-}
-
 /// Whether the row of nx cells from storage index `base` holds a fluid or interface cell.
 template <class T>
 bool liquid_in_row(const LatticeState<T>& state, std::int64_t base) {
@@ -227,11 +222,11 @@ SweepReport sweep(LatticeState<T>& state, const CollisionParams<T>& p) {
         for (int row = r.begin(); row != r.end(); ++row) {
             const int y = row % s.ny, z = row / s.ny;
             const std::int64_t base = s.index(0, y, z);
+            // A row of gas and walls only has nothing to stream: its lines are not touched.
+            if (!liquid_in_row(state, base)) continue;
             const Rows<T> addresses = row_addresses(state, layout, base);
             const auto& src_row = addresses.in;
             const auto& dst_row = addresses.dst;
-            // A row of gas and walls only has nothing to stream: its lines are not touched.
-            if (!liquid_in_row(state, base)) continue;
             // 38 streams per row are more than the hardware prefetchers follow: ask for the
             // next row's lines while this one is computed (unless it has nothing to stream).
             const int next = row + prefetch_rows;
