@@ -29,14 +29,31 @@ std::optional<RaySegment<T>> clip_to_lattice(const WalkLattice& lattice,
 }
 
 template <class T>
-LatticeWalk<T>::LatticeWalk(const WalkLattice& lattice, const Vec3& origin, const Vec3& direction,
-                            T t_start, T t_stop)
-    : lattice_(lattice), origin_(origin), direction_(direction) {
+void LatticeWalk<T>::start(const WalkLattice& lattice, const Vec3& origin, const Vec3& direction,
+                           T t_start, T t_stop) {
+    lattice_ = lattice;
+    origin_ = origin;
+    direction_ = direction;
+    cell_ = step_ = exit_ = glm::ivec3(0);
+    t_next_ = Vec3(std::numeric_limits<T>::infinity());
+    t_in_ = t_out_ = t_stop_ = 0;
+    done_ = true;
     const std::optional<RaySegment<T>> segment =
         clip_to_lattice(lattice, origin, direction, t_start, t_stop);
-    if (!segment) return;  // done_
-    t_in_ = segment->t_in;
-    t_stop_ = segment->t_out;
+    if (!segment) return;
+    start_inside(lattice, origin, direction, segment->t_in, segment->t_out);
+}
+
+template <class T>
+void LatticeWalk<T>::start_inside(const WalkLattice& lattice, const Vec3& origin,
+                                  const Vec3& direction, T t_start, T t_stop) {
+    lattice_ = lattice;
+    origin_ = origin;
+    direction_ = direction;
+    exit_ = glm::ivec3(0);
+    t_next_ = Vec3(std::numeric_limits<T>::infinity());
+    t_in_ = t_start;
+    t_stop_ = t_stop;
     for (int a = 0; a < 3; ++a) {
         const int lower = lattice.lower[a], upper = lattice.upper[a];
         const auto box_of = [&](T x) {

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <limits>
 #include <optional>
+#include <utility>
 
 #include <glm/vec3.hpp>
 
@@ -109,7 +110,18 @@ class LatticeWalk {
     using Vec3 = glm::vec<3, T>;
 
     LatticeWalk(const WalkLattice& lattice, const Vec3& origin, const Vec3& direction, T t_start,
-                T t_stop);
+                T t_stop) {
+        start(lattice, origin, direction, t_start, t_stop);
+    }
+    /// A walk that is already done().
+    LatticeWalk() = default;
+    /// Starts this walk anew, as the constructor does.
+    void start(const WalkLattice& lattice, const Vec3& origin, const Vec3& direction, T t_start,
+               T t_stop);
+    /// The same for a range [t_start, t_stop] (t_start < t_stop) that clip_to_lattice would keep
+    /// whole, such as a part of a clipped range: skips the clip, with the same result.
+    void start_inside(const WalkLattice& lattice, const Vec3& origin, const Vec3& direction,
+                      T t_start, T t_stop);
 
     /// True once the ray has left the lattice's box or reached t_stop.
     bool done() const { return done_; }
@@ -137,6 +149,43 @@ class LatticeWalk {
         }
         t_in_ = t;
         t_out_ = std::min(std::min(t_next_.x, t_next_.y), std::min(t_next_.z, t_stop_));
+    }
+
+    /// Steps on from the current box while it comes before `t_limit` and `pass(cell)` holds,
+    /// and returns how many boxes it stepped over. It stops at the first box that is not passed,
+    /// at t_limit or when done(). The same boxes and t's as advance(), with the walk's state in
+    /// locals, so a run of passed boxes costs no stores.
+    template <class Pass>
+    std::int64_t advance_while(Pass&& pass, T t_limit) {
+        if (done_) return 0;
+        glm::ivec3 cell = cell_;
+        Vec3 t_next = t_next_;
+        T t_in = t_in_, t_out = t_out_;
+        std::int64_t passed = 0;
+        bool done = false;
+        while (t_in < t_limit && pass(std::as_const(cell))) {
+            ++passed;
+            if (t_out >= t_stop_) {
+                done = true;
+                break;
+            }
+            const T t = t_out;
+            for (int a = 0; a < 3 && !done; ++a) {
+                if (t_next[a] != t) continue;
+                cell[a] += step_[a];
+                if (cell[a] == exit_[a]) done = true;
+                t_next[a] = plane_t(a, step_[a] > 0 ? cell[a] + 1 : cell[a]);
+            }
+            if (done) break;
+            t_in = t;
+            t_out = std::min(std::min(t_next.x, t_next.y), std::min(t_next.z, t_stop_));
+        }
+        cell_ = cell;
+        t_next_ = t_next;
+        t_in_ = t_in;
+        t_out_ = t_out;
+        done_ = done;
+        return passed;
     }
 
   private:
@@ -171,25 +220,42 @@ WalkCounts walk_dual_cells(const DualGrid& grid, const DdaRay<T>& ray, Visit&& v
 
 /// As walk_dual_cells over grid.dual_grid(), but skips every block whose value range does not
 /// contain `iso`. The cells visited in the other blocks, and their t ranges, are bitwise those of
-/// the plain walk: a skipped block holds no cell whose corner range contains iso.
-template <class T, class Visit>
-WalkCounts walk_dual_cells(const MinMaxGrid<T>& grid, T iso, const DdaRay<T>& ray, Visit&& visit) {
+/// the plain walk: a skipped block holds no cell whose corner range contains iso. Cells for which
+/// skip(dual_cell) is true are counted but not visited (a finer test the caller knows, such as a
+/// per-cell flag); the walk steps over a run of them without leaving its inner loop.
+///
+/// One plain walk over the whole grid runs alongside the block walk. Through a run of entered
+/// blocks it simply goes on (block planes are dual-cell planes, so it leaves a block at the same
+/// t the block walk does); only the first entered block after a skipped one restarts it.
+template <class T, class Skip, class Visit>
+WalkCounts walk_dual_cells(const MinMaxGrid<T>& grid, T iso, const DdaRay<T>& ray, Skip&& skip,
+                           Visit&& visit) {
     WalkCounts counts;
     const std::optional<RaySegment<T>> segment = clip_to_grid(grid.dual_grid(), ray);
     if (!segment) return counts;
-    for (LatticeWalk<T> block(block_lattice(grid), ray.origin, ray.direction, segment->t_in,
-                              segment->t_out);
-         !block.done(); block.advance()) {
+    const WalkLattice cells = dual_lattice(grid.dual_grid());
+    LatticeWalk<T> walk;
+    bool restart = true;  // the walk is not in the next entered block
+    // The blocks' box holds the grid's, so the clipped segment needs no second clip.
+    LatticeWalk<T> block;
+    block.start_inside(block_lattice(grid), ray.origin, ray.direction, segment->t_in,
+                       segment->t_out);
+    for (; !block.done(); block.advance()) {
         if (!grid.may_contain(block.cell(), iso)) {
             ++counts.blocks_skipped;
+            restart = true;
             continue;
         }
         ++counts.blocks_entered;
         // A restart at the block's t_in picks the cell the plain walk is in at that t: both
         // decide by comparing the same plane t's.
-        for (LatticeWalk<T> walk(dual_lattice(grid.block_cells(block.cell())), ray.origin,
-                                 ray.direction, block.t_in(), block.t_out());
-             !walk.done(); walk.advance()) {
+        if (restart) {
+            walk.start_inside(cells, ray.origin, ray.direction, block.t_in(), segment->t_out);
+            restart = false;
+        }
+        for (; !walk.done() && walk.t_in() < block.t_out(); walk.advance()) {
+            counts.dual_cells += walk.advance_while(skip, block.t_out());
+            if (walk.done() || !(walk.t_in() < block.t_out())) break;
             ++counts.dual_cells;
             if (visit(DualCellCrossing<T>{walk.cell(), walk.t_in(), walk.t_out()}) ==
                 WalkControl::stop)
@@ -197,6 +263,13 @@ WalkCounts walk_dual_cells(const MinMaxGrid<T>& grid, T iso, const DdaRay<T>& ra
         }
     }
     return counts;
+}
+
+/// The same, visiting every cell of the entered blocks.
+template <class T, class Visit>
+WalkCounts walk_dual_cells(const MinMaxGrid<T>& grid, T iso, const DdaRay<T>& ray, Visit&& visit) {
+    return walk_dual_cells(
+        grid, iso, ray, [](const glm::ivec3&) { return false; }, visit);
 }
 
 }  // namespace lbmtrace::render

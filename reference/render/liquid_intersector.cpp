@@ -69,9 +69,6 @@ std::optional<VolumeHit<T>> LiquidVolumeIntersector<T>::intersect_cells(const Dd
                                                                         Events& events) const {
     std::optional<VolumeHit<T>> found;
     const auto visit = [&](const DualCellCrossing<T>& crossing) {
-        if constexpr (!Events::enabled) {
-            if (skip_blocks_ && !may_hold_iso(crossing.dual_cell)) return WalkControl::proceed;
-        }
         const std::array<T, 8> corners = volume_.corners(crossing.dual_cell);
         const bool candidate = value_range(corners).contains(iso_);
         if constexpr (Events::enabled) {
@@ -104,7 +101,16 @@ std::optional<VolumeHit<T>> LiquidVolumeIntersector<T>::intersect_cells(const Dd
         }
         return WalkControl::stop;
     };
-    const WalkCounts walked = skip_blocks_ ? walk_dual_cells(min_max_, iso_, ray, visit)
+    // Without events, cells that cannot hold the iso value are stepped over inside the walk;
+    // the ray log records every cell.
+    const auto skip = [&](const glm::ivec3& d) {
+        if constexpr (Events::enabled) {
+            return false;
+        } else {
+            return !may_hold_iso(d);
+        }
+    };
+    const WalkCounts walked = skip_blocks_ ? walk_dual_cells(min_max_, iso_, ray, skip, visit)
                                            : walk_dual_cells(volume_.dual_grid(), ray, visit);
     if (counts) {
         counts->dual_cells += walked.dual_cells;

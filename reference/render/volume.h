@@ -47,8 +47,12 @@ struct ValueRange {
 /// The range of a dual cell's 8 corner values; the trilinear interpolant stays inside it.
 template <class T>
 ValueRange<T> value_range(const std::array<T, 8>& corners) {
-    const auto [lo, hi] = std::minmax_element(corners.begin(), corners.end());
-    return {*lo, *hi};
+    ValueRange<T> r{corners[0], corners[0]};
+    for (std::size_t n = 1; n < 8; ++n) {
+        r.min = std::min(r.min, corners[n]);
+        r.max = std::max(r.max, corners[n]);
+    }
+    return r;
 }
 
 /// The trilinear interpolant of a dual cell's corners at `local` in [0, 1]^3 (the position

@@ -513,7 +513,8 @@ TEST(DdaMinMaxGrid, BlockRangesAreTheRangesOfTheirCells) {
 
 /// On random fields and random rays: the cells whose corner range contains iso, with their t
 /// ranges, and the first such cell are identical with and without the skip; every cell the
-/// two-level walk visits is one the plain walk visits, with the same t range (bitwise).
+/// two-level walk visits is one the plain walk visits, with the same t range (bitwise). Stepping
+/// over the cells that are not candidates inside the walk visits exactly the candidates.
 template <class T>
 void check_block_skipping(const char* precision, int rays_per_field) {
     using Crossing = DualCellCrossing<T>;
@@ -545,6 +546,11 @@ void check_block_skipping(const char* precision, int rays_per_field) {
             DdaRay<double> r = random_ray(rng, grid);
             if (n % 50 == 0) r.direction = glm::dvec3(1.0, 0.0, -0.0);  // axis-parallel
             if (n % 50 == 1) r.origin = glm::dvec3(7.5, 15.5, 7.5);     // a block corner
+            if (n % 50 == 2) {
+                // Through cell edges: x and y planes are met at the same t at every step.
+                r.origin = glm::dvec3(-3.0, -2.0, 0.25 + 0.5 * (n % 40));
+                r.direction = glm::dvec3(1.0, 1.0, 0.375);
+            }
             const DdaRay<T> ray{glm::vec<3, T>(r.origin), glm::vec<3, T>(r.direction), T(r.t_min),
                                 T(r.t_max)};
             std::vector<Crossing> plain, skipping, first;
@@ -556,6 +562,17 @@ void check_block_skipping(const char* precision, int rays_per_field) {
                 skipping.push_back(c);
                 return WalkControl::proceed;
             });
+            // Stepping over the cells that are not candidates inside the walk.
+            std::vector<Crossing> stepped_over;
+            const WalkCounts skip_counts = walk_dual_cells(
+                blocks, iso, ray,
+                [&](const glm::ivec3& d) {
+                    return !value_range(volume_t.corners(d)).contains(iso);
+                },
+                [&](const Crossing& c) {
+                    stepped_over.push_back(c);
+                    return WalkControl::proceed;
+                });
             // Stopping at the first candidate.
             walk_dual_cells(blocks, iso, ray, [&](const Crossing& c) {
                 if (!candidate(c)) return WalkControl::proceed;
@@ -585,15 +602,21 @@ void check_block_skipping(const char* precision, int rays_per_field) {
             const bool equal =
                 std::equal(plain_candidates.begin(), plain_candidates.end(),
                            skipping_candidates.begin(), skipping_candidates.end(), same);
+            // The cells stepped over are counted as visited ones are.
+            const bool skip_equal = std::equal(plain_candidates.begin(), plain_candidates.end(),
+                                               stepped_over.begin(), stepped_over.end(), same) &&
+                                    skip_counts.dual_cells == counts.dual_cells &&
+                                    skip_counts.blocks_entered == counts.blocks_entered;
             const bool first_equal = plain_candidates.empty()
                                          ? first.empty()
                                          : first.size() == 1 && same(first[0], plain_candidates[0]);
             ++rays_checked;
             if (!plain_candidates.empty()) ++rays_with_candidates;
-            if (!(subsequence && equal && first_equal) && ++mismatches <= 5)
+            if (!(subsequence && equal && skip_equal && first_equal) && ++mismatches <= 5)
                 ADD_FAILURE() << precision << " field " << field << " " << describe(r)
                               << ": subsequence " << subsequence << ", candidates equal " << equal
-                              << ", first equal " << first_equal;
+                              << ", stepping over the rest equal " << skip_equal << ", first equal "
+                              << first_equal;
         }
     }
     std::printf(
