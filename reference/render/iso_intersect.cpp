@@ -96,6 +96,27 @@ Real zero_band(const Cubic<Real>& f, Real s, Real value_scale) {
 }
 
 template <typename Real>
+bool clear_of_zero(const Cubic<Real>& f, Real s_end, Real value_scale) {
+    if (!(s_end >= 0)) return false;
+    // f(u s_end) for u in [0, 1] in the Bernstein basis of degree 3.
+    const Real a0 = f.c[0], a1 = f.c[1] * s_end, a2 = f.c[2] * s_end * s_end,
+               a3 = f.c[3] * s_end * s_end * s_end;
+    const Real b0 = a0, b1 = a0 + a1 / Real(3), b2 = a0 + (Real(2) * a1 + a2) / Real(3),
+               b3 = a0 + a1 + a2 + a3;
+    const Real margin = Real(2) * zero_band(f, s_end, value_scale);
+    const Real lowest = std::min(std::min(b0, b1), std::min(b2, b3));
+    const Real highest = std::max(std::max(b0, b1), std::max(b2, b3));
+    return lowest > margin || highest < -margin;
+}
+
+template <typename Real>
+Real corner_value_scale(const std::array<Real, 8>& corners, Real iso) {
+    Real value_scale = 0;
+    for (const Real c : corners) value_scale = std::max(value_scale, std::abs(c - iso));
+    return value_scale;
+}
+
+template <typename Real>
 FirstRoot<Real> first_root(const Cubic<Real>& f, Real s_end, Real s_tolerance, Real value_scale) {
     FirstRoot<Real> result;
     if (!(s_end >= 0)) return result;  // an empty (or NaN) segment
@@ -183,9 +204,7 @@ IsoIntersection<Real> iso_intersect(const std::array<Real, 8>& corners, Real iso
     // The tolerance is a distance in cells; t advances |d| cells per unit.
     const Real speed = glm::length(d);
     const Real s_tolerance = speed > 0 ? tolerance / speed : tolerance;
-    Real value_scale = 0;
-    for (const Real c : corners) value_scale = std::max(value_scale, std::abs(c - iso));
-
+    const Real value_scale = corner_value_scale(corners, iso);
     const FirstRoot<Real> root = first_root(result.cubic, t_out - t_in, s_tolerance, value_scale);
     result.kind = root.kind;
     result.t = std::min(t_in + root.s, t_out);
@@ -194,6 +213,10 @@ IsoIntersection<Real> iso_intersect(const std::array<Real, 8>& corners, Real iso
     return result;
 }
 
+template bool clear_of_zero(const Cubic<float>&, float, float);
+template float corner_value_scale(const std::array<float, 8>&, float);
+template bool clear_of_zero(const Cubic<double>&, double, double);
+template double corner_value_scale(const std::array<double, 8>&, double);
 template float zero_band(const Cubic<float>&, float, float);
 template FirstRoot<float> first_root(const Cubic<float>&, float, float, float);
 template Cubic<float> ray_cubic(const std::array<float, 8>&, float, const glm::vec<3, float>&,

@@ -57,6 +57,14 @@ struct FirstRoot {
 template <typename Real>
 Real zero_band(const Cubic<Real>& f, Real s, Real value_scale);
 
+/// Whether f stays farther from 0 than twice its zero band at s_end over all of [0, s_end]: its
+/// Bernstein coefficients on that interval, which bound it (convex hull), share a sign with that
+/// margin. first_root then finds no root of any kind there (the margin covers the rounding of
+/// the coefficients and of Horner). No division and no square root: a cheap early answer for a
+/// segment that holds no root.
+template <typename Real>
+bool clear_of_zero(const Cubic<Real>& f, Real s_end, Real value_scale);
+
 /// The first root of `f` on [0, s_end] (s_end >= 0), to within s_tolerance in s. `value_scale`
 /// is the magnitude of the values f was computed from (its rounding sets what counts as zero).
 template <typename Real>
@@ -81,6 +89,10 @@ struct IsoIntersection {
 template <typename Real>
 Cubic<Real> ray_cubic(const std::array<Real, 8>& corners, Real iso, const glm::vec<3, Real>& o,
                       const glm::vec<3, Real>& d, Real t0);
+
+/// The magnitude of the values a cell's cubic is computed from: max |corner - iso|.
+template <typename Real>
+Real corner_value_scale(const std::array<Real, 8>& corners, Real iso);
 
 /// The first t in [t_in, t_out] where the ray o + t d (local coordinates of the dual cell with
 /// these corner values) meets the iso-surface, to within `tolerance` cells along the ray

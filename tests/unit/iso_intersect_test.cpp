@@ -216,6 +216,76 @@ TEST(IsoIntersect, CubicMatchesTrilinear) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// The early answer: a segment clear_of_zero holds no root of any kind
+
+// On random cells, on cells whose diagonal cubic touches or nearly touches the iso value
+// (product_cell with a double root, shifted by a few rounding bands) and on segments that start
+// within rounding of it: wherever clear_of_zero says so, iso_intersect finds nothing; and it
+// says so for most segments without a root.
+template <typename Real>
+void check_clear_of_zero(const char* precision) {
+    std::mt19937_64 rng(77);
+    std::uniform_real_distribution<double> unit(0, 1);
+    int clear = 0, rootless = 0, wrong = 0, near_tangent = 0;
+    constexpr int cases = 20000;
+    for (int n = 0; n < cases; ++n) {
+        Corners<Real> corners;
+        Real iso = Real(0.5);
+        Vec3<Real> o, d;
+        Real t_in, t_out;
+        if (n % 4 == 2) {
+            // A face of values a few ulps above iso at the entry, rising along x: a root at
+            // the start (within rounding), with every Bernstein coefficient positive.
+            const Real above = Real(n % 9) * std::numeric_limits<Real>::epsilon();
+            for (int i = 0; i < 8; ++i) corners[i] = iso + above + Real(i & 1);
+            o = Vec3<Real>(0, Real(0.5), Real(0.5));
+            d = Vec3<Real>(1, 0, 0);
+            t_in = 0;
+            t_out = 1;
+            ++near_tangent;
+        } else if (n % 4 == 3) {
+            // (t - a)^2 (t - c) scaled on the diagonal, moved off the iso value by k bands.
+            const double a = 0.2 + 0.6 * unit(rng), k = double(n % 7) - 3;
+            const double shift = k * 16 * std::numeric_limits<Real>::epsilon();
+            const Corners<double> c = product_cell<double>(a, a, 3.0, 1.0, 0.5 + shift);
+            for (int i = 0; i < 8; ++i) corners[i] = Real(c[i]);
+            o = Vec3<Real>(0);
+            d = Vec3<Real>(1);
+            t_in = 0;
+            t_out = 1;
+            ++near_tangent;
+        } else {
+            const RandomCase c = random_case(rng);
+            for (int i = 0; i < 8; ++i) corners[i] = Real(c.corners[i]);
+            o = Vec3<Real>(c.o);
+            d = Vec3<Real>(c.d);
+            t_in = Real(c.t_in);
+            t_out = std::max(Real(c.t_out), t_in);
+        }
+        const IsoIntersection<Real> full = iso_intersect(corners, iso, o, d, t_in, t_out);
+        const Cubic<Real> f = ray_cubic(corners, iso, o, d, t_in);
+        const bool says_clear = clear_of_zero(f, t_out - t_in, corner_value_scale(corners, iso));
+        rootless += !full.hit();
+        clear += says_clear;
+        if (says_clear && full.hit() && ++wrong <= 5)
+            ADD_FAILURE() << precision << " case " << n << ": clear_of_zero, but a "
+                          << root_kind_name(full.kind) << " root at t " << full.t;
+    }
+    std::printf(
+        "clear_of_zero (%s), %d cases (%d near a touch): %d clear of %d without a root "
+        "(%.0f%%), %d clear with a root (bound 0)\n",
+        precision, cases, near_tangent, clear, rootless, 100.0 * clear / std::max(rootless, 1),
+        wrong);
+    EXPECT_EQ(wrong, 0);
+    EXPECT_GT(clear, rootless / 2);
+}
+
+TEST(IsoIntersect, ClearOfZeroNeverHidesARoot) {
+    check_clear_of_zero<double>("double");
+    check_clear_of_zero<float>("float");
+}
+
+// ---------------------------------------------------------------------------------------------
 // Random cells against dense sampling
 
 TEST(IsoIntersect, FirstRootMatchesDenseSampling) {
