@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -17,6 +18,7 @@
 namespace lbmtrace {
 namespace {
 
+using lbm::is_liquid;
 using lbm::Simulation;
 using lbm::SimulationOptions;
 
@@ -94,6 +96,52 @@ TEST(Streaming, ClosedBoxConservesMassExactly) {
     std::printf("closed box, 200 steps: relative mass drift %.3g (bound 1e-12)\n", drift);
     EXPECT_LT(drift, 1e-12);
     EXPECT_FALSE(sim.free_surface());
+}
+
+/// Rows whose only liquid cell is their first or their last one (obstacles fill the rest) still
+/// stream and collide: a sweep that skipped such a row would leave those cells' distributions
+/// stale, which breaks the closed box's exact mass balance with two buffers.
+TEST(Streaming, RowsWithLiquidOnlyAtTheirEndsStillStream) {
+    constexpr int nx = 9, ny = 6, nz = 5;
+    Scene scene = test::box_scene(nx, ny, nz, BoundaryType::wall);
+    scene.physics.collision = CollisionModel::trt;
+    scene.physics.tau = 0.7;
+    Shape all_but_first, all_but_last;  // by cell centre: x >= 1 in row (y 2, z 3), x <= nx - 2
+    all_but_first.min = glm::dvec3(1.0, 2.0, 3.0);
+    all_but_first.max = glm::dvec3(nx + 1.0, 3.0, 4.0);
+    all_but_last.min = glm::dvec3(-1.0, 4.0, 1.0);
+    all_but_last.max = glm::dvec3(nx - 1.0, 5.0, 2.0);
+    scene.obstacles = {all_but_first, all_but_last};
+    for (const bool two_buffers : {false, true}) {
+        SimulationOptions options;
+        options.two_buffers = two_buffers;
+        Simulation<double> sim(scene, options);
+        ASSERT_TRUE(is_liquid(sim.state().flags[sim.state().shape.index(0, 2, 3)]));
+        ASSERT_FALSE(is_liquid(sim.state().flags[sim.state().shape.index(1, 2, 3)]));
+        ASSERT_TRUE(is_liquid(sim.state().flags[sim.state().shape.index(nx - 1, 4, 1)]));
+        ASSERT_FALSE(is_liquid(sim.state().flags[sim.state().shape.index(nx - 2, 4, 1)]));
+        // Unbalanced populations in the two lone cells, so a stale copy differs from a new one.
+        sim.set_distribution(0, 2, 3, 3, sim.distribution(0, 2, 3, 3) + 0.01);
+        sim.set_distribution(nx - 1, 4, 1, 5, sim.distribution(nx - 1, 4, 1, 5) + 0.02);
+        const double m0 = sim.stats().mass;
+        constexpr int steps = 41;
+        sim.advance(steps);
+        const double drift = std::abs(sim.stats().mass - m0) / m0;
+        // Rounding adds about one ulp of the total a step, as a random walk: the floor is
+        // sqrt(steps) eps, and the bound 10 times that. A stale cell moves it by about 1e-4.
+        const double bound = 10 * std::sqrt(double(steps)) * std::numeric_limits<double>::epsilon();
+        std::printf(
+            "rows with liquid only at x = 0 and x = nx - 1 (%s), %d steps: relative mass "
+            "drift %.3g (bound %.3g)\n",
+            two_buffers ? "two buffers" : "in place", steps, drift, bound);
+        EXPECT_LT(drift, bound);
+    }
+    // In place, a skipped row keeps its values where they are and the balance can hold, so the
+    // two layouts are also held to each other there.
+    SimulationOptions pull_options;
+    pull_options.two_buffers = true;
+    Simulation<double> in_place(scene), pull(scene, pull_options);
+    test::expect_same_run(in_place, pull, "rows with liquid only at their ends");
 }
 
 template <class T>
