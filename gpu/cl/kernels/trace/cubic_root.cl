@@ -19,6 +19,20 @@ float zero_band(const float c[4], float s, float scale) {
     return 16.0f * FLT_EPSILON * (fabs(scale) + h);
 }
 
+// Whether the cubic stays beyond twice its zero band at s_end over all of [0, s_end]: its
+// Bernstein coefficients there, which bound it, share a sign with that margin, so first_root
+// finds no root of any kind. No division, no square root.
+bool clear_of_zero(const float c[4], float s_end, float scale) {
+    if (!(s_end >= 0.0f)) return false;
+    const float a0 = c[0], a1 = c[1] * s_end, a2 = c[2] * s_end * s_end,
+                a3 = c[3] * s_end * s_end * s_end;
+    const float b1 = a0 + a1 / 3.0f, b2 = a0 + (2.0f * a1 + a2) / 3.0f, b3 = a0 + a1 + a2 + a3;
+    const float margin = 2.0f * zero_band(c, s_end, scale);
+    const float lowest = fmin(fmin(a0, b1), fmin(b2, b3));
+    const float highest = fmax(fmax(a0, b1), fmax(b2, b3));
+    return lowest > margin || highest < -margin;
+}
+
 int derivative_roots(const float c[4], float s_end, float roots[2]) {
     const float a = 3.0f * c[3], half_b = c[2], cc = c[1];
     float cand[2];

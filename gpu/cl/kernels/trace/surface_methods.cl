@@ -114,20 +114,24 @@ bool trace_cells(__global const float* v, __global const float2* ranges, float3 
     bool found = false;
     float t;
     int3 found_cell = (int3)(0);
-    Walk block;
+    // One walk over the whole grid goes on through a run of entered blocks (block planes are
+    // dual-cell planes, so it leaves a block at the block walk's t); it restarts only at the
+    // first entered block after a skipped one (dda.h).
+    Walk block, walk;
+    bool restart = true;
     for (walk_init(&block, &blocks, of, df, seg_in, seg_out); !block.done && !found;
          walk_advance(&block)) {
         const int b = block.cell[0] + BX * (block.cell[1] + BY * block.cell[2]);
         const float2 range = ranges[b];
-        if (!(range.x <= ISO && ISO <= range.y)) continue;
-        Lattice cells = grid;
-        for (int a = 0; a < 3; ++a) {
-            cells.lower[a] = -1 + BLOCK * block.cell[a];
-            cells.upper[a] = min(cells.lower[a] + BLOCK, grid.upper[a]);
+        if (!(range.x <= ISO && ISO <= range.y)) {
+            restart = true;
+            continue;
         }
-        Walk walk;
-        for (walk_init(&walk, &cells, of, df, block.t_in, block.t_out); !walk.done;
-             walk_advance(&walk)) {
+        if (restart) {
+            walk_init(&walk, &grid, of, df, block.t_in, seg_out);
+            restart = false;
+        }
+        for (; !walk.done && walk.t_in < block.t_out; walk_advance(&walk)) {
             const int3 c = (int3)(walk.cell[0], walk.cell[1], walk.cell[2]);
             float corners[8];
             dual_corners(v, c, corners);
@@ -146,6 +150,7 @@ bool trace_cells(__global const float* v, __global const float2* ranges, float3 
             for (int n = 0; n < 8; ++n) scale = fmax(scale, fabs(corners[n] - ISO));
             float s;
             const float s_end = walk.t_out - walk.t_in;
+            if (clear_of_zero(f, s_end, scale)) continue;  // most candidates: no root
             const int kind = first_root(f, s_end, tolerance, scale, &s);
             if (kind == ROOT_NONE) continue;
             t = walk.t_in + fmin(s, s_end);

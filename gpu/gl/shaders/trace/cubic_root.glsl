@@ -27,6 +27,21 @@ float zero_band(float c[4], float s, float scale) {
     return band;
 }
 
+// Whether the cubic stays beyond twice its zero band at s_end over all of [0, s_end]: its
+// Bernstein coefficients there, which bound it, share a sign with that margin, so first_root
+// finds no root of any kind. No division, no square root (cubic_root.cl).
+bool clear_of_zero(float c[4], float s_end, float scale) {
+    if (!(s_end >= 0.0f)) return false;
+    precise float a0 = c[0], a1 = c[1] * s_end, a2 = c[2] * s_end * s_end;
+    precise float a3 = c[3] * s_end * s_end * s_end;
+    precise float b1 = a0 + a1 / 3.0f, b2 = a0 + (2.0f * a1 + a2) / 3.0f;
+    precise float b3 = a0 + a1 + a2 + a3;
+    precise float margin = 2.0f * zero_band(c, s_end, scale);
+    float lowest = cl_fmin(cl_fmin(a0, b1), cl_fmin(b2, b3));
+    float highest = cl_fmax(cl_fmax(a0, b1), cl_fmax(b2, b3));
+    return lowest > margin || highest < -margin;
+}
+
 int derivative_roots(float c[4], float s_end, out float roots[2]) {
     precise float a = 3.0f * c[3], half_b = c[2], cc = c[1];
     float cand[2];

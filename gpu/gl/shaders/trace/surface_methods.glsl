@@ -125,21 +125,24 @@ bool trace_cells(vec3 o, vec3 d, float t_min, float t_max, out float t_root,
     bool found = false;
     precise float t;
     ivec3 found_cell = ivec3(0);
-    Walk block;
+    // One walk over the whole grid goes on through a run of entered blocks (block planes are
+    // dual-cell planes, so it leaves a block at the block walk's t); it restarts only at the
+    // first entered block after a skipped one (dda.h).
+    Walk block, walk;
+    bool restart = true;
     for (walk_init(block, blocks, of, df, seg_in, seg_out); block.done == 0 && !found;
          walk_advance(block)) {
         LOOP_TICK;
         vec2 range = RANGE_AT(block.cell[0], block.cell[1], block.cell[2]);
-        if (!(range.x <= ISO && ISO <= range.y)) continue;
-        Lattice cells = grid;
-        for (int a = 0; a < 3; ++a) {
-            LOOP_TICK;
-            cells.lower[a] = -1 + BLOCK * block.cell[a];
-            cells.upper[a] = min(cells.lower[a] + BLOCK, grid.upper[a]);
+        if (!(range.x <= ISO && ISO <= range.y)) {
+            restart = true;
+            continue;
         }
-        Walk walk;
-        for (walk_init(walk, cells, of, df, block.t_in, block.t_out); walk.done == 0;
-             walk_advance(walk)) {
+        if (restart) {
+            walk_init(walk, grid, of, df, block.t_in, seg_out);
+            restart = false;
+        }
+        for (; walk.done == 0 && walk.t_in < block.t_out; walk_advance(walk)) {
             LOOP_TICK;
             ivec3 c = ivec3(walk.cell[0], walk.cell[1], walk.cell[2]);
             float corners[8];
@@ -174,6 +177,7 @@ bool trace_cells(vec3 o, vec3 d, float t_min, float t_max, out float t_root,
             CORNER_SCALE(7);
             float s;
             precise float s_end = walk.t_out - walk.t_in;
+            if (clear_of_zero(f, s_end, scale)) continue;  // most candidates: no root
             int kind = first_root(f, s_end, tolerance, scale, s);
             if (kind == ROOT_NONE) continue;
             t = walk.t_in + cl_fmin(s, s_end);
