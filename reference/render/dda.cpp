@@ -31,15 +31,9 @@ std::optional<RaySegment<T>> clip_to_lattice(const WalkLattice& lattice,
 template <class T>
 void LatticeWalk<T>::start(const WalkLattice& lattice, const Vec3& origin, const Vec3& direction,
                            T t_start, T t_stop) {
-    lattice_ = lattice;
-    origin_ = origin;
-    direction_ = direction;
-    cell_ = step_ = exit_ = glm::ivec3(0);
-    t_next_ = Vec3(std::numeric_limits<T>::infinity());
-    t_in_ = t_out_ = t_stop_ = 0;
-    done_ = true;
     const std::optional<RaySegment<T>> segment =
         clip_to_lattice(lattice, origin, direction, t_start, t_stop);
+    done_ = !segment;  // start_inside sets every other member
     if (!segment) return;
     start_inside(lattice, origin, direction, segment->t_in, segment->t_out);
 }

@@ -70,7 +70,9 @@ std::optional<VolumeHit<T>> LiquidVolumeIntersector<T>::intersect_cells(const Dd
     std::optional<VolumeHit<T>> found;
     const auto visit = [&](const DualCellCrossing<T>& crossing) {
         const std::array<T, 8> corners = volume_.corners(crossing.dual_cell);
-        const bool candidate = value_range(corners).contains(iso_);
+        // Without events the block-skipping walk visits only cells its candidate byte passed.
+        const bool candidate =
+            (!Events::enabled && skip_blocks_) || value_range(corners).contains(iso_);
         if constexpr (Events::enabled) {
             RayEvent cell = walk_event(RayEventKind::dual_cell, crossing.dual_cell);
             cell.t_in = double(crossing.t_in);

@@ -59,6 +59,16 @@ class ImageIoTest : public ::testing::Test {
         return "";
     }
 
+    /// Reading the image fuzz corpus's `name` is refused with an error that names the file and
+    /// holds `reason`.
+    static void expect_corpus_image_refused(const std::string& name, const std::string& reason) {
+        const fs::path file =
+            fs::path(LBMTRACE_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / "image" / name;
+        const std::string message = input_error_message([&] { lbmtrace::read_image(file); });
+        EXPECT_NE(message.find(file.string()), std::string::npos) << message;
+        EXPECT_NE(message.find(reason), std::string::npos) << message;
+    }
+
     fs::path directory_;
 };
 
@@ -184,26 +194,16 @@ TEST_F(ImageIoTest, HeaderClaimingMoreThanTheLargestFrameIsRefusedBeforeAllocati
 // rgba_half_piz.exr) has a data window of 4128773 x 1 pixels, within the pixel count allowed,
 // and OpenEXR's PIZ reader sized its buffers by the width times 32 lines: 8.4 GB under ASan.
 TEST_F(ImageIoTest, ExrWiderThanTheLargestFrameIsRefusedBeforeOpenExrAllocates) {
-    const fs::path wide = fs::path(LBMTRACE_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / "image" /
-                          "image_oom_wide_piz.exr";
-    const std::string message = input_error_message([&] { lbmtrace::read_image(wide); });
-    EXPECT_NE(message.find(wide.string()), std::string::npos) << message;
-    EXPECT_NE(message.find("is 4128773 x 1 pixels; expected at most 16384 a side"),
-              std::string::npos)
-        << message;
+    expect_corpus_image_refused("image_oom_wide_piz.exr",
+                                "is 4128773 x 1 pixels; expected at most 16384 a side");
 }
 
 // Found with the image fuzz target (clean-clone CI of e55982b): this 1830-byte EXR (a mutated
 // rgb_mipmap_tiled.exr) keeps its 64 x 48 data window but claims tiles of 64 x 1441856 pixels.
 // OpenEXR allocated a tile buffer of 1.1 GB and freeing it under ASan ran past the 10 s limit.
 TEST_F(ImageIoTest, ExrTilesLargerThanTheLargestFrameAreRefusedBeforeOpenExrAllocates) {
-    const fs::path tall = fs::path(LBMTRACE_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / "image" /
-                          "image_timeout_tall_tiles.exr";
-    const std::string message = input_error_message([&] { lbmtrace::read_image(tall); });
-    EXPECT_NE(message.find(tall.string()), std::string::npos) << message;
-    EXPECT_NE(message.find("tiles are 64 x 1441856 pixels; expected at most 16384 a side"),
-              std::string::npos)
-        << message;
+    expect_corpus_image_refused("image_timeout_tall_tiles.exr",
+                                "tiles are 64 x 1441856 pixels; expected at most 16384 a side");
 }
 
 // Found with the image fuzz target (clean-clone CI): the tEXt chunk of this 361-byte PNG
