@@ -5,6 +5,7 @@
 #include <fstream>
 #include <limits>
 #include <mutex>
+#include <new>
 #include <set>
 #include <stdexcept>
 #include <system_error>
@@ -463,8 +464,24 @@ std::string read_in_child(const fs::path& path,
     const std::uintmax_t bytes = fs::file_size(path, size_error);
     const auto limit = default_child_time_limit +
                        std::chrono::milliseconds(size_error ? 0 : bytes / (20 << 20) * 1000);
+    // A corrupt size can make OpenVDB ask for more memory than there is, or for an impossible
+    // container: in the child that is this file's fault, refused as its other corruptions are
+    // (exit 2), not an internal error.
+    const auto guarded = [&](ChildOutput& out, ChildStage& stage) {
+        try {
+            read(out, stage);
+        } catch (const std::bad_alloc&) {
+            input_error(path,
+                        "cannot be read: the OpenVDB reader ran out of memory on it; the "
+                        "file is corrupt");
+        } catch (const std::length_error& e) {
+            input_error(path, fmt::format("cannot be read: the OpenVDB reader asked for an "
+                                          "impossible size ({}); the file is corrupt",
+                                          e.what()));
+        }
+    };
     try {
-        return run_in_child_process(read, limit);
+        return run_in_child_process(guarded, limit);
     } catch (const ChildProcessDied& e) {
         input_error(path, fmt::format("{} cannot be read: the OpenVDB reader {}; the file is "
                                       "corrupt",
