@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 #include <tbb/blocked_range.h>
@@ -11,7 +12,6 @@
 #include "common/cell_flags.h"
 #include "common/periodic_ghosts.h"
 #include "reference/lbm/gas_exchange.h"
-#include "reference/lbm/initial_state.h"
 
 namespace lbmtrace::lbm {
 
@@ -117,18 +117,24 @@ bool really_empties(const LatticeState<T>& state, int x, int y, int z) {
 
 /// Liquid that the gas cell (x, y, z) receives in this step from its interface neighbours with
 /// no fluid neighbour (gas_outflow): each sender's share, computed as the sender computed it
-/// in the streaming sweep from its post-collision state of the step before (buffer `previous`).
+/// in the interface pass from its post-collision state of the step before (kept in
+/// state.droplet_cells, droplet_f).
 template <class T>
-T liquid_from_droplets(const LatticeState<T>& state, const CollisionParams<T>& p, int previous,
-                       bool forced, int x, int y, int z) {
+T liquid_from_droplets(const LatticeState<T>& state, const CollisionParams<T>& p, bool forced,
+                       int x, int y, int z) {
     T received = 0;
     for (int i = 1; i < d3q19::q; ++i) {
         // The sender at cell + e_i sees this cell as its neighbour cell - e_i: direction i.
         const std::int64_t sender = wrapped_neighbour(state, x, y, z, i);
         if (type_of(state.flags[sender]) != cell_interface || has_fluid_neighbour(state, sender))
             continue;
+        const auto at =
+            std::lower_bound(state.droplet_cells.begin(), state.droplet_cells.end(), sender);
+        if (at == state.droplet_cells.end() || *at != sender)
+            throw std::logic_error("liquid_from_droplets: a sender the interface pass missed");
         PostCollision<T> post;
-        read_post_collision(state, previous, p, sender, forced, post);
+        post_collision_from(state.droplet_f.data() + (at - state.droplet_cells.begin()) * d3q19::q,
+                            p, forced, post);
         const T rebuilt = rebuilt_from_gas(post, i, gas_density(state, sender - state.offset(i)));
         received += gas_outflow(post, i, rebuilt, state.fill[sender], p.gas_outflow_threshold);
     }
@@ -142,11 +148,10 @@ T liquid_from_droplets(const LatticeState<T>& state, const CollisionParams<T>& p
 /// interface, keeping its mass.
 template <class T>
 void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p, bool forced) {
-    const int buffer = state.current, previous = 1 - state.current;
     const T shift = forced ? T(0.5) : T(0);
-    const auto cell_moments = [&](std::int64_t cell, T& rho, T& jx, T& jy, T& jz) {
+    const auto cell_moments = [&](const std::array<int, 3>& c, T& rho, T& jx, T& jy, T& jz) {
         T f[19];
-        for (int j = 0; j < d3q19::q; ++j) f[j] = state.f(buffer, j)[cell];
+        for (int j = 0; j < d3q19::q; ++j) f[j] = post_collision_f(state, j, c[0], c[1], c[2]);
         moments(f, rho, jx, jy, jz);
     };
     for_active_cells(state, [&](int x, int y, int z, std::int64_t cell) {
@@ -161,7 +166,7 @@ void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p, bool for
             return;
         }
         const T received =
-            type == cell_gas ? liquid_from_droplets(state, p, previous, forced, x, y, z) : T(0);
+            type == cell_gas ? liquid_from_droplets(state, p, forced, x, y, z) : T(0);
         if (mark == convert_to_fluid) {
             set_type(cell_fluid);
             state.excess[cell] += state.mass[cell] - state.rho[cell];
@@ -175,11 +180,11 @@ void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p, bool for
             T rho_sum = 0, ux = 0, uy = 0, uz = 0;
             int count = 0;
             for (int i = 1; i < d3q19::q; ++i) {
-                const std::int64_t n = wrapped_neighbour(state, x, y, z, i);
-                const std::uint8_t nt = type_of(state.flags[n]);
+                const auto c = neighbour_coords(state, x, y, z, i);
+                const std::uint8_t nt = type_of(state.flags[state.shape.index(c[0], c[1], c[2])]);
                 if (nt != cell_fluid && nt != cell_interface) continue;
                 T rho, jx, jy, jz;
-                cell_moments(n, rho, jx, jy, jz);
+                cell_moments(c, rho, jx, jy, jz);
                 rho_sum += rho;
                 ux += jx / rho - shift * p.gx;
                 uy += jy / rho - shift * p.gy;
@@ -188,8 +193,11 @@ void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p, bool for
             }
             const T inv = T(1) / T(count);
             const T rho = rho_sum * inv;
-            set_equilibrium(state, buffer, cell, rho, ux * inv + shift * p.gx,
-                            uy * inv + shift * p.gy, uz * inv + shift * p.gz);
+            const T eq_ux = ux * inv + shift * p.gx, eq_uy = uy * inv + shift * p.gy,
+                    eq_uz = uz * inv + shift * p.gz;
+            for (int j = 0; j < d3q19::q; ++j)
+                set_post_collision_f(state, j, x, y, z,
+                                     equilibrium_deviation(j, rho, eq_ux, eq_uy, eq_uz));
             state.mass[cell] = received;
             state.rho[cell] = rho;
             set_type(cell_interface);
@@ -202,7 +210,7 @@ void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p, bool for
             }
             if (next_to_new_gas) {
                 T rho, jx, jy, jz;
-                cell_moments(cell, rho, jx, jy, jz);
+                cell_moments({x, y, z}, rho, jx, jy, jz);
                 state.mass[cell] = rho;
                 state.rho[cell] = rho;
                 set_type(cell_interface);

@@ -53,4 +53,30 @@ inline std::int64_t wrapped_neighbour(const LatticeState<T>& state, int x, int y
     return state.shape.index(c[0], c[1], c[2]);
 }
 
+/// Where the post-collision f_i of cell (x, y, z) lies between a streaming sweep and the next:
+/// slot i of the cell in the current buffer, or, in place after the first sweep of a pair
+/// (state.streamed), slot opp(i) of the neighbour along e_i (stream_collide.h), wrapped across
+/// periodic faces. There the periodic fold has left the same value in the ghost slot too.
+template <class T>
+inline std::int64_t post_collision_slot(const LatticeState<T>& state, int i, int x, int y, int z) {
+    if (!state.streamed) return i * state.cells() + state.shape.index(x, y, z);
+    return d3q19::opposite[i] * state.cells() + wrapped_neighbour(state, x, y, z, i);
+}
+
+template <class T>
+inline T post_collision_f(const LatticeState<T>& state, int i, int x, int y, int z) {
+    return state.distributions[state.current][std::size_t(post_collision_slot(state, i, x, y, z))];
+}
+
+/// Sets the post-collision f_i of cell (x, y, z); streamed, in the ghost slot as well, where the
+/// next interface pass reads it (stream_collide.cpp).
+template <class T>
+inline void set_post_collision_f(LatticeState<T>& state, int i, int x, int y, int z, T value) {
+    auto& f = state.distributions[state.current];
+    f[std::size_t(post_collision_slot(state, i, x, y, z))] = value;
+    if (state.streamed)
+        f[std::size_t(d3q19::opposite[i] * state.cells() + state.shape.index(x, y, z) +
+                      state.offset(i))] = value;
+}
+
 }  // namespace lbmtrace::lbm

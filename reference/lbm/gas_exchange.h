@@ -12,7 +12,7 @@
 
 namespace lbmtrace::lbm {
 
-/// One liquid cell's post-collision distributions (buffer `buffer`) and physical velocity
+/// One liquid cell's post-collision distributions and physical velocity
 /// u = j / rho - g / 2 (Guo; every liquid cell is forced where the scene has gravity).
 template <class T>
 struct PostCollision {
@@ -20,12 +20,11 @@ struct PostCollision {
     T ux, uy, uz;
 };
 
+/// The same from the 19 values themselves.
 template <class T>
-[[gnu::always_inline]] inline void read_post_collision(const LatticeState<T>& state, int buffer,
-                                                       const CollisionParams<T>& p,
-                                                       std::int64_t cell, bool forced,
-                                                       PostCollision<T>& post) {
-    for (int i = 0; i < d3q19::q; ++i) post.f[i] = state.f(buffer, i)[cell];
+[[gnu::always_inline]] inline void post_collision_from(const T* f, const CollisionParams<T>& p,
+                                                       bool forced, PostCollision<T>& post) {
+    for (int i = 0; i < d3q19::q; ++i) post.f[i] = f[i];
     T rho, jx, jy, jz;
     moments(post.f, rho, jx, jy, jz);
     const T shift = forced ? T(0.5) : T(0);

@@ -36,7 +36,7 @@ DomainFacts initialise(LatticeState<T>& state, const Scene& scene, bool full_pip
     for (std::int64_t cell = 0; cell < cells; ++cell) density[cell] = T(init.density[cell]);
 
     // Distributions: equilibrium at rest (post-collision momentum rho g / 2, Guo).
-    state.in_place = !init.free_surface() && !two_buffers;
+    state.in_place = !two_buffers;
     state.streamed = false;
     state.distributions[0].assign(std::size_t(cells) * d3q19::q, T(0));
     if (state.in_place)

@@ -8,9 +8,9 @@
 namespace lbmtrace::lbm {
 
 /// Fills `state` from the scene and says whether the domain holds gas and liquid. The
-/// free-surface fields are allocated when it holds both. Without them the distributions are
-/// one buffer streamed in place (LatticeState::in_place) unless `two_buffers` asks for pull
-/// streaming's two.
+/// free-surface fields are allocated when it holds both. The distributions are one buffer
+/// streamed in place (LatticeState::in_place) unless `two_buffers` asks for pull streaming's
+/// two.
 template <class T>
 DomainFacts initialise(LatticeState<T>& state, const Scene& scene, bool full_pipeline = false,
                        bool two_buffers = false);

@@ -22,7 +22,7 @@ struct LatticeState {
     std::vector<T> distributions[2];  ///< 19 direction-major blocks of storage_cells values
     int current = 0;                  ///< buffer holding the post-collision state of this step
     /// One buffer, streamed in place (the AA pattern: stream_collide.h); distributions[1] stays
-    /// empty and `current` 0. Only without free surface.
+    /// empty and `current` 0.
     bool in_place = false;
     /// In place, between two sweeps of a pair: the buffer holds each direction already streamed
     /// (slot opp(i) of cell x + e_i holds the post-collision f_i of x), not the canonical
@@ -42,6 +42,12 @@ struct LatticeState {
     /// Per (y, z) row, index y + ny z: rows that hold interface cells or held excess mass, and
     /// their neighbour rows; the conversion sweeps visit only these.
     std::vector<std::uint8_t> active_rows;
+    /// Interface cells with no fluid neighbour in the last streaming sweep, in index order, and
+    /// their post-collision distributions from before it (19 each, droplet_f): what the gas
+    /// cells they hand liquid to need in the conversion sweep, after the sweep has overwritten
+    /// them in place (stream_collide.cpp). Few cells, so not counted in cell_bytes().
+    std::vector<std::int64_t> droplet_cells;
+    std::vector<T> droplet_f;
 
     // Gas regions (connected gas cells), labelled at the start and, with the bubble pressure
     // model, after every step. Each region is an ideal gas: rho_G = amount / volume.

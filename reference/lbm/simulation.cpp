@@ -65,7 +65,6 @@ Simulation<T>::Simulation(const Scene& scene, const SimulationOptions& options)
 template <class T>
 void Simulation<T>::advance(int steps) {
     for (int i = 0; i < steps; ++i) sweep_step();
-    settle_in_place(state_);
 }
 
 template <class T>
@@ -165,6 +164,7 @@ std::string Simulation<T>::describe_implausible() const {
 
 template <class T>
 SimulationStats Simulation<T>::stats() const {
+    settle();
     const GridShape& s = state_.shape;
     struct Row {
         double mass = 0, max_u2 = 0;
@@ -210,6 +210,7 @@ SimulationStats Simulation<T>::stats() const {
 
 template <class T>
 Snapshot Simulation<T>::snapshot() const {
+    settle();
     const GridShape& s = state_.shape;
     Snapshot snap;
     snap.nx = s.nx, snap.ny = s.ny, snap.nz = s.nz;
@@ -248,11 +249,13 @@ std::uint8_t Simulation<T>::cell_type(int x, int y, int z) const {
 
 template <class T>
 double Simulation<T>::density(int x, int y, int z) const {
+    settle();
     return cell_moments(state_, params_, state_.shape.index(x, y, z)).rho;
 }
 
 template <class T>
 glm::dvec3 Simulation<T>::velocity(int x, int y, int z) const {
+    settle();
     return cell_moments(state_, params_, state_.shape.index(x, y, z)).u;
 }
 
@@ -274,11 +277,13 @@ double Simulation<T>::mass(int x, int y, int z) const {
 
 template <class T>
 double Simulation<T>::distribution(int i, int x, int y, int z) const {
+    settle();
     return double(state_.f(state_.current, i)[state_.shape.index(x, y, z)]);
 }
 
 template <class T>
 void Simulation<T>::set_distribution(int i, int x, int y, int z, double value) {
+    settle();
     state_.f(state_.current, i)[state_.shape.index(x, y, z)] = T(value);
 }
 

@@ -14,6 +14,7 @@
 #include "common/vdb_io.h"
 #include "reference/lbm/collision.h"
 #include "reference/lbm/lattice_state.h"
+#include "reference/lbm/stream_collide.h"
 
 namespace lbmtrace {
 class CheckpointSections;
@@ -28,8 +29,11 @@ class Simulation {
 
     /// One time step; throws InstabilityError naming the step, the cell and the values.
     void step() { advance(1); }
-    /// `steps` time steps. In place they run as pairs of sweeps, and an odd count ends with
-    /// settle_in_place, so the state read afterwards is always the post-collision one.
+    /// `steps` time steps. In place they run as pairs of sweeps; after an odd number the state
+    /// is left streamed, and every reader below settles it first (settle_in_place), so what
+    /// they read is always the post-collision state, and a run stepped one step at a time
+    /// settles only where it is read. So the readers are not safe to call from two threads at
+    /// once.
     void advance(int steps);
     /// Whether the distributions are one buffer streamed in place (SimulationOptions::two_buffers).
     bool in_place() const { return state_.in_place; }
@@ -60,7 +64,10 @@ class Simulation {
     double mass(int x, int y, int z) const;
     double distribution(int i, int x, int y, int z) const;
     void set_distribution(int i, int x, int y, int z, double value);
-    const LatticeState<T>& state() const { return state_; }
+    const LatticeState<T>& state() const {
+        settle();
+        return state_;
+    }
 
     /// Everything that evolves (the distribution buffers, flags, free-surface fields, bubbles,
     /// the step and the counters) as checkpoint sections; restore_state puts it back into a
@@ -70,15 +77,17 @@ class Simulation {
     void restore_state(const CheckpointSections& in);
 
   private:
-    /// One time step's sweeps; in place, the state may be left streamed (advance settles it).
+    /// One time step's sweeps; in place, the state may be left streamed.
     void sweep_step();
+    /// Settles an in-place state left streamed; what it represents does not change.
+    void settle() const { settle_in_place(state_); }
     [[noreturn]] void report_instability() const;
     /// The first liquid cell outside the plausible range, as a message naming step and values.
     std::string describe_implausible() const;
 
     Scene scene_;
     SimulationOptions options_;
-    LatticeState<T> state_;
+    mutable LatticeState<T> state_;  ///< mutable: readers settle it (advance)
     CollisionParams<T> params_;
     SimulationPlan plan_;
     bool has_liquid_ = false;

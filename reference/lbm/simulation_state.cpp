@@ -41,6 +41,7 @@ void for_each_field(State& s, Visit&& visit) {
 
 template <class T>
 void Simulation<T>::save_state(CheckpointSections& out) const {
+    settle();
     for_each_field(state_, [&](const char* name, const auto& field, bool) {
         out.put_vector(std::string("lattice.") + name, field);
     });
@@ -62,7 +63,12 @@ void Simulation<T>::restore_state(const CheckpointSections& in) {
     if (current != 0 && current != 1)
         throw InputError(fmt::format("checkpoint {}: lattice.current is {}, expected 0 or 1",
                                      in.source, current));
+    if (state_.in_place && current != 0)
+        throw InputError(fmt::format(
+            "checkpoint {}: lattice.current is {}, expected 0 (one buffer, streamed in place)",
+            in.source, current));
     state_.current = current;
+    state_.streamed = false;  // save_state settles
     step_ = in.get_value<std::int64_t>("simulation.step");
     clamped_ = in.get_value<std::int64_t>("simulation.clamped");
     implausible_steps_ = in.get_value<std::int64_t>("simulation.implausible_steps");

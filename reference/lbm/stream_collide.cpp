@@ -1,10 +1,12 @@
 #include "reference/lbm/stream_collide.h"
 
 #include <algorithm>
-#include <stdexcept>
+#include <array>
+#include <utility>
 #include <vector>
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include "common/cell_flags.h"
@@ -33,8 +35,8 @@ template <class T>
 /// Bulk fluid cells away from walls and interface: pure pull streaming and collision,
 /// branch-free so that it vectorises along x.
 template <class T, CollisionModel model, bool with_force>
-[[gnu::noinline]] void stream_collide_run(const T* const (&src)[19], T* const (&dst)[19], int x0,
-                                          int x1, const CollisionParams<T>& p, unsigned& bad,
+[[gnu::noinline]] void stream_collide_run(T* const (&src)[19], T* const (&dst)[19], int x0, int x1,
+                                          const CollisionParams<T>& p, unsigned& bad,
                                           std::int64_t& clamped) {
     unsigned row_bad = 0, row_clamped = 0;
 #pragma GCC ivdep
@@ -73,9 +75,12 @@ enum class Layout { pull, in_place_first, in_place_second };
 ///   second: in A_opp(i)[x], out A_i[x - e_i], dst A_i[x].
 /// After the first sweep A_opp(i)[x + e_i] holds f*_i of x: the second's in is what streamed
 /// in along e_i, its out the cell's own f*_opp(i) sent to a wall (it sits in the wall's slot).
+/// Before the sweep, in and out hold the previous step's post-collision values: in[i][x] is f*_i
+/// of x - e_i, out[i][x] f*_opp(i) of x, in every layout. An `in` slot that streams from a gas
+/// cell belongs to x alone, so the interface pass may put the rebuilt value there.
 template <class T>
 struct Rows {
-    const T* in[19];
+    T* in[19];
     const T* out[19];
     T* dst[19];
 };
@@ -108,104 +113,116 @@ Rows<T> row_addresses(LatticeState<T>& state, Layout layout, std::int64_t base) 
     return r;
 }
 
-/// Sweep 1: pull the distributions that stream into `cell`; walls bounce back (halfway, with
-/// the moving-wall term 6 w_i rho_0 e_i.u_w). For interface cells, also the mass exchange
-/// dm_i = s_i (f_in - f_out), s = 1 against fluid, the upwind fill against interface, 0
-/// against walls (gas: see reconstruct_from_gas). Returns a bit mask of the directions that
-/// arrive from gas.
-/// Without free surface (no gas in the domain) the gas and interface work is compiled out.
-/// `in[i][x]` is the value that streams in along e_i, `out[i][x]` the cell's own post-collision
-/// f_opp(i), which a wall sends back (Rows).
-template <class T, bool free_surface>
-[[gnu::always_inline]] inline std::uint32_t stream_and_exchange_mass(
-    const LatticeState<T>& state, const T* const (&in)[19], const T* const (&out_of)[19], int x,
-    std::int64_t cell, T (&f)[19], T& dm, bool interface, bool& fluid_neighbour) {
-    std::uint32_t from_gas = 0;
-    f[0] = in[0][x];
-    for (int i = 1; i < d3q19::q; ++i) {
-        const std::int64_t n = cell - state.offset(i);
-        const std::uint8_t type = state.flags[n] & cell_type_mask;
-        const T out = out_of[i][x];
-        if (type == cell_wall) {
-            T back = out;
-            if (const int face = state.wall_face[n]) {
-                const auto& u = state.wall_velocity[face - 1];
-                const auto& e = d3q19::e[i];
-                back += T(6 * d3q19::w[i]) * (T(e[0]) * u[0] + T(e[1]) * u[1] + T(e[2]) * u[2]);
-            }
-            f[i] = back;
-            continue;
-        }
-        if constexpr (!free_surface) {
-            f[i] = in[i][x];
-            continue;
-        }
-        if (type == cell_gas) {
-            from_gas |= 1u << i;
-            continue;
-        }
-        fluid_neighbour |= type == cell_fluid;
-        f[i] = in[i][x];
-        if (interface) {
-            // s = 1 against fluid; against interface the fill of the cell the net flow leaves
-            // (donor-cell upwinding, the same s on both sides of the link).
-            const T flow = f[i] - out;
-            const T s = type == cell_fluid ? T(1) : flow > 0 ? state.fill[n] : state.fill[cell];
-            dm += s * flow;
-        }
-    }
-    return from_gas;
-}
-
-/// Sweep 2: distributions arriving from gas are rebuilt from the gas pressure, rho_G the
-/// density of the gas the distribution comes from (1, or its bubble's). A cell with no fluid
-/// neighbour also hands liquid to the gas cells it flows into (gas_outflow).
+/// Sweeps 1-2 of the interface cells, run over them before the streaming sweep while the
+/// buffer still holds the previous step's post-collision state (Rows): the mass exchange
+/// dm_i = s_i (f_in - f_out), s = 1 against fluid, the upwind fill against interface, 0 against
+/// walls; each distribution arriving from gas rebuilt from the gas pressure (rho_G the density
+/// of the gas it comes from: 1, or its bubble's) and written into the slot the sweep streams it
+/// in from; a cell with no fluid neighbour also hands liquid to the gas cells it flows into
+/// (gas_outflow), and is kept in state.droplet_cells with its post-collision values for the
+/// receivers (free_surface.cpp). Each cell writes only its own mass and slots, so rows run in
+/// parallel; the arithmetic and its order are those of the cell's own update, so the result
+/// does not depend on the layout or the thread count.
 template <class T>
-inline void reconstruct_from_gas(const LatticeState<T>& state, const CollisionParams<T>& p,
-                                 std::int64_t cell, std::uint32_t from_gas, bool forced,
-                                 bool fluid_neighbour, T (&f)[19], T& dm) {
-    if (!from_gas) return;
-    PostCollision<T> post;
-    read_post_collision(state, state.current, p, cell, forced, post);
-    const T fill = state.fill[cell];
-    for (int i = 1; i < d3q19::q; ++i) {
-        if (!(from_gas & (1u << i))) continue;
-        const T rebuilt = rebuilt_from_gas(post, i, gas_density(state, cell - state.offset(i)));
-        f[i] = rebuilt;
-        if (!fluid_neighbour) dm -= gas_outflow(post, i, rebuilt, fill, p.gas_outflow_threshold);
+void exchange_interface_mass(LatticeState<T>& state, const CollisionParams<T>& p, Layout layout,
+                             bool forced) {
+    const GridShape& s = state.shape;
+    const int rows = s.ny * s.nz;
+    using Droplet = std::pair<std::int64_t, std::array<T, 19>>;
+    tbb::enumerable_thread_specific<std::vector<Droplet>> found;
+    tbb::parallel_for(tbb::blocked_range<int>(0, rows, 8), [&](const tbb::blocked_range<int>& r) {
+        for (int row = r.begin(); row != r.end(); ++row) {
+            if (!state.active_rows[row]) continue;
+            const int y = row % s.ny, z = row / s.ny;
+            const std::int64_t base = s.index(0, y, z);
+            const Rows<T> rows_at = row_addresses(state, layout, base);
+            for (int x = 0; x < s.nx; ++x) {
+                const std::int64_t cell = base + x;
+                if ((state.flags[cell] & cell_type_mask) != cell_interface) continue;
+                std::uint32_t from_gas = 0;
+                bool fluid_neighbour = false;
+                T dm = 0;
+                for (int i = 1; i < d3q19::q; ++i) {
+                    const std::int64_t n = cell - state.offset(i);
+                    const std::uint8_t type = state.flags[n] & cell_type_mask;
+                    if (type == cell_wall) continue;
+                    if (type == cell_gas) {
+                        from_gas |= 1u << i;
+                        continue;
+                    }
+                    fluid_neighbour |= type == cell_fluid;
+                    // Against interface, the fill of the cell the net flow leaves (donor-cell
+                    // upwinding, the same s on both sides of the link).
+                    const T flow = rows_at.in[i][x] - rows_at.out[i][x];
+                    const T s_i = type == cell_fluid ? T(1)
+                                  : flow > 0         ? state.fill[n]
+                                                     : state.fill[cell];
+                    dm += s_i * flow;
+                }
+                if (from_gas || !fluid_neighbour) {
+                    std::array<T, 19> f;
+                    for (int j = 0; j < d3q19::q; ++j) f[j] = rows_at.out[d3q19::opposite[j]][x];
+                    PostCollision<T> post;
+                    post_collision_from(f.data(), p, forced, post);
+                    const T fill = state.fill[cell];
+                    for (int i = 1; i < d3q19::q; ++i) {
+                        if (!(from_gas & (1u << i))) continue;
+                        const T rebuilt =
+                            rebuilt_from_gas(post, i, gas_density(state, cell - state.offset(i)));
+                        rows_at.in[i][x] = rebuilt;
+                        if (!fluid_neighbour)
+                            dm -= gas_outflow(post, i, rebuilt, fill, p.gas_outflow_threshold);
+                    }
+                    if (!fluid_neighbour) found.local().emplace_back(cell, f);
+                }
+                state.mass[cell] += dm;
+            }
+        }
+    });
+    std::vector<Droplet> droplets;
+    for (const auto& part : found) droplets.insert(droplets.end(), part.begin(), part.end());
+    std::sort(droplets.begin(), droplets.end(),
+              [](const Droplet& a, const Droplet& b) { return a.first < b.first; });
+    state.droplet_cells.resize(droplets.size());
+    state.droplet_f.resize(droplets.size() * d3q19::q);
+    for (std::size_t k = 0; k < droplets.size(); ++k) {
+        state.droplet_cells[k] = droplets[k].first;
+        std::copy(droplets[k].second.begin(), droplets[k].second.end(),
+                  state.droplet_f.begin() + std::ptrdiff_t(k * d3q19::q));
     }
 }
 
-/// Any cell next to a wall, and interface cells: the general path of sweeps 1-3. Without free
-/// surface every liquid cell is a fluid cell and nothing streams in from gas.
+/// Any cell next to a wall, and interface cells: pull what streams in (interface cells find the
+/// values from gas already rebuilt in their slots, exchange_interface_mass); walls bounce back
+/// (halfway, with the moving-wall term 6 w_i rho_0 e_i.u_w); collide (every liquid cell feels
+/// the body force, droplets and films included). Interface cells keep their density.
 template <class T, CollisionModel model, bool with_force, bool free_surface>
 inline void stream_collide_cell(LatticeState<T>& state, const CollisionParams<T>& p,
                                 const Rows<T>& rows, int x, std::int64_t cell, unsigned& bad,
                                 std::int64_t& clamped) {
     const std::uint8_t type = state.flags[cell] & cell_type_mask;
     if (type != cell_fluid && (!free_surface || type != cell_interface)) return;
-    const bool interface = free_surface && type == cell_interface;
     T f[19];
-    T dm = 0;
-    bool fluid_neighbour = false;
-    const std::uint32_t from_gas = stream_and_exchange_mass<T, free_surface>(
-        state, rows.in, rows.out, x, cell, f, dm, interface, fluid_neighbour);
-    if constexpr (free_surface) {
-        if (interface)
-            reconstruct_from_gas(state, p, cell, from_gas, with_force, fluid_neighbour, f, dm);
-    } else {
-        (void)from_gas;
+    f[0] = rows.in[0][x];
+    for (int i = 1; i < d3q19::q; ++i) {
+        const std::int64_t n = cell - state.offset(i);
+        if ((state.flags[n] & cell_type_mask) != cell_wall) {
+            f[i] = rows.in[i][x];
+            continue;
+        }
+        T back = rows.out[i][x];
+        if (const int face = state.wall_face[n]) {
+            const auto& u = state.wall_velocity[face - 1];
+            const auto& e = d3q19::e[i];
+            back += T(6 * d3q19::w[i]) * (T(e[0]) * u[0] + T(e[1]) * u[1] + T(e[2]) * u[2]);
+        }
+        f[i] = back;
     }
-    // Sweep 3: every liquid cell feels the body force, droplets and films included.
     CollisionResult<T> r;
     collide<T, model, with_force>(f, p, r);
     for (int i = 0; i < d3q19::q; ++i) rows.dst[i][x] = f[i];
-    if constexpr (free_surface) {
-        if (interface) {
-            state.mass[cell] += dm;
-            state.rho[cell] = r.rho;
-        }
-    }
+    if constexpr (free_surface)
+        if (type == cell_interface) state.rho[cell] = r.rho;
     bad |= unsigned(!(r.rho > T(0))) | unsigned(!(r.u2 <= sound_speed_squared<T>));
     bad |= implausible_bit(r, p);
     clamped += r.clamped;
@@ -213,7 +230,6 @@ inline void stream_collide_cell(LatticeState<T>& state, const CollisionParams<T>
 
 template <class T, CollisionModel model, bool with_force, bool free_surface, Layout layout>
 SweepReport sweep(LatticeState<T>& state, const CollisionParams<T>& p) {
-    static_assert(layout == Layout::pull || !free_surface, "in place only without free surface");
     const GridShape& s = state.shape;
     const int rows = s.ny * s.nz;
     std::vector<unsigned> row_bad(rows, 0);
@@ -276,20 +292,35 @@ SweepReport sweep(LatticeState<T>& state, const CollisionParams<T>& p) {
 }
 
 template <class T, CollisionModel model, Layout layout>
-SweepReport plain_sweep(LatticeState<T>& state, const CollisionParams<T>& p, bool with_force) {
-    return with_force ? sweep<T, model, true, false, layout>(state, p)
-                      : sweep<T, model, false, false, layout>(state, p);
+SweepReport sweep_in(LatticeState<T>& state, const CollisionParams<T>& p, bool with_force,
+                     bool free_surface) {
+    if (!free_surface)
+        return with_force ? sweep<T, model, true, false, layout>(state, p)
+                          : sweep<T, model, false, false, layout>(state, p);
+    exchange_interface_mass(state, p, layout, with_force);
+    return with_force ? sweep<T, model, true, true, layout>(state, p)
+                      : sweep<T, model, false, true, layout>(state, p);
+}
+
+/// The layout of this sweep.
+template <class T>
+Layout layout_of(const LatticeState<T>& state) {
+    if (!state.in_place) return Layout::pull;
+    return state.streamed ? Layout::in_place_second : Layout::in_place_first;
 }
 
 template <class T, CollisionModel model>
 SweepReport sweep_with(LatticeState<T>& state, const CollisionParams<T>& p, bool with_force,
                        bool free_surface) {
-    if (free_surface)
-        return with_force ? sweep<T, model, true, true, Layout::pull>(state, p)
-                          : sweep<T, model, false, true, Layout::pull>(state, p);
-    if (!state.in_place) return plain_sweep<T, model, Layout::pull>(state, p, with_force);
-    if (state.streamed) return plain_sweep<T, model, Layout::in_place_second>(state, p, with_force);
-    return plain_sweep<T, model, Layout::in_place_first>(state, p, with_force);
+    switch (layout_of(state)) {
+        case Layout::pull:
+            return sweep_in<T, model, Layout::pull>(state, p, with_force, free_surface);
+        case Layout::in_place_first:
+            return sweep_in<T, model, Layout::in_place_first>(state, p, with_force, free_surface);
+        case Layout::in_place_second:
+            break;
+    }
+    return sweep_in<T, model, Layout::in_place_second>(state, p, with_force, free_surface);
 }
 
 }  // namespace
@@ -297,8 +328,6 @@ SweepReport sweep_with(LatticeState<T>& state, const CollisionParams<T>& p, bool
 template <class T>
 SweepReport stream_collide(LatticeState<T>& state, const CollisionParams<T>& params,
                            CollisionModel model, const SweepStages& stages) {
-    if (state.in_place && stages.free_surface)
-        throw std::logic_error("stream_collide: in-place streaming without free surface only");
     // Periodic faces: refresh the ghost copies of exactly the directions pulled across them.
     // The second in-place sweep pulls nothing from neighbours.
     const bool first_in_place = state.in_place && !state.streamed;

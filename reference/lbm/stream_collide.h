@@ -27,16 +27,19 @@ struct SweepStages {
 /// Streams state.current into the other buffer and collides there; flips state.current.
 /// Gas and wall cells are skipped; interface cells also update their mass and density. Without
 /// stages.free_surface the domain must hold no gas: the sweep is instantiated without the gas
-/// and interface branches (not a branch per cell).
+/// and interface branches (not a branch per cell). With it, a pass over the interface cells
+/// comes first: their mass exchange and the values streaming in from gas, computed from the
+/// previous step's post-collision state before the sweep overwrites it.
 ///
-/// With state.in_place (no free surface only) the one buffer is updated in place, two sweeps
-/// to a pair (Bailey et al.'s AA pattern). The first pulls each f_i from x - e_i as the
-/// two-buffer sweep does, collides, and writes f*_i where the second will read it, slot
-/// opp(i) of x + e_i (the slots x read: no two cells touch the same value, so rows run in
-/// parallel); it leaves state.streamed set. The second reads and writes its own cell only. Each
-/// cell sees the same 19 values in the same order as in the two-buffer sweep, so the results are
-/// bitwise those of pull streaming; the buffer is read and written once a sweep, with no line
-/// written that was not read first (no write-allocate traffic) and half the memory.
+/// With state.in_place the one buffer is updated in place, two sweeps to a pair (Bailey et al.'s
+/// AA pattern). The first pulls each f_i from x - e_i as the two-buffer sweep does, collides,
+/// and writes f*_i where the second will read it, slot opp(i) of x + e_i (the slots x read: no
+/// two cells touch the same value, so rows run in parallel); it leaves state.streamed set. The
+/// second reads and writes its own cell only. Each cell sees the same 19 values in the same
+/// order as in the two-buffer sweep, so the results are bitwise those of pull streaming; the
+/// buffer is read and written once a sweep, with no line written that was not read first (no
+/// write-allocate traffic) and half the memory. Between the two, a cell's post-collision values
+/// lie in its neighbours' slots (post_collision_slot in free_surface.h).
 template <class T>
 SweepReport stream_collide(LatticeState<T>& state, const CollisionParams<T>& params,
                            CollisionModel model, const SweepStages& stages);

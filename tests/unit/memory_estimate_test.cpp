@@ -63,11 +63,11 @@ TEST(MemoryEstimate, A1200CubeIsHundredsOfGigabytes) {
     add_lattice(estimate, scene, 8);
     add_snapshot(estimate, scene);
     std::printf("  %s = %s\n", estimate.describe().c_str(), memory_text(estimate.total()).c_str());
-    EXPECT_EQ(lattice_bytes_per_cell(8), 356);
-    EXPECT_EQ(lattice_bytes_per_cell(4), 184);
-    EXPECT_EQ(estimate.lattice, std::int64_t(1202) * 1202 * 1202 * 356);
-    EXPECT_EQ(memory_text(estimate.lattice), "575.8 GiB");
-    EXPECT_NE(estimate.describe().find("1202 x 1202 x 1202 storage cells x 356 bytes, double"),
+    EXPECT_EQ(lattice_bytes_per_cell(8), 204);
+    EXPECT_EQ(lattice_bytes_per_cell(4), 108);
+    EXPECT_EQ(estimate.lattice, std::int64_t(1202) * 1202 * 1202 * 204);
+    EXPECT_EQ(memory_text(estimate.lattice), "329.9 GiB");
+    EXPECT_NE(estimate.describe().find("1202 x 1202 x 1202 storage cells x 204 bytes, double"),
               std::string::npos)
         << estimate.describe();
 }
@@ -99,14 +99,16 @@ TEST(MemoryEstimate, RefusalNamesFileCellsAndBothFigures) {
     add_snapshot(estimate, scene);
     EXPECT_NO_THROW(check_memory(scene, estimate, std::int64_t(1) << 30));
     try {
-        check_memory(scene, estimate, std::int64_t(1) << 20);
-        ADD_FAILURE() << "1 MiB was enough";
+        check_memory(scene, estimate, std::int64_t(1) << 19);
+        ADD_FAILURE() << "512 KiB was enough";
     } catch (const InputError& e) {
         const std::string message = e.what();
         std::printf("  %s\n", message.c_str());
-        EXPECT_EQ(message.rfind("bubble.json: /domain/cells: [20,12,9] needs about 1.", 0), 0u)
+        EXPECT_EQ(message.rfind("bubble.json: /domain/cells: [20,12,9] needs about 801.5 KiB", 0),
+                  0u)
             << message;
-        EXPECT_NE(message.find("more than the 1.0 MiB --max-memory"), std::string::npos) << message;
+        EXPECT_NE(message.find("more than the 512.0 KiB --max-memory"), std::string::npos)
+            << message;
     }
 }
 
