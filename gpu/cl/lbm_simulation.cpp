@@ -349,6 +349,7 @@ void ClSimulation::Impl::fetch_flags() {
 
 void ClSimulation::Impl::fetch() {
     if (host_fresh) return;
+    settle();
     const std::size_t n = cells();
     context.read(f[current], host.distributions.data(), n * 19 * sizeof(float));
     fetch_flags();
@@ -508,7 +509,6 @@ ClSimulation::~ClSimulation() = default;
 
 void ClSimulation::advance(int steps) {
     for (int i = 0; i < steps; ++i) sweep_step();
-    impl_->settle();
 }
 
 void ClSimulation::sweep_step() {
@@ -625,6 +625,7 @@ void ClSimulation::finish() {
 void ClSimulation::save_state(CheckpointSections& out) const {
     Impl& m = *impl_;
     m.write_host_distributions();
+    m.settle();
     for (const auto& [name, buffer] : m.state_buffers()) {
         std::string bytes(buffer->bytes(), '\0');
         m.context.read(*buffer, bytes.data(), bytes.size());
@@ -676,6 +677,7 @@ void ClSimulation::restore_state(const CheckpointSections& in) {
     m.step = in.get_value<std::int64_t>("simulation.step");
     m.clamped = in.get_value<std::int64_t>("simulation.clamped");
     m.initial_mass = in.get_value<double>("simulation.initial_mass");
+    m.streamed = false;    // save_state settles
     m.host_fresh = false;  // the host copy is fetched again when asked for
     m.flags_fresh = false;
 }

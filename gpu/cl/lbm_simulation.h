@@ -41,9 +41,10 @@ class ClSimulation {
     /// One time step; throws InstabilityError naming the step, the cell and the values.
     void step() { advance(1); }
     /// `steps` time steps. Without free surface the distributions are one buffer streamed in
-    /// place (the reference's pattern, reference/lbm/stream_collide.h) in pairs of sweeps; an
-    /// odd count ends by moving the values back, so what is read afterwards is the
-    /// post-collision state as with two buffers.
+    /// place (the reference's pattern, reference/lbm/stream_collide.h) in pairs of sweeps.
+    /// After an odd count the state is left streamed; the readers below move the values back
+    /// first, so what they read is the post-collision state as with two buffers, and a run
+    /// stepped one step at a time settles only where it is read.
     void advance(int steps);
     /// Whether the distributions are one buffer streamed in place.
     bool in_place() const;
@@ -90,7 +91,7 @@ class ClSimulation {
     void restore_state(const CheckpointSections& in);
 
   private:
-    /// One time step's sweeps; in place, the state may be left streamed (advance settles it).
+    /// One time step's sweeps; in place, the state may be left streamed (the readers settle it).
     void sweep_step();
     struct Impl;
     std::unique_ptr<Impl> impl_;

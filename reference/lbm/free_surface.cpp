@@ -27,19 +27,51 @@ std::uint8_t type_of(std::uint8_t flags) {
     return flags & cell_type_mask;
 }
 
-/// Runs body(x, y, z, cell) over the cells of the active rows, in parallel over rows.
+/// Runs body(y, z, base) over the active rows (base: the storage index of x = 0), in parallel.
 template <class T, class Body>
-void for_active_cells(const LatticeState<T>& state, Body&& body) {
+void for_active_rows(const LatticeState<T>& state, Body&& body) {
     const GridShape& s = state.shape;
     const int rows = s.ny * s.nz;
     tbb::parallel_for(tbb::blocked_range<int>(0, rows, 16), [&](const tbb::blocked_range<int>& r) {
         for (int row = r.begin(); row != r.end(); ++row) {
             if (!state.active_rows[row]) continue;
             const int y = row % s.ny, z = row / s.ny;
-            const std::int64_t base = s.index(0, y, z);
-            for (int x = 0; x < s.nx; ++x) body(x, y, z, base + x);
+            body(y, z, s.index(0, y, z));
         }
     });
+}
+
+/// Runs body(x, y, z, cell) over the cells of the active rows, in parallel over rows.
+template <class T, class Body>
+void for_active_cells(const LatticeState<T>& state, Body&& body) {
+    for_active_rows(state, [&](int y, int z, std::int64_t base) {
+        for (int x = 0; x < state.shape.nx; ++x) body(x, y, z, base + x);
+    });
+}
+
+/// The storage offsets of the 19 directions (LatticeState::offset).
+template <class T>
+std::array<std::int64_t, 19> neighbour_offsets(const LatticeState<T>& state) {
+    std::array<std::int64_t, 19> offsets;
+    for (int i = 0; i < d3q19::q; ++i) offsets[i] = state.offset(i);
+    return offsets;
+}
+
+/// near[x] = 1 where cell x of the row at `base` has an interface cell among its 18
+/// neighbours, else 0. By storage offsets, through the ghost layer: a periodic axis' ghost
+/// cells hold copies of the flags they wrap to (copied at the start and after every step), a
+/// wall face's are walls. A whole row a direction at a time, so that it vectorises.
+template <class T>
+void interface_neighbours(const LatticeState<T>& state, const std::array<std::int64_t, 19>& offsets,
+                          std::int64_t base, std::vector<std::uint8_t>& near) {
+    const int nx = state.shape.nx;
+    near.assign(std::size_t(nx), 0);
+    std::uint8_t* out = near.data();
+    for (int i = 1; i < d3q19::q; ++i) {
+        const std::uint8_t* flags = state.flags.data() + base + offsets[i];
+        for (int x = 0; x < nx; ++x)
+            out[x] |= std::uint8_t((flags[x] & cell_type_mask) == cell_interface);
+    }
 }
 
 /// Outward surface normal from the fill levels (central differences), pointing into the gas.
@@ -72,13 +104,15 @@ T excess_share(ExcessMassModel model, const T (&normal)[3], T excess, int i) {
 /// it could not move, only speed up under gravity until the run is unstable.
 template <class T>
 void mark_conversions(LatticeState<T>& state, T kappa) {
-    for_active_cells(state, [&](int x, int y, int z, std::int64_t cell) {
+    const std::array<std::int64_t, 19> offsets = neighbour_offsets(state);
+    for_active_cells(state, [&](int, int, int, std::int64_t cell) {
         std::uint8_t mark = convert_none;
         if (type_of(state.flags[cell]) == cell_interface) {
             const T m = state.mass[cell], rho = state.rho[cell];
             bool gas_neighbour = false, attached = false;
+            // Flags and fill through the ghost layer (interface_neighbours).
             for (int i = 1; i < d3q19::q; ++i) {
-                const std::int64_t n = wrapped_neighbour(state, x, y, z, i);
+                const std::int64_t n = cell + offsets[i];
                 const std::uint8_t type = type_of(state.flags[n]);
                 gas_neighbour |= type == cell_gas;
                 attached |= type == cell_fluid ||
@@ -97,14 +131,6 @@ template <class T>
 bool next_to_mark(const LatticeState<T>& state, int x, int y, int z, std::uint8_t mark) {
     for (int i = 1; i < d3q19::q; ++i)
         if (state.conversion[wrapped_neighbour(state, x, y, z, i)] == mark) return true;
-    return false;
-}
-
-template <class T>
-bool next_to_interface(const LatticeState<T>& state, int x, int y, int z) {
-    for (int i = 1; i < d3q19::q; ++i)
-        if (type_of(state.flags[wrapped_neighbour(state, x, y, z, i)]) == cell_interface)
-            return true;
     return false;
 }
 
@@ -154,14 +180,16 @@ void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p, bool for
         for (int j = 0; j < d3q19::q; ++j) f[j] = post_collision_f(state, j, c[0], c[1], c[2]);
         moments(f, rho, jx, jy, jz);
     };
-    for_active_cells(state, [&](int x, int y, int z, std::int64_t cell) {
+    const std::array<std::int64_t, 19> offsets = neighbour_offsets(state);
+    const auto convert = [&](int x, int y, int z, std::int64_t cell, bool near_interface) {
         std::uint8_t next = state.flags[cell];
         const std::uint8_t type = type_of(next);
         const auto set_type = [&](std::uint8_t t) { next = (next & ~cell_type_mask) | t; };
         const std::uint8_t mark = state.conversion[cell];
-        // Gas with no interface neighbour receives nothing and is next to no mark (only
-        // interface cells are marked): it stays gas, without the two scans below.
-        if (type == cell_gas && !next_to_interface(state, x, y, z)) {
+        // Gas or fluid with no interface neighbour is next to no mark (only interface cells
+        // are marked), and gas then receives nothing: it stays as it is, without the scans
+        // below.
+        if ((type == cell_gas || type == cell_fluid) && !near_interface) {
             state.next_flags[cell] = next;
             return;
         }
@@ -217,6 +245,11 @@ void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p, bool for
             }
         }
         state.next_flags[cell] = next;
+    };
+    for_active_rows(state, [&](int y, int z, std::int64_t base) {
+        thread_local std::vector<std::uint8_t> near;
+        interface_neighbours(state, offsets, base, near);
+        for (int x = 0; x < state.shape.nx; ++x) convert(x, y, z, base + x, near[x] != 0);
     });
 }
 
@@ -304,11 +337,12 @@ void update_active_rows(LatticeState<T>& state) {
     tbb::parallel_for(0, rows, [&](int row) {
         const int y = row % s.ny, z = row / s.ny;
         const std::int64_t base = s.index(0, y, z);
+        const std::uint8_t* flags = state.flags.data() + base;
+        const T* excess = state.excess.data() + base;
+        unsigned any = 0;  // the whole row without a branch: most rows have neither
         for (int x = 0; x < s.nx; ++x)
-            if (type_of(state.flags[base + x]) == cell_interface || state.excess[base + x] != 0) {
-                busy[row] = 1;
-                break;
-            }
+            any |= unsigned(type_of(flags[x]) == cell_interface) | unsigned(excess[x] != 0);
+        busy[row] = std::uint8_t(any);
     });
     state.active_rows.assign(rows, 0);
     tbb::parallel_for(0, rows, [&](int row) {
