@@ -54,7 +54,8 @@ struct LatticeState {
     bool bubble_pressure = false;
     /// Face open to the outside air (0..5), or -1: gas regions touching it are the atmosphere.
     int atmosphere_face = -1;
-    std::vector<std::int32_t> bubble;   ///< gas cells: index of their region, else -1
+    std::vector<std::int32_t>
+        bubble;  ///< gas cells: index of their region, else -1 (bubble model only)
     std::vector<double> bubble_amount;  ///< per region: rho_G times volume
     std::vector<double> bubble_volume;  ///< per region: gas cells
     std::vector<T> bubble_rho;          ///< per region: the gas density

@@ -53,7 +53,10 @@ Simulation<T>::Simulation(const Scene& scene, const SimulationOptions& options)
     free_surface_ = plan_.free_surface;
     with_force_ = plan_.force;
     if (free_surface_) update_active_rows(state_);
-    if (plan_.bubbles) initialise_bubbles(state_);
+    if (plan_.bubbles)
+        initialise_bubbles(state_);
+    else
+        state_.bubble = {};  // without the bubble model no one reads the labels: 4 B a cell
     params_ = make_collision_params<T>(scene_.physics, options_.clamp_velocity);
     const PlausibleRange range = plausible_range(scene_);
     params_.plausible_u2 = T(range.max_speed * range.max_speed);
