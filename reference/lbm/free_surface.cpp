@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <stdexcept>
 #include <vector>
 
 #include <tbb/blocked_range.h>
@@ -47,14 +46,6 @@ void for_active_cells(const LatticeState<T>& state, Body&& body) {
     for_active_rows(state, [&](int y, int z, std::int64_t base) {
         for (int x = 0; x < state.shape.nx; ++x) body(x, y, z, base + x);
     });
-}
-
-/// The storage offsets of the 19 directions (LatticeState::offset).
-template <class T>
-std::array<std::int64_t, 19> neighbour_offsets(const LatticeState<T>& state) {
-    std::array<std::int64_t, 19> offsets;
-    for (int i = 0; i < d3q19::q; ++i) offsets[i] = state.offset(i);
-    return offsets;
 }
 
 /// near[x] = 1 where cell x of the row at `base` has an interface cell among its 18
@@ -104,7 +95,7 @@ T excess_share(ExcessMassModel model, const T (&normal)[3], T excess, int i) {
 /// it could not move, only speed up under gravity until the run is unstable.
 template <class T>
 void mark_conversions(LatticeState<T>& state, T kappa) {
-    const std::array<std::int64_t, 19> offsets = neighbour_offsets(state);
+    const std::array<std::int64_t, 19> offsets = state.offsets();
     for_active_cells(state, [&](int, int, int, std::int64_t cell) {
         std::uint8_t mark = convert_none;
         if (type_of(state.flags[cell]) == cell_interface) {
@@ -143,24 +134,23 @@ bool really_empties(const LatticeState<T>& state, int x, int y, int z) {
 
 /// Liquid that the gas cell (x, y, z) receives in this step from its interface neighbours with
 /// no fluid neighbour (gas_outflow): each sender's share, computed as the sender computed it
-/// in the interface pass from its post-collision state of the step before (kept in
-/// state.droplet_cells, droplet_f).
+/// in the interface pass from its post-collision state of the step before. The senders are the
+/// cells that pass kept (state.droplets: interface cells whose flags said no fluid neighbour,
+/// and the flags have not changed since).
 template <class T>
 T liquid_from_droplets(const LatticeState<T>& state, const CollisionParams<T>& p, bool forced,
                        int x, int y, int z) {
     T received = 0;
+    if (state.droplets.empty()) return received;
     for (int i = 1; i < d3q19::q; ++i) {
         // The sender at cell + e_i sees this cell as its neighbour cell - e_i: direction i.
         const std::int64_t sender = wrapped_neighbour(state, x, y, z, i);
-        if (type_of(state.flags[sender]) != cell_interface || has_fluid_neighbour(state, sender))
-            continue;
-        const auto at =
-            std::lower_bound(state.droplet_cells.begin(), state.droplet_cells.end(), sender);
-        if (at == state.droplet_cells.end() || *at != sender)
-            throw std::logic_error("liquid_from_droplets: a sender the interface pass missed");
+        const auto at = std::lower_bound(
+            state.droplets.begin(), state.droplets.end(), sender,
+            [](const auto& droplet, std::int64_t cell) { return droplet.first < cell; });
+        if (at == state.droplets.end() || at->first != sender) continue;
         PostCollision<T> post;
-        post_collision_from(state.droplet_f.data() + (at - state.droplet_cells.begin()) * d3q19::q,
-                            p, forced, post);
+        post_collision_from(at->second.data(), p, forced, post);
         const T rebuilt = rebuilt_from_gas(post, i, gas_density(state, sender - state.offset(i)));
         received += gas_outflow(post, i, rebuilt, state.fill[sender], p.gas_outflow_threshold);
     }
@@ -180,7 +170,7 @@ void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p, bool for
         for (int j = 0; j < d3q19::q; ++j) f[j] = post_collision_f(state, j, c[0], c[1], c[2]);
         moments(f, rho, jx, jy, jz);
     };
-    const std::array<std::int64_t, 19> offsets = neighbour_offsets(state);
+    const std::array<std::int64_t, 19> offsets = state.offsets();
     const auto convert = [&](int x, int y, int z, std::int64_t cell, bool near_interface) {
         std::uint8_t next = state.flags[cell];
         const std::uint8_t type = type_of(next);

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "common/cell_flags.h"
@@ -42,12 +43,11 @@ struct LatticeState {
     /// Per (y, z) row, index y + ny z: rows that hold interface cells or held excess mass, and
     /// their neighbour rows; the conversion sweeps visit only these.
     std::vector<std::uint8_t> active_rows;
-    /// Interface cells with no fluid neighbour in the last streaming sweep, in index order, and
-    /// their post-collision distributions from before it (19 each, droplet_f): what the gas
-    /// cells they hand liquid to need in the conversion sweep, after the sweep has overwritten
-    /// them in place (stream_collide.cpp). Few cells, so not counted in cell_bytes().
-    std::vector<std::int64_t> droplet_cells;
-    std::vector<T> droplet_f;
+    /// Interface cells with no fluid neighbour in the last streaming sweep, in index order, with
+    /// their post-collision distributions from before it: the droplet cells that hand liquid to
+    /// gas, and what their receivers need in the conversion sweep after the sweep has
+    /// overwritten it in place (stream_collide.cpp). Few cells, so not counted in cell_bytes().
+    std::vector<std::pair<std::int64_t, std::array<T, 19>>> droplets;
 
     // Gas regions (connected gas cells), labelled at the start and, with the bubble pressure
     // model, after every step. Each region is an ideal gas: rho_G = amount / volume.
@@ -86,6 +86,12 @@ struct LatticeState {
     std::int64_t offset(int i) const {
         const auto& e = d3q19::e[i];
         return shape.offset(e[0], e[1], e[2]);
+    }
+    /// All 19, for loops over cells that would compute them again for every cell.
+    std::array<std::int64_t, 19> offsets() const {
+        std::array<std::int64_t, 19> all;
+        for (int i = 0; i < d3q19::q; ++i) all[i] = offset(i);
+        return all;
     }
 };
 

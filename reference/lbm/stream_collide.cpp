@@ -119,7 +119,7 @@ Rows<T> row_addresses(LatticeState<T>& state, Layout layout, std::int64_t base) 
 /// walls; each distribution arriving from gas rebuilt from the gas pressure (rho_G the density
 /// of the gas it comes from: 1, or its bubble's) and written into the slot the sweep streams it
 /// in from; a cell with no fluid neighbour also hands liquid to the gas cells it flows into
-/// (gas_outflow), and is kept in state.droplet_cells with its post-collision values for the
+/// (gas_outflow), and is kept in state.droplets with its post-collision values for the
 /// receivers (free_surface.cpp). Each cell writes only its own mass and slots, so rows run in
 /// parallel; the arithmetic and its order are those of the cell's own update, so the result
 /// does not depend on the layout or the thread count.
@@ -130,6 +130,7 @@ void exchange_interface_mass(LatticeState<T>& state, const CollisionParams<T>& p
     const int rows = s.ny * s.nz;
     using Droplet = std::pair<std::int64_t, std::array<T, 19>>;
     tbb::enumerable_thread_specific<std::vector<Droplet>> found;
+    const std::array<std::int64_t, 19> offsets = state.offsets();
     tbb::parallel_for(tbb::blocked_range<int>(0, rows, 8), [&](const tbb::blocked_range<int>& r) {
         for (int row = r.begin(); row != r.end(); ++row) {
             if (!state.active_rows[row]) continue;
@@ -143,7 +144,7 @@ void exchange_interface_mass(LatticeState<T>& state, const CollisionParams<T>& p
                 bool fluid_neighbour = false;
                 T dm = 0;
                 for (int i = 1; i < d3q19::q; ++i) {
-                    const std::int64_t n = cell - state.offset(i);
+                    const std::int64_t n = cell - offsets[i];
                     const std::uint8_t type = state.flags[n] & cell_type_mask;
                     if (type == cell_wall) continue;
                     if (type == cell_gas) {
@@ -168,7 +169,7 @@ void exchange_interface_mass(LatticeState<T>& state, const CollisionParams<T>& p
                     for (int i = 1; i < d3q19::q; ++i) {
                         if (!(from_gas & (1u << i))) continue;
                         const T rebuilt =
-                            rebuilt_from_gas(post, i, gas_density(state, cell - state.offset(i)));
+                            rebuilt_from_gas(post, i, gas_density(state, cell - offsets[i]));
                         rows_at.in[i][x] = rebuilt;
                         if (!fluid_neighbour)
                             dm -= gas_outflow(post, i, rebuilt, fill, p.gas_outflow_threshold);
@@ -179,17 +180,11 @@ void exchange_interface_mass(LatticeState<T>& state, const CollisionParams<T>& p
             }
         }
     });
-    std::vector<Droplet> droplets;
-    for (const auto& part : found) droplets.insert(droplets.end(), part.begin(), part.end());
-    std::sort(droplets.begin(), droplets.end(),
+    state.droplets.clear();
+    for (const auto& part : found)
+        state.droplets.insert(state.droplets.end(), part.begin(), part.end());
+    std::sort(state.droplets.begin(), state.droplets.end(),
               [](const Droplet& a, const Droplet& b) { return a.first < b.first; });
-    state.droplet_cells.resize(droplets.size());
-    state.droplet_f.resize(droplets.size() * d3q19::q);
-    for (std::size_t k = 0; k < droplets.size(); ++k) {
-        state.droplet_cells[k] = droplets[k].first;
-        std::copy(droplets[k].second.begin(), droplets[k].second.end(),
-                  state.droplet_f.begin() + std::ptrdiff_t(k * d3q19::q));
-    }
 }
 
 /// Any cell next to a wall, and interface cells: pull what streams in (interface cells find the
@@ -198,14 +193,14 @@ void exchange_interface_mass(LatticeState<T>& state, const CollisionParams<T>& p
 /// the body force, droplets and films included). Interface cells keep their density.
 template <class T, CollisionModel model, bool with_force, bool free_surface>
 inline void stream_collide_cell(LatticeState<T>& state, const CollisionParams<T>& p,
-                                const Rows<T>& rows, int x, std::int64_t cell, unsigned& bad,
-                                std::int64_t& clamped) {
+                                const Rows<T>& rows, const std::array<std::int64_t, 19>& offsets,
+                                int x, std::int64_t cell, unsigned& bad, std::int64_t& clamped) {
     const std::uint8_t type = state.flags[cell] & cell_type_mask;
     if (type != cell_fluid && (!free_surface || type != cell_interface)) return;
     T f[19];
     f[0] = rows.in[0][x];
     for (int i = 1; i < d3q19::q; ++i) {
-        const std::int64_t n = cell - state.offset(i);
+        const std::int64_t n = cell - offsets[i];
         if ((state.flags[n] & cell_type_mask) != cell_wall) {
             f[i] = rows.in[i][x];
             continue;
@@ -234,6 +229,7 @@ SweepReport sweep(LatticeState<T>& state, const CollisionParams<T>& p) {
     const int rows = s.ny * s.nz;
     std::vector<unsigned> row_bad(rows, 0);
     std::vector<std::int64_t> row_clamped(rows, 0);
+    const std::array<std::int64_t, 19> offsets = state.offsets();
     tbb::parallel_for(tbb::blocked_range<int>(0, rows, 8), [&](const tbb::blocked_range<int>& r) {
         for (int row = r.begin(); row != r.end(); ++row) {
             const int y = row % s.ny, z = row / s.ny;
@@ -272,8 +268,8 @@ SweepReport sweep(LatticeState<T>& state, const CollisionParams<T>& p) {
                 // Runs of gas and wall cells are skipped here, without a call per cell.
                 while (x < s.nx && !is_liquid(flags[x])) ++x;
                 if (x == s.nx || flags[x] == cell_fluid) continue;
-                stream_collide_cell<T, model, with_force, free_surface>(state, p, addresses, x,
-                                                                        base + x, bad, clamped);
+                stream_collide_cell<T, model, with_force, free_surface>(
+                    state, p, addresses, offsets, x, base + x, bad, clamped);
                 ++x;
             }
             row_bad[row] = bad;

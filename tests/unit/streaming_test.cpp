@@ -227,7 +227,7 @@ void expect_free_surface_in_place_equals_pull(const char* precision) {
         for (const int steps : {1, 2, 1, 5, 8, 3, 80}) {
             in_place.advance(steps);
             pull.advance(steps);
-            droplet_runs += !in_place.state().droplet_cells.empty();
+            droplet_runs += !in_place.state().droplets.empty();
             done += steps;
             const std::int64_t differ = differing_cells(in_place, pull);
             std::printf("%s, %s, after %lld steps: %lld cells differ (bound 0)\n", c.name.c_str(),
