@@ -469,6 +469,14 @@ void GlContext::draw_ids(const GlProgram& program, std::int64_t vertices, int wi
 }
 
 GlBuffer GlContext::allocate(std::size_t bytes, const std::string& what) {
+    GlBuffer buffer = allocate_unset(bytes, what);
+    const std::uint32_t zero = 0;
+    glClearNamedBufferData(buffer.impl_->name, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+    check_gl(fmt::format("zeroing {} bytes for {}", buffer.bytes_, what));
+    return buffer;
+}
+
+GlBuffer GlContext::allocate_unset(std::size_t bytes, const std::string& what) {
     bytes = std::max<std::size_t>(bytes, 4);
     if (std::int64_t(bytes) > impl_->info.max_ssbo_bytes) {
         throw std::runtime_error(
@@ -480,8 +488,6 @@ GlBuffer GlContext::allocate(std::size_t bytes, const std::string& what) {
     buffer.impl_ = std::make_shared<GlBuffer::Impl>();
     glCreateBuffers(1, &buffer.impl_->name);
     glNamedBufferData(buffer.impl_->name, GLsizeiptr(bytes), nullptr, GL_DYNAMIC_COPY);
-    const std::uint32_t zero = 0;
-    glClearNamedBufferData(buffer.impl_->name, GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
     check_gl(fmt::format("allocating {} bytes for {}", bytes, what));
     buffer.bytes_ = bytes;
     return buffer;

@@ -115,6 +115,10 @@ class GlContext {
                   GlBuffer& ids);
     /// A storage buffer of `bytes` (at least 4), zeroed; `what` names it in errors.
     GlBuffer allocate(std::size_t bytes, const std::string& what);
+    /// The same, its contents left undefined: for a buffer whose every element a shader or a
+    /// write() sets before anything reads it. llvmpipe zeroes at about 0.5 GB/s (a refine-4
+    /// pyramid of 64^3 cells: 170 ms of clearing beside 160 ms of shaders).
+    GlBuffer allocate_unset(std::size_t bytes, const std::string& what);
     void write(GlBuffer& buffer, const void* data, std::size_t bytes, std::size_t offset = 0);
     void read(const GlBuffer& buffer, void* data, std::size_t bytes, std::size_t offset = 0);
     /// Binds `buffer` to the SSBO binding point `binding` for the runs that follow.

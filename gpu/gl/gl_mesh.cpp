@@ -26,15 +26,20 @@ enum Binding : int {
     out_binding = 5,
     centres_binding = 6,
     count_table_binding = 7,
+    triangle_table_binding = 8,
 };
 
 /// Entries of the count table (mesh/count_table.comp): 256 inside masks x 64 face decisions.
 constexpr std::size_t count_table_entries = 256 * 64;
+/// uints per case of the triangle table (mesh.glsl's MESH_TABLE_STRIDE): the loops' edges in
+/// two, then a word per triangle, at most 12.
+constexpr std::size_t triangle_table_stride = 2 + 12;
 
-/// The count table is integer logic alone, the same for every volume, driver and context: the
-/// first extraction of the process builds it on its device and keeps a copy; later ones upload it.
+/// The tables are integer logic alone, the same for every volume, driver and context: the
+/// first extraction of the process builds them on its device and keeps a copy; later ones
+/// upload it.
 std::mutex count_table_mutex;
-std::vector<std::uint32_t> count_table_copy;
+std::vector<std::uint32_t> count_table_copy, triangle_table_copy;
 double count_table_build_seconds = 0;
 
 constexpr int group = 64;
@@ -79,9 +84,13 @@ GlMesh::GlMesh(GlContext& context, const glm::ivec3& cells, const GlBuffer& valu
     const std::vector<std::int64_t>&size = pyramid.size, &at = pyramid.at;
     const std::int64_t sums = pyramid.sums;
     levels_ = int(size.size());
-    base_ = context_.allocate(std::size_t(size[0]) * sizeof(std::uint32_t),
-                              "the mesh's sub-cell counts");
-    sums_ = context_.allocate(std::size_t(sums) * sizeof(std::uint32_t), "the mesh's pyramid");
+    // Four counts a uint from refine 2 on (mesh.glsl's MESH_BASE_PACKED), one below.
+    const bool packed = sub >= 8;
+    base_ =
+        context_.allocate_unset(std::size_t(packed ? size[0] / 4 : size[0]) * sizeof(std::uint32_t),
+                                "the mesh's sub-cell counts");
+    sums_ =
+        context_.allocate_unset(std::size_t(sums) * sizeof(std::uint32_t), "the mesh's pyramid");
     level_at_ = context_.allocate(at.size() * sizeof(std::int64_t), "the pyramid's offsets");
     level_size_ = context_.allocate(size.size() * sizeof(std::int64_t), "the pyramid's sizes");
     context_.write(level_at_, at.data(), at.size() * sizeof(std::int64_t));
@@ -97,6 +106,7 @@ GlMesh::GlMesh(GlContext& context, const glm::ivec3& cells, const GlBuffer& valu
                          groups_for(cells.z + 1, 4)});
     context_.uniform(sum_base, 0, std::int64_t(size[0]));
     context_.uniform(sum_base, 1, std::int64_t(at[1]));
+    context_.uniform(sum_base, 2, std::int32_t(packed));
     context_.run(sum_base, {groups_for(size[1], group), 1, 1});
     for (int l = 2; l < levels_; ++l) {
         context_.uniform(sum_level, 0, std::int64_t(at[std::size_t(l - 1)]));
@@ -111,21 +121,27 @@ GlMesh::GlMesh(GlContext& context, const glm::ivec3& cells, const GlBuffer& valu
 }
 
 void GlMesh::load_count_table() {
-    count_table_ =
-        context_.allocate(count_table_entries * sizeof(std::uint32_t), "the mesh's count table");
+    const std::size_t count_bytes = count_table_entries * sizeof(std::uint32_t);
+    const std::size_t triangle_bytes = count_bytes * triangle_table_stride;
+    count_table_ = context_.allocate(count_bytes, "the mesh's count table");
+    triangle_table_ = context_.allocate(triangle_bytes, "the mesh's triangle table");
     const std::lock_guard<std::mutex> lock(count_table_mutex);
     if (!count_table_copy.empty()) {
-        context_.write(count_table_, count_table_copy.data(),
-                       count_table_copy.size() * sizeof(std::uint32_t));
+        context_.write(count_table_, count_table_copy.data(), count_bytes);
+        context_.write(triangle_table_, triangle_table_copy.data(), triangle_bytes);
         return;
     }
     const GlProgram build = program("mesh/count_table.comp", true);
     Stopwatch table;
     context_.bind(count_table_, count_table_binding);
+    context_.bind(triangle_table_, triangle_table_binding);
     context_.run(build, {groups_for(count_table_entries, group), 1, 1});
     std::vector<std::uint32_t> counts(count_table_entries);
-    context_.read(count_table_, counts.data(), counts.size() * sizeof(std::uint32_t));
+    std::vector<std::uint32_t> triangles(count_table_entries * triangle_table_stride);
+    context_.read(count_table_, counts.data(), count_bytes);
+    context_.read(triangle_table_, triangles.data(), triangle_bytes);
     count_table_copy = std::move(counts);
+    triangle_table_copy = std::move(triangles);
     count_table_build_seconds = table.seconds();
 }
 
@@ -148,6 +164,7 @@ std::int64_t GlMesh::write(GlBuffer& out, std::int64_t cells_at, std::int64_t tr
     if (triangles_ > 0) {
         const GlProgram write = program("mesh/write_triangles.comp");
         context_.bind(centres, centres_binding);
+        context_.bind(triangle_table_, triangle_table_binding);
         context_.uniform(write, 0, std::int32_t(levels_));
         context_.uniform(write, 1, std::uint32_t(triangles_));
         context_.uniform(write, 2, std::int64_t(triangles_at));
@@ -173,7 +190,7 @@ MeshSoup extract_gl_mesh_soup(GlContext& context, const glm::ivec3& cells,
     Stopwatch watch;
     const std::int64_t dual = mesh.dual_cells(), triangles = mesh.triangles();
     const std::int64_t floats = 2 * dual + mesh_triangle_floats * triangles;
-    GlBuffer out = context.allocate(std::size_t(floats) * sizeof(float), "the mesh");
+    GlBuffer out = context.allocate_unset(std::size_t(floats) * sizeof(float), "the mesh");
     const std::int64_t centres = mesh.write(out, 0, 2 * dual);
     context.finish();
     const double seconds = mesh.pyramid_seconds() + watch.seconds();

@@ -40,22 +40,23 @@ class GlMesh {
   private:
     /// `scene_free`: an entry that uses none of the volume's defines (the sums).
     GlProgram program(const char* entry, bool scene_free = false);
-    /// The count table into count_table_: built on this device by the process's first
-    /// extraction (outside the pyramid's seconds; gl_count_table_seconds), uploaded after that.
+    /// The count and triangle tables into count_table_ and triangle_table_: built on this
+    /// device by the process's first extraction (outside the pyramid's seconds;
+    /// gl_count_table_seconds), uploaded after that.
     void load_count_table();
 
     GlContext& context_;
     glm::ivec3 cells_;
     GlBuffer values_;
     std::string header_;
-    GlBuffer base_, sums_, level_at_, level_size_, count_table_;
+    GlBuffer base_, sums_, level_at_, level_size_, count_table_, triangle_table_;
     int levels_ = 0;
     std::int64_t triangles_ = 0;
     double compile_seconds_ = 0, pyramid_seconds_ = 0;
 };
 
-/// How long this process's first extraction took to build the count table (its dispatch and
-/// read-back, mesh/count_table.comp); 0 before any.
+/// How long this process's first extraction took to build the count and triangle tables (their
+/// dispatch and read-back, mesh/count_table.comp); 0 before any.
 double gl_count_table_seconds();
 
 /// Extracts on `context` and reads the result back.

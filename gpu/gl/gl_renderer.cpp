@@ -222,8 +222,8 @@ GlRenderer::GlRenderer(const RenderSettings& settings, std::span<const float> va
                     s.tracer.normals);
         const MeshBufferLayout layout = mesh_buffer_layout(
             std::int64_t(values.size()), mesh.dual_cells(), mesh.triangles(), "GL");
-        m.volume = m.context.allocate(std::size_t(layout.floats) * sizeof(float),
-                                      "the fill levels and the mesh");
+        m.volume = m.context.allocate_unset(std::size_t(layout.floats) * sizeof(float),
+                                            "the fill levels and the mesh");
         m.context.write(m.volume, values.data(), values.size() * sizeof(float));
         mesh.write(m.volume, layout.cells_at, layout.triangles_at);
         m.scene.mesh_at = layout.cells_at;

@@ -1,5 +1,5 @@
 // count_triangles (mesh.cl): one invocation per dual cell, over (DX, DY, DZ): the triangle
-// counts of its sub-cells, one uint each in `base` (the CL's uchar).
+// counts of its sub-cells in `base` (the CL's uchar; packed four a uint at REFINE 2 and 4).
 // Dispatch ceil(DX / 4) x ceil(DY / 4) x ceil(DZ / 4) groups; the CL's global size is exactly
 // (DX, DY, DZ), so the guard below is new here.
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
@@ -11,6 +11,24 @@ void main() {
     float c[8];
     mesh_dual_corners(cell - 1, c);
     const int64_t out_at = int64_t(d) * SUB;  // the CL's `out` pointer: base + d SUB
+#if MESH_BASE_PACKED
+    // Four sub-cells' counts a uint (mesh.glsl): this dual cell's SUB / 4 uints are its own.
+    if (!mesh_crosses(c)) {
+        for (int s = 0; s < SUB / 4; ++s) base[uint(out_at / 4 + s)] = 0u;
+        return;
+    }
+    for (int s = 0; s < SUB; s += 4) {
+        uint four = 0u;
+        for (int b = 0; b < 4; ++b) {
+            const int u = s + b;
+            float w[8];
+            mesh_sub_cell_corners(
+                c, ivec3(u % REFINE, (u / REFINE) % REFINE, u / (REFINE * REFINE)), w);
+            four |= uint(mesh_cube_triangles(w)) << (8 * b);
+        }
+        base[uint(out_at / 4 + s / 4)] = four;
+    }
+#else
     if (!mesh_crosses(c)) {
         for (int s = 0; s < SUB; ++s) base[uint(out_at + s)] = 0u;
         return;
@@ -21,4 +39,5 @@ void main() {
                               w);
         base[uint(out_at + s)] = uint(mesh_cube_triangles(w));
     }
+#endif
 }

@@ -22,22 +22,35 @@
 /// Enough triangles for any sub-cell: its loops use each of the 12 edges at most once, and a
 /// loop of m edges makes m - 2 triangles, or m around a centre.
 #define MAX_CUBE_TRIANGLES 12
+#define MESH_TABLE_STRIDE (2 + MAX_CUBE_TRIANGLES)
+// A triangle table word's vertex edge for the loop's centre vertex (edges are 0..11).
+#define MESH_CENTRE 15
 
 // ---- buffers (std430) ---------------------------------------------------------------------
 // The CL's kernel pointer arguments; GLSL has no pointers, so the functions read these.
 
 layout(std430, binding = 0) readonly buffer MeshVolume { float volume_values[]; };  // v
-// One uint per sub-cell (the CL's uchar buffer `base`: same indices, same values 0..12).
+// The CL's uchar buffer `base` (same indices, same values 0..12): GL 4.5 has no 8-bit storage,
+// so at REFINE 2 and 4 (MESH_BASE_PACKED) four counts share a uint, sub-cell i in byte i % 4 of
+// base[i / 4], and one uint per sub-cell at REFINE 1, where neighbouring invocations would
+// share a uint (mesh_level_entry reads either).
 layout(std430, binding = 1) buffer MeshBase { uint base[]; };
+#define MESH_BASE_PACKED (SUB >= 8)
 layout(std430, binding = 2) buffer MeshSums { uint sums[]; };
 layout(std430, binding = 3) readonly buffer MeshLevelAt { int64_t level_at[]; };
 layout(std430, binding = 4) readonly buffer MeshLevelSize { int64_t level_size[]; };
 layout(std430, binding = 5) buffer MeshOut { float mesh_out[]; };  // out
 layout(std430, binding = 6) buffer MeshCentres { uint centres[]; };
 // Triangles per cube case (no CL counterpart): entry inside + 256 joined, inside the corners'
-// mask and joined the ambiguous faces' decisions (mesh_decided_triangles); written by
+// mask and joined the ambiguous faces' decisions (mesh_write_case); written by
 // count_table.comp, read by count_triangles.
 layout(std430, binding = 7) buffer MeshCountTable { uint count_table[]; };
+// The triangles of every cube case (no CL counterpart), MESH_TABLE_STRIDE uints per case at
+// MESH_TABLE_STRIDE (inside + 256 joined): the case's loops' edges, in loop order, 4 bits each
+// (the first two uints, as one uint64, low bits first), then one word per triangle
+// (mesh_table_word). Written by count_table.comp beside the counts, read by write_triangles,
+// so the case analysis runs once per case, not once per triangle.
+layout(std430, binding = 8) buffer MeshTriangleTable { uint triangle_table[]; };
 
 // ---- tables -------------------------------------------------------------------------------
 // Corner n at (n & 1, (n >> 1) & 1, n >> 2). Edge e runs along axis e / 4 from EDGE_LOWER[e]
@@ -312,13 +325,6 @@ void mesh_decided_segments(int inside, int joined, out int next[12]) {
     mesh_face_segment(5, inside, (joined & 32) != 0, next);
 }
 
-// The face segments of a cube with corner values w. Returns the inside mask.
-int mesh_face_segments(float w[8], out int next[12]) {
-    const int inside = mesh_inside_mask(w);
-    mesh_decided_segments(inside, mesh_joined_faces(inside, w), next);
-    return inside;
-}
-
 // The fan apex of a loop: the first position s whose diagonals join no two edges on a common
 // face (a neighbour across that face could make the same diagonal, and that edge would carry
 // four triangles); -1 where there is none, and the loop goes around a centre vertex.
@@ -351,23 +357,56 @@ int mesh_next_loop(int next[12], inout bool used[12], inout int loop[12]) {
                                false, false, false)
 #define MESH_ZERO_LOOP int[12](0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0)
 
-// The triangles of a cube with this inside mask and these decisions (mesh_decided_segments):
-// the count_table entry inside + 256 joined (count_table.comp).
-int mesh_decided_triangles(int inside, int joined) {
+// Triangle r of a loop (the CL's write_triangles picks its vertices so): a fan from the apex,
+// or, with no apex (-1), a fan around the loop's centre (MESH_CENTRE as the first edge).
+// Bits 0-3, 4-7, 8-11: the three vertices' edges; 12-15: where the loop starts among the case's
+// loop edges; 16-19: its length m; bit 20: the centre fan's first triangle (counts the centre).
+uint mesh_table_word(int loop[12], int m, int apex, int r, int start) {
+    int e0 = MESH_CENTRE, e1 = loop[r], e2 = loop[(r + 1) % m];
+    if (apex >= 0) {
+        e0 = loop[apex];
+        e1 = loop[(apex + r + 1) % m];
+        e2 = loop[(apex + r + 2) % m];
+    }
+    const uint first = apex < 0 && r == 0 ? 1u : 0u;
+    return uint(e0) | uint(e1) << 4 | uint(e2) << 8 | uint(start) << 12 | uint(m) << 16 |
+           first << 20;
+}
+
+// The triangle table's entry of the cube case inside + 256 joined (mesh_decided_segments), at
+// triangle_table[at]; returns the case's triangle count (the count_table entry). Loops come in
+// mesh_next_loop's order, each loop's triangles in the order write_triangles numbers them.
+int mesh_write_case(int inside, int joined, int at) {
     int next[12];
     mesh_decided_segments(inside, joined, next);
     bool used[12] = MESH_NO_EDGES;
-    int loop[12] = MESH_ZERO_LOOP, count = 0, m;
-    while ((m = mesh_next_loop(next, used, loop)) > 0)
-        count += mesh_fan_apex(loop, m) >= 0 ? m - 2 : m;
+    int loop[12] = MESH_ZERO_LOOP, count = 0, start = 0, m;
+    uint64_t edges = 0ul;
+    while ((m = mesh_next_loop(next, used, loop)) > 0) {
+        for (int k = 0; k < m; ++k) edges |= uint64_t(loop[k]) << (4 * (start + k));
+        const int apex = mesh_fan_apex(loop, m);
+        const int n = apex >= 0 ? m - 2 : m;
+        for (int r = 0; r < n; ++r)
+            triangle_table[at + 2 + count++] = mesh_table_word(loop, m, apex, r, start);
+        start += m;
+    }
+    for (int t = count; t < MAX_CUBE_TRIANGLES; ++t) triangle_table[at + 2 + t] = 0u;
+    const uvec2 halves = unpackUint2x32(edges);
+    triangle_table[at] = halves.x;
+    triangle_table[at + 1] = halves.y;
     return count;
 }
 
-// The triangles of a cube with corner values w: the table's entry for its inside mask and its
-// ambiguous faces' decisions (the case analysis is done once per entry, not per cube).
-int mesh_cube_triangles(float w[8]) {
+// The cube case of corner values w: its inside mask and its ambiguous faces' decisions, the
+// tables' index (the case analysis is done once per case, not per cube).
+int mesh_cube_case(float w[8]) {
     const int inside = mesh_inside_mask(w);
-    return int(count_table[inside + 256 * mesh_joined_faces(inside, w)]);
+    return inside + 256 * mesh_joined_faces(inside, w);
+}
+
+// The triangles of a cube with corner values w: the count table's entry for its case.
+int mesh_cube_triangles(float w[8]) {
+    return int(count_table[mesh_cube_case(w)]);
 }
 
 // ---- level 0 and the sums -----------------------------------------------------------------
@@ -396,7 +435,8 @@ bool mesh_crosses(float c[8]) {
 // Entry i of level l: level 0 is `base`, level l > 0 starts at sums[level_at[l]].
 // (Indices are 64-bit as in the CL; GLSL indexes with 32 bits, so they go through uint.)
 uint mesh_level_entry(int l, int64_t i) {
-    if (l == 0) return base[uint(i)];
+    if (l == 0) return MESH_BASE_PACKED ? (base[uint(i >> 2)] >> (8 * int(i & 3l))) & 255u
+                                        : base[uint(i)];
     return sums[uint(level_at[l] + i)];
 }
 
@@ -423,4 +463,18 @@ ivec3 mesh_vertex_cell(ivec3 g, int axis) {
     MESH_VERTEX_AXIS(1)
     MESH_VERTEX_AXIS(2)
     return clamp(ivec3(c[0], c[1], c[2]), ivec3(-1), ivec3(NX - 1, NY - 1, NZ - 1));
+}
+
+// The vertex on crossed edge e of a sub-cell with corner values w whose corner 0 is lattice
+// point origin, in world cells; g: the edge's lower lattice point.
+vec3 mesh_edge_vertex(int e, float w[8], ivec3 origin, out ivec3 g) {
+    const int axis = e / 4, lo = MESH_EDGE_LOWER[e], hi = lo | (1 << axis);
+    const float a = w[lo], b = w[hi];
+    precise float along = (ISO - a) / (b - a);
+    g = origin + ivec3(lo & 1, (lo >> 1) & 1, lo >> 2);
+    precise vec3 q = mesh_lattice_position(g);
+    if (axis == 0) q.x += along / float(REFINE);
+    if (axis == 1) q.y += along / float(REFINE);
+    if (axis == 2) q.z += along / float(REFINE);
+    return q;
 }

@@ -1,6 +1,9 @@
 // write_triangles (mesh.cl): one invocation per triangle t < u_total: down the pyramid to its
 // sub-cell and its index there, then the triangle as 3 positions and 3 normals (18 floats) at
-// mesh_out[u_at + 18 t]; a loop's centre vertex is counted in centres[0].
+// mesh_out[u_at + 18 t]; a loop's centre vertex is counted in centres[0]. Where the CL runs
+// the sub-cell's case analysis (face segments, loops, fan apexes) for each triangle, this reads
+// the triangle's edges from the triangle table (count_table.comp), so it computes the three
+// vertices it writes (and, for a centre, its loop's), not every vertex of the loop.
 // Dispatch ceil(u_total / 64) groups (none when u_total is 0, as the host skips the CL kernel).
 layout(local_size_x = 64) in;
 
@@ -8,11 +11,13 @@ layout(location = 0) uniform int u_levels;
 layout(location = 1) uniform uint u_total;
 layout(location = 2) uniform int64_t u_at;
 
-// The CL's `for (int r = 0; r < 3; ++r) if (ks[r] == k) {...}`, unrolled.
-#define MESH_TAKE_VERTEX(r)                                          \
-    if (ks[r] == k) {                                                \
-        p[r] = q;                                                    \
-        normal[r] = mesh_surface_normal(mesh_vertex_cell(g, axis), q); \
+// Vertex r of the triangle: on crossed edge e (its normal from the dual cell that makes that
+// vertex, mesh_vertex_cell), as the CL's `for (int r = 0; r < 3; ++r) if (ks[r] == k)` takes it.
+#define MESH_TAKE_VERTEX(r, e)                                               \
+    {                                                                        \
+        ivec3 g;                                                             \
+        p[r] = mesh_edge_vertex(e, w, origin, g);                            \
+        normal[r] = mesh_surface_normal(mesh_vertex_cell(g, (e) / 4), p[r]); \
     }
 
 #define MESH_STORE_VERTEX(r)                                \
@@ -46,49 +51,29 @@ void main() {
     mesh_dual_corners(cell, c);
     mesh_sub_cell_corners(c, sub, w);
 
-    int next[12];
-    mesh_face_segments(w, next);
-    bool used[12] = MESH_NO_EDGES;
-    int loop[12] = MESH_ZERO_LOOP, m, apex = 0;
-    // The loop that holds triangle `rest` of this sub-cell, and rest becomes its index there.
-    while ((m = mesh_next_loop(next, used, loop)) > 0) {
-        apex = mesh_fan_apex(loop, m);
-        const int n = apex >= 0 ? m - 2 : m;
-        if (rest < uint(n)) break;
-        rest -= uint(n);
-    }
+    // The case's triangle `rest` (count_table.comp): its edges, and its loop for a centre.
+    const int at = MESH_TABLE_STRIDE * mesh_cube_case(w);
+    const uint word = triangle_table[uint(at + 2 + int(rest))];
+    const int e0 = int(word & 15u), e1 = int((word >> 4) & 15u), e2 = int((word >> 8) & 15u);
     const ivec3 origin = (cell + 1) * REFINE + sub;  // lattice point of the sub-cell's corner 0
-    // The loop's vertices that this triangle uses (k = -1: the centre).
     vec3 p[3] = vec3[3](vec3(0.0f), vec3(0.0f), vec3(0.0f));
     vec3 normal[3] = vec3[3](vec3(0.0f), vec3(0.0f), vec3(0.0f));
-    int ks[3];
-    if (apex >= 0) {
-        ks[0] = apex;
-        ks[1] = (apex + int(rest) + 1) % m;
-        ks[2] = (apex + int(rest) + 2) % m;
+    MESH_TAKE_VERTEX(1, e1)
+    MESH_TAKE_VERTEX(2, e2)
+    if (e0 != MESH_CENTRE) {
+        MESH_TAKE_VERTEX(0, e0)
     } else {
-        ks[0] = -1;
-        ks[1] = int(rest);
-        ks[2] = (int(rest) + 1) % m;
-    }
-    precise vec3 mean = vec3(0.0f);
-    for (int k = 0; k < m; ++k) {
-        const int e = loop[k], axis = e / 4, lo = MESH_EDGE_LOWER[e], hi = lo | (1 << axis);
-        const float a = w[lo], b = w[hi];
-        precise float along = (ISO - a) / (b - a);
-        const ivec3 g = origin + ivec3(lo & 1, (lo >> 1) & 1, lo >> 2);
-        precise vec3 q = mesh_lattice_position(g);
-        if (axis == 0) q.x += along / float(REFINE);
-        if (axis == 1) q.y += along / float(REFINE);
-        if (axis == 2) q.z += along / float(REFINE);
-        mean += q;
-        MESH_TAKE_VERTEX(0)
-        MESH_TAKE_VERTEX(1)
-        MESH_TAKE_VERTEX(2)
-    }
-    if (apex < 0) {
-        // The centre: the loop's mean, moved onto the surface by Newton steps on this
-        // sub-cell's interpolant, kept inside the sub-cell.
+        // The centre: the mean of the loop's vertices (in loop order, as the CL sums them),
+        // moved onto the surface by Newton steps on this sub-cell's interpolant, kept inside
+        // the sub-cell.
+        const int start = int((word >> 12) & 15u), m = int((word >> 16) & 15u);
+        const uint64_t edges =
+            packUint2x32(uvec2(triangle_table[uint(at)], triangle_table[uint(at + 1)]));
+        precise vec3 mean = vec3(0.0f);
+        for (int k = 0; k < m; ++k) {
+            ivec3 g;
+            mean += mesh_edge_vertex(int((edges >> (4 * (start + k))) & 15ul), w, origin, g);
+        }
         const vec3 corner = mesh_lattice_position(origin);
         precise vec3 q = (mean / float(m) - corner) * float(REFINE);
         for (int newton_step = 0; newton_step < 16; ++newton_step) {  // the CL's `step`
@@ -101,7 +86,7 @@ void main() {
         precise vec3 centre = corner + q / float(REFINE);
         p[0] = centre;
         normal[0] = mesh_surface_normal(cell, p[0]);
-        if (rest == 0u) atomicAdd(centres[0], 1u);  // the CL's atomic_inc
+        if (((word >> 20) & 1u) != 0u) atomicAdd(centres[0], 1u);  // the CL's atomic_inc
     }
     const int64_t o = u_at + 18l * int64_t(t);
     MESH_STORE_VERTEX(0)
