@@ -122,8 +122,13 @@ ClRenderer::ClRenderer(const RenderSettings& settings, std::span<const float> va
     m.program =
         m.context.build("trace.cl", source, "-cl-std=CL1.2 -cl-fp32-correctly-rounded-divide-sqrt");
 
-    m.ranges = m.context.allocate(std::size_t(blocks.x) * blocks.y * blocks.z * 2 * sizeof(float),
-                                  "the min/max grid");
+    // The blocks' (min, max), then one bit per dual cell: may it hold the iso value
+    // (kernels/trace/volume.cl, may_hold_iso).
+    const std::size_t block_floats = std::size_t(blocks.x) * blocks.y * blocks.z * 2;
+    const std::size_t candidate_words =
+        std::size_t((m.scene.cells.x + 32) / 32) * (m.scene.cells.y + 1) * (m.scene.cells.z + 1);
+    m.ranges = m.context.allocate((block_floats + (m.scene.liquid ? candidate_words : 0)) * 4,
+                                  "the min/max grid and the candidate cells");
     if (m.scene.liquid) {
         ClKernel min_max = m.context.kernel(m.program, "build_min_max");
         min_max.set_arg(0, m.volume);
@@ -131,6 +136,10 @@ ClRenderer::ClRenderer(const RenderSettings& settings, std::span<const float> va
         m.context.run(min_max,
                       {std::size_t(blocks.x), std::size_t(blocks.y), std::size_t(blocks.z)},
                       {0, 0, 0});
+        ClKernel candidates = m.context.kernel(m.program, "build_candidates");
+        candidates.set_arg(0, m.volume);
+        candidates.set_arg(1, m.ranges);
+        m.context.run(candidates, {candidate_words, 1, 1}, {0, 0, 0});
     }
     m.boxes = m.upload(m.scene.boxes, "the boxes");
     m.environment = m.upload(m.scene.environment_rgb, "the environment map");

@@ -133,14 +133,11 @@ bool trace_cells(__global const float* v, __global const float2* ranges, float3 
         }
         for (; !walk.done && walk.t_in < block.t_out; walk_advance(&walk)) {
             const int3 c = (int3)(walk.cell[0], walk.cell[1], walk.cell[2]);
+            // A ray log records every cell; otherwise one bit tells what the corners would.
+            if (!events_enabled(sink) && !may_hold_iso(ranges, c)) continue;
             float corners[8];
             dual_corners(v, c, corners);
-            float lo = corners[0], hi = corners[0];
-            for (int n = 1; n < 8; ++n) {
-                lo = fmin(lo, corners[n]);
-                hi = fmax(hi, corners[n]);
-            }
-            const bool candidate = lo <= ISO && ISO <= hi;
+            const bool candidate = corners_hold_iso(corners);
             on_dual_cell(sink, level, c, walk.t_in, walk.t_out, corners, candidate);
             if (!candidate) continue;
             const float3 entry_local = (o + walk.t_in * d) - dual_origin(c);

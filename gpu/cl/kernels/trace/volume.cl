@@ -57,3 +57,45 @@ __kernel void build_min_max(__global const float* v, __global float2* ranges) {
             }
     ranges[bx + BX * (by + BY * bz)] = (float2)(a, b);
 }
+
+// Whether a dual cell with these corner values may hold the iso value: the corners' range
+// (fmin/fmax from corner 0 on) contains ISO; the interpolant stays inside that range.
+bool corners_hold_iso(const float corners[8]) {
+    float lo = corners[0], hi = corners[0];
+    for (int n = 1; n < 8; ++n) {
+        lo = fmin(lo, corners[n]);
+        hi = fmax(hi, corners[n]);
+    }
+    return lo <= ISO && ISO <= hi;
+}
+
+// corners_hold_iso of every dual cell, one bit each (the reference's may_hold_iso bytes,
+// liquid_intersector.h), kept in the min/max buffer after the blocks' ranges: dual cell
+// (x, y, z), -1 .. N - 1 per axis, at bit (x + 1) % 32 of word (x + 1) / 32 + CANDIDATE_WORDS
+// ((y + 1) + (NY + 1) (z + 1)) from float CANDIDATES_AT on. Where no ray log records, the exact
+// method's walk steps over the cells without the bit reading one word, not eight values.
+#define CANDIDATE_WORDS ((NX + 32) / 32)
+#define CANDIDATE_ROWS ((NY + 1) * (NZ + 1))
+#define CANDIDATES_AT (2 * BX * BY * BZ)
+
+bool may_hold_iso(__global const float2* ranges, int3 c) {
+    const int x = c.x + 1;
+    const __global uint* words = (const __global uint*)ranges + CANDIDATES_AT;
+    const uint word = words[(x >> 5) + CANDIDATE_WORDS * ((c.y + 1) + (NY + 1) * (c.z + 1))];
+    return ((word >> (x & 31)) & 1u) != 0u;
+}
+
+// The candidate bits: one work-item per word, 32 dual cells of a row along x.
+__kernel void build_candidates(__global const float* v, __global float2* ranges) {
+    const int w = get_global_id(0);
+    if (w >= CANDIDATE_WORDS * CANDIDATE_ROWS) return;
+    const int row = w / CANDIDATE_WORDS, first = 32 * (w % CANDIDATE_WORDS);
+    const int y = row % (NY + 1) - 1, z = row / (NY + 1) - 1;
+    uint bits = 0u;
+    for (int b = 0; b < 32 && first + b <= NX; ++b) {
+        float corners[8];
+        dual_corners(v, (int3)(first + b - 1, y, z), corners);
+        if (corners_hold_iso(corners)) bits |= 1u << b;
+    }
+    ((__global uint*)ranges)[CANDIDATES_AT + w] = bits;
+}
