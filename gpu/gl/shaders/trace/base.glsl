@@ -40,6 +40,8 @@
 #if defined(LOOP_GUARD) && LOOP_GUARD
 int g_loop_ticks = 0;
 #define LOOP_TICK (++g_loop_ticks)
+// n iterations of a loop the shader does without looping (the count the loop would add).
+#define LOOP_TICKS(n) (g_loop_ticks += (n))
 layout(std430, binding = 16) buffer LoopGuardBuffer {
     uint loop_guard[];
 };
@@ -49,6 +51,7 @@ void report_loop_ticks() {
 }
 #else
 #define LOOP_TICK
+#define LOOP_TICKS(n)
 void report_loop_ticks() {}
 #endif
 #define FLT_EPSILON 1.1920928955078125e-7f

@@ -42,14 +42,18 @@ bool clear_of_zero(float c[4], float s_end, float scale) {
     return lowest > margin || highest < -margin;
 }
 
+// The derivative's roots inside (0, s_end), ascending, a double root once. The candidates and
+// the roots kept are scalars, not the CL's arrays filled at a running index: such an index puts
+// the arrays in per-lane memory on llvmpipe (dda.glsl's clip_axis); the same values result.
 int derivative_roots(float c[4], float s_end, out float roots[2]) {
     precise float a = 3.0f * c[3], half_b = c[2], cc = c[1];
-    float cand[2];
+    float cand0 = 0.0f, cand1 = 0.0f;
     int n = 0;
     if (a == 0.0f) {
         if (half_b != 0.0f) {
             precise float root = -cc / (2.0f * half_b);
-            cand[n++] = root;
+            cand0 = root;
+            n = 1;
         }
     } else {
         precise float disc = half_b * half_b - a * cc;
@@ -57,24 +61,42 @@ int derivative_roots(float c[4], float s_end, out float roots[2]) {
             precise float q = -(half_b + cl_copysign(sqrt(disc), half_b));
             if (q != 0.0f) {
                 precise float r0 = q / a, r1 = cc / q;
-                cand[n++] = r0;
-                cand[n++] = r1;
+                cand0 = r0;
+                cand1 = r1;
+                n = 2;
             }
         }
     }
+    // The CL's loop over the n candidates, in order, keeping those inside.
+    float root0 = 0.0f, root1 = 0.0f;
     int count = 0;
-    for (int i = 0; i < n; ++i) {
+    if (n >= 1) {
         LOOP_TICK;
-        if (cand[i] > 0.0f && cand[i] < s_end) roots[count++] = cand[i];
+        if (cand0 > 0.0f && cand0 < s_end) {
+            root0 = cand0;
+            count = 1;
+        }
+    }
+    if (n >= 2) {
+        LOOP_TICK;
+        if (cand1 > 0.0f && cand1 < s_end) {
+            if (count == 0)
+                root0 = cand1;
+            else
+                root1 = cand1;
+            ++count;
+        }
     }
     if (count == 2) {
-        if (roots[1] < roots[0]) {
-            float s = roots[0];
-            roots[0] = roots[1];
-            roots[1] = s;
+        if (root1 < root0) {
+            float s = root0;
+            root0 = root1;
+            root1 = s;
         }
-        if (roots[0] == roots[1]) count = 1;
+        if (root0 == root1) count = 1;
     }
+    roots[0] = root0;
+    roots[1] = root1;
     return count;
 }
 
@@ -118,17 +140,15 @@ int first_root(float c[4], float s_end, float tol, float scale, out float s) {
         s = 0.0f;
         return ROOT_AT_START;
     }
-    float ends[3];
-    int pieces = 0;
-    for (int i = 0; i < count; ++i) {
-        LOOP_TICK;
-        ends[pieces++] = extrema[i];
-    }
-    ends[pieces++] = s_end;
+    // The pieces end at the extrema, then at s_end (the CL's `ends`, chosen here by selects, not
+    // by an index into an array; derivative_roots says why).
+    int pieces = count + 1;
+    LOOP_TICKS(count);  // the CL's copy loop
     float lo = 0.0f, f_lo = c[0];
     for (int i = 0; i < pieces; ++i) {
         LOOP_TICK;
-        float hi = ends[i], f_hi = cubic_at(c, hi);
+        float hi = i == count ? s_end : i == 0 ? extrema[0] : extrema[1];
+        float f_hi = cubic_at(c, hi);
         if (i + 1 < pieces && abs(f_hi) <= zero_band(c, hi, scale)) {
             s = hi;
             return ROOT_TANGENT;

@@ -3,7 +3,9 @@
 // reference/render/dda.h.
 //
 // Differs from dda.cl: the lattice and the ray's arrays are passed by value, the walk and the
-// clipped range as inout parameters (GLSL has no pointers); `done` stays an int as in the CL.
+// clipped range as inout parameters (GLSL has no pointers); `done` stays an int as in the CL;
+// the loops over the three axes of clip_lattice and walk_init are a function per axis, called
+// with each axis' literal (clip_axis says why), with the same LOOP_TICKs.
 
 struct Lattice {
     int offset[3];
@@ -27,87 +29,101 @@ float plane_t(Lattice lat, int a, int plane, float o[3], float d[3]) {
     return t;
 }
 
+// Axis a of clip_lattice (the CL's loop body): narrows [a0, a1]; false when the ray misses the
+// box along a. Called once per axis with a literal, so every array index is a constant (the
+// loop's indices, variable, put the arrays in per-lane memory on llvmpipe).
+bool clip_axis(Lattice lat, int a, float o[3], float d[3], inout float a0, inout float a1) {
+    LOOP_TICK;
+    if (d[a] == 0.0f) {
+        precise float lo = float(lat.offset[a] + lat.lower[a] * lat.size) + 0.5f;
+        precise float hi = float(lat.offset[a] + lat.upper[a] * lat.size) + 0.5f;
+        return o[a] >= lo && o[a] <= hi;
+    }
+    float t_lo = plane_t(lat, a, lat.lower[a], o, d);
+    float t_hi = plane_t(lat, a, lat.upper[a], o, d);
+    if (d[a] < 0.0f) {
+        float s = t_lo;
+        t_lo = t_hi;
+        t_hi = s;
+    }
+    a0 = cl_fmax(a0, t_lo);
+    a1 = cl_fmin(a1, t_hi);
+    return true;
+}
+
 // The part of [t0, t1] inside the lattice's closed box; false when empty or a point.
 bool clip_lattice(Lattice lat, float o[3], float d[3], inout float t0, inout float t1) {
     float a0 = t0, a1 = t1;
-    for (int a = 0; a < 3; ++a) {
-        LOOP_TICK;
-        if (d[a] == 0.0f) {
-            precise float lo = float(lat.offset[a] + lat.lower[a] * lat.size) + 0.5f;
-            precise float hi = float(lat.offset[a] + lat.upper[a] * lat.size) + 0.5f;
-            if (!(o[a] >= lo && o[a] <= hi)) return false;
-            continue;
-        }
-        float t_lo = plane_t(lat, a, lat.lower[a], o, d);
-        float t_hi = plane_t(lat, a, lat.upper[a], o, d);
-        if (d[a] < 0.0f) {
-            float s = t_lo;
-            t_lo = t_hi;
-            t_hi = s;
-        }
-        a0 = cl_fmax(a0, t_lo);
-        a1 = cl_fmin(a1, t_hi);
-    }
+    // The axes in order; && stops at the first that misses, as the CL loop's return does.
+    if (!(clip_axis(lat, 0, o, d, a0, a1) && clip_axis(lat, 1, o, d, a0, a1) &&
+          clip_axis(lat, 2, o, d, a0, a1)))
+        return false;
     if (!(a0 < a1)) return false;
     t0 = a0;
     t1 = a1;
     return true;
 }
 
+// Axis a of walk_init's second loop (the CL's loop body): the starting cell along a, its step,
+// exit and next plane. Called once per axis with a literal (clip_axis says why).
+void walk_init_axis(inout Walk w, Lattice lat, int a, float o[3], float d[3], float t0) {
+    LOOP_TICK;
+    int lower = lat.lower[a], upper = lat.upper[a];
+    if (d[a] == 0.0f) {
+        precise float i = floor((o[a] - 0.5f - float(lat.offset[a])) / float(lat.size));
+        w.cell[a] = int(clamp(i, float(lower), float(upper - 1)));
+        return;
+    }
+    precise float x = o[a] + t0 * d[a];
+    precise float i = floor((x - 0.5f - float(lat.offset[a])) / float(lat.size));
+    int c = int(clamp(i, float(lower), float(upper - 1)));
+    if (d[a] > 0.0f) {
+        w.step[a] = 1;
+        w.exit[a] = upper;
+        while (c + 1 < upper && plane_t(lat, a, c + 1, o, d) <= t0) {
+            LOOP_TICK;
+            ++c;
+        }
+        while (c > lower && plane_t(lat, a, c, o, d) > t0) {
+            LOOP_TICK;
+            --c;
+        }
+        w.t_next[a] = plane_t(lat, a, c + 1, o, d);
+    } else {
+        w.step[a] = -1;
+        w.exit[a] = lower - 1;
+        while (c > lower && plane_t(lat, a, c, o, d) <= t0) {
+            LOOP_TICK;
+            --c;
+        }
+        while (c + 1 < upper && plane_t(lat, a, c + 1, o, d) > t0) {
+            LOOP_TICK;
+            ++c;
+        }
+        w.t_next[a] = plane_t(lat, a, c, o, d);
+    }
+    w.cell[a] = c;
+}
+
 void walk_init(out Walk w, Lattice lat, float o[3], float d[3], float t_start, float t_stop) {
     w.lat = lat;
     w.done = 1;
-    for (int a = 0; a < 3; ++a) {
-        LOOP_TICK;
-        w.o[a] = o[a];
-        w.d[a] = d[a];
-        w.t_next[a] = INF_F;
-        w.step[a] = 0;
-        w.exit[a] = 0;
-        w.cell[a] = 0;
-    }
+    LOOP_TICK;
+    LOOP_TICK;
+    LOOP_TICK;  // the three iterations of the CL's first loop, unrolled here
+    w.o = o;
+    w.d = d;
+    w.t_next = float[3](INF_F, INF_F, INF_F);
+    w.step = int[3](0, 0, 0);
+    w.exit = int[3](0, 0, 0);
+    w.cell = int[3](0, 0, 0);
     float t0 = t_start, t1 = t_stop;
     if (!clip_lattice(lat, o, d, t0, t1)) return;
     w.t_in = t0;
     w.t_stop = t1;
-    for (int a = 0; a < 3; ++a) {
-        LOOP_TICK;
-        int lower = lat.lower[a], upper = lat.upper[a];
-        if (d[a] == 0.0f) {
-            precise float i = floor((o[a] - 0.5f - float(lat.offset[a])) / float(lat.size));
-            w.cell[a] = int(clamp(i, float(lower), float(upper - 1)));
-        } else {
-        precise float x = o[a] + t0 * d[a];
-        precise float i = floor((x - 0.5f - float(lat.offset[a])) / float(lat.size));
-        int c = int(clamp(i, float(lower), float(upper - 1)));
-        if (d[a] > 0.0f) {
-            w.step[a] = 1;
-            w.exit[a] = upper;
-            while (c + 1 < upper && plane_t(lat, a, c + 1, o, d) <= t0) {
-                LOOP_TICK;
-                ++c;
-            }
-            while (c > lower && plane_t(lat, a, c, o, d) > t0) {
-                LOOP_TICK;
-                --c;
-            }
-            w.t_next[a] = plane_t(lat, a, c + 1, o, d);
-        } else {
-            w.step[a] = -1;
-            w.exit[a] = lower - 1;
-            while (c > lower && plane_t(lat, a, c, o, d) <= t0) {
-                LOOP_TICK;
-                --c;
-            }
-            while (c + 1 < upper && plane_t(lat, a, c + 1, o, d) > t0) {
-                LOOP_TICK;
-                ++c;
-            }
-            w.t_next[a] = plane_t(lat, a, c, o, d);
-        }
-        w.cell[a] = c;
-        }
-    }
+    walk_init_axis(w, lat, 0, o, d, t0);
+    walk_init_axis(w, lat, 1, o, d, t0);
+    walk_init_axis(w, lat, 2, o, d, t0);
     w.t_out = cl_fmin(cl_fmin(w.t_next[0], w.t_next[1]), cl_fmin(w.t_next[2], w.t_stop));
     w.done = 0;
 }

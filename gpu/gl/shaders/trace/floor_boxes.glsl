@@ -5,35 +5,39 @@
 // ("Floor": the plane beyond the board).
 //
 // Differs from floor_boxes.cl: the boxes are the global SSBO below; the hit is an inout
-// parameter.
+// parameter; ray_box_range's loop over the axes is a function per axis (box_axis).
 
 // The boxes: 9 floats each, min (x, y, z), max (x, y, z), colour (r, g, b).
 layout(std430, binding = 2) readonly buffer BoxesBuffer {
     float boxes[];
 };
 
+// Axis a of ray_box_range (the CL's loop body): narrows [t0, t1] to the slab; false when the
+// ray misses the slab or the range is empty. Called once per axis with a literal, so every
+// array index is a constant (dda.glsl's clip_axis says why).
+bool box_axis(int a, float of[3], float df[3], float lf[3], float hf[3], inout float t0,
+              inout float t1) {
+    LOOP_TICK;
+    if (df[a] == 0.0f) return !(of[a] < lf[a] || of[a] > hf[a]);
+    precise float ta = (lf[a] - of[a]) / df[a], tb = (hf[a] - of[a]) / df[a];
+    if (ta > tb) {
+        float s = ta;
+        ta = tb;
+        tb = s;
+    }
+    t0 = cl_fmax(t0, ta);
+    t1 = cl_fmin(t1, tb);
+    return !(t0 > t1);
+}
+
 // Narrows [t0, t1] to where the ray o + t d is in the closed box [lo, hi] (slabs; a zero
 // component keeps the ray in or out of its slab); false as soon as the range is empty.
 bool ray_box_range(vec3 o, vec3 d, vec3 lo, vec3 hi, inout float t0, inout float t1) {
     float of[3] = float[3](o.x, o.y, o.z), df[3] = float[3](d.x, d.y, d.z);
     float lf[3] = float[3](lo.x, lo.y, lo.z), hf[3] = float[3](hi.x, hi.y, hi.z);
-    for (int a = 0; a < 3; ++a) {
-        LOOP_TICK;
-        if (df[a] == 0.0f) {
-            if (of[a] < lf[a] || of[a] > hf[a]) return false;
-            continue;
-        }
-        precise float ta = (lf[a] - of[a]) / df[a], tb = (hf[a] - of[a]) / df[a];
-        if (ta > tb) {
-            float s = ta;
-            ta = tb;
-            tb = s;
-        }
-        t0 = cl_fmax(t0, ta);
-        t1 = cl_fmin(t1, tb);
-        if (t0 > t1) return false;
-    }
-    return true;
+    // The axes in order; && stops at the first that fails, as the CL loop's return does.
+    return box_axis(0, of, df, lf, hf, t0, t1) && box_axis(1, of, df, lf, hf, t0, t1) &&
+           box_axis(2, of, df, lf, hf, t0, t1);
 }
 
 // Whether the ray o + t d meets the closed box [lo, hi] for some t in [t_min, t_max].

@@ -29,13 +29,24 @@ vec3 gradient_at(ivec3 cell, vec3 p) {
     precise vec3 l = p - dual_origin(cell);
 #if NORMALS_SMOOTH
     precise float gx[8], gy[8], gz[8];
-    for (int n = 0; n < 8; ++n) {
-        LOOP_TICK;
-        int i = cell.x + (n & 1), j = cell.y + ((n >> 1) & 1), k = cell.z + ((n >> 2) & 1);
-        gx[n] = 0.5f * (cell_value(i + 1, j, k) - cell_value(i - 1, j, k));
-        gy[n] = 0.5f * (cell_value(i, j + 1, k) - cell_value(i, j - 1, k));
-        gz[n] = 0.5f * (cell_value(i, j, k + 1) - cell_value(i, j, k - 1));
+    // The CL's loop over the 8 corners, unrolled (a constant index each: dda.glsl's clip_axis
+    // says why), with its LOOP_TICKs.
+#define CORNER_GRADIENT(n)                                                                  \
+    {                                                                                       \
+        int i = cell.x + ((n)&1), j = cell.y + (((n) >> 1) & 1), k = cell.z + (((n) >> 2) & 1); \
+        gx[n] = 0.5f * (cell_value(i + 1, j, k) - cell_value(i - 1, j, k));                 \
+        gy[n] = 0.5f * (cell_value(i, j + 1, k) - cell_value(i, j - 1, k));                 \
+        gz[n] = 0.5f * (cell_value(i, j, k + 1) - cell_value(i, j, k - 1));                 \
     }
+    LOOP_TICKS(8);
+    CORNER_GRADIENT(0)
+    CORNER_GRADIENT(1)
+    CORNER_GRADIENT(2)
+    CORNER_GRADIENT(3)
+    CORNER_GRADIENT(4)
+    CORNER_GRADIENT(5)
+    CORNER_GRADIENT(6)
+    CORNER_GRADIENT(7)
     return vec3(trilinear8(gx, l), trilinear8(gy, l), trilinear8(gz, l));
 #else
     float x = l.x, y = l.y, z = l.z;
