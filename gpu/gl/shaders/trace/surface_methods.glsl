@@ -8,8 +8,9 @@
 // results and the sink through inout parameters; fmin/fmax/isfinite are base.glsl's cl_* forms.
 // The CL's walk steps over cells whose candidate bit is clear (volume.cl, may_hold_iso); this one
 // reads every visited cell's corners, as the CL did before: on llvmpipe the same bits, built and
-// read the same way, left the frame no faster (drop_splash 64^3 step 700 at 256 x 256: 603, 617
-// and 786 ms against 569, 597 and 586 ms without), where PoCL's frame took 0.8x the time.
+// read the same way, made the frame slower (drop_splash 64^3 step 700 at 256 x 256: 603-786
+// against 569-597 ms without; again after dda.glsl's per-axis calls, 438-528 against 413-424
+// ms), where PoCL's frame took 0.8x the time.
 
 #if WITH_LIQUID
 vec3 to_cells(real3 world) {
