@@ -11,33 +11,22 @@ void main() {
     float c[8];
     mesh_dual_corners(cell - 1, c);
     const int64_t out_at = int64_t(d) * SUB;  // the CL's `out` pointer: base + d SUB
-#if MESH_BASE_PACKED
-    // Four sub-cells' counts a uint (mesh.glsl): this dual cell's SUB / 4 uints are its own.
+    // MESH_BASE_WORD counts a uint (mesh.glsl): this dual cell's SUB / MESH_BASE_WORD uints are
+    // its own.
+    const int64_t word_at = out_at / MESH_BASE_WORD;
     if (!mesh_crosses(c)) {
-        for (int s = 0; s < SUB / 4; ++s) base[uint(out_at / 4 + s)] = 0u;
+        for (int s = 0; s < SUB / MESH_BASE_WORD; ++s) base[uint(word_at + s)] = 0u;
         return;
     }
-    for (int s = 0; s < SUB; s += 4) {
-        uint four = 0u;
-        for (int b = 0; b < 4; ++b) {
+    for (int s = 0; s < SUB; s += MESH_BASE_WORD) {
+        uint word = 0u;
+        for (int b = 0; b < MESH_BASE_WORD; ++b) {
             const int u = s + b;
             float w[8];
             mesh_sub_cell_corners(
                 c, ivec3(u % REFINE, (u / REFINE) % REFINE, u / (REFINE * REFINE)), w);
-            four |= uint(mesh_cube_triangles(w)) << (8 * b);
+            word |= uint(mesh_cube_triangles(w)) << (8 * b);
         }
-        base[uint(out_at / 4 + s / 4)] = four;
+        base[uint(word_at + s / MESH_BASE_WORD)] = word;
     }
-#else
-    if (!mesh_crosses(c)) {
-        for (int s = 0; s < SUB; ++s) base[uint(out_at + s)] = 0u;
-        return;
-    }
-    for (int s = 0; s < SUB; ++s) {
-        float w[8];
-        mesh_sub_cell_corners(c, ivec3(s % REFINE, (s / REFINE) % REFINE, s / (REFINE * REFINE)),
-                              w);
-        base[uint(out_at + s)] = uint(mesh_cube_triangles(w));
-    }
-#endif
 }

@@ -36,6 +36,8 @@ layout(std430, binding = 0) readonly buffer MeshVolume { float volume_values[]; 
 // share a uint (mesh_level_entry reads either).
 layout(std430, binding = 1) buffer MeshBase { uint base[]; };
 #define MESH_BASE_PACKED (SUB >= 8)
+// Counts a uint of `base`: 4 packed, else 1.
+#define MESH_BASE_WORD (MESH_BASE_PACKED ? 4 : 1)
 layout(std430, binding = 2) buffer MeshSums { uint sums[]; };
 layout(std430, binding = 3) readonly buffer MeshLevelAt { int64_t level_at[]; };
 layout(std430, binding = 4) readonly buffer MeshLevelSize { int64_t level_size[]; };
