@@ -27,6 +27,23 @@ namespace lbmtrace::gpu {
 
 namespace {
 
+/// Directions that cross one face of an axis into the interior (lbm.cl's PULLED_PER_FACE, from
+/// the same table): those with e_x = 1 cross the low x face.
+constexpr std::size_t pulled_per_face = [] {
+    std::size_t n = 0;
+    for (int i = 1; i < d3q19::q; ++i) n += d3q19::e[i][0] == 1;
+    return n;
+}();
+/// Work-items in a group of the ghost kernels: a row of a face, or a part of it (a group of
+/// more than 256 may not fit a GPU; the kernels skip work-items past the row).
+constexpr std::size_t ghost_group = 256;
+
+/// The ghost kernels' range over a face whose rows hold `a` cells, `b` rows.
+std::array<std::size_t, 3> ghost_range(std::size_t a, std::size_t b) {
+    const std::size_t group = std::min(a, ghost_group);
+    return {(a + group - 1) / group * group, b, 2 * pulled_per_face};
+}
+
 /// A float as an OpenCL C literal that reads back to the same float.
 std::string float_literal(float v) {
     return fmt::format("{:.9e}f", double(v));
@@ -164,7 +181,7 @@ struct ClSimulation::Impl {
 
     ClContext context;
     ClProgram program;
-    ClKernel stream_collide, ghosts, mark, convert, weigh, gather, finish;
+    ClKernel stream_collide, ghosts, busy_rows, active_rows, mark, convert, weigh, gather, finish;
     ClKernel fold, settle_hold, settle_pair;
     std::array<std::size_t, 3> global{}, local{};
     int vector_width = 1;  ///< cells per work-item of stream-collide (1: the scalar kernel)
@@ -180,6 +197,9 @@ struct ClSimulation::Impl {
     ClBuffer held;  ///< settle's two blocks, allocated when first needed
     ClBuffer flags, wall_face, mass, rho, fill[2], excess, excess_weight, conversion, next_flags;
     ClBuffer near_filling, near_emptying;
+    /// Per (y, z) row: it holds an interface cell or excess mass; it or a neighbour row does (the
+    /// rows sweeps 4-6 visit, lbm.cl's find_busy_rows).
+    ClBuffer busy, active;
     ClBuffer bubble, bubble_rho, status;
     int current_fill = 0;
 
@@ -324,6 +344,9 @@ void ClSimulation::Impl::upload() {
     next_flags = context.allocate(plan.free_surface ? n : 1, "next flags");
     near_filling = context.allocate(plan.free_surface ? n : 1, "cells near a filled cell");
     near_emptying = context.allocate(plan.free_surface ? n : 1, "cells near an emptied cell");
+    const std::size_t rows = std::size_t(host.shape.ny) * std::size_t(host.shape.nz);
+    busy = context.allocate(plan.free_surface ? rows : 1, "busy rows");
+    active = context.allocate(plan.free_surface ? rows : 1, "active rows");
     bubble = context.allocate(sizeof(std::int32_t), "bubble labels");
     bubble_rho = context.allocate(sizeof(float), "bubble densities");
     status = context.allocate(2 * sizeof(std::int32_t), "status");
@@ -371,7 +394,7 @@ void ClSimulation::Impl::run_ghosts() {
         if (!host.periodic[axis]) continue;
         ghosts.set_arg(0, std::int32_t(axis));
         const std::size_t a = extent[axis == 0 ? 1 : 0], b = extent[axis == 2 ? 1 : 2];
-        context.run(ghosts, {2, a, b}, {2, 1, b});
+        context.run(ghosts, ghost_range(a, b), {std::min(a, ghost_group), 1, 1});
     }
 }
 
@@ -383,7 +406,7 @@ void ClSimulation::Impl::run_fold() {
         if (!host.periodic[axis]) continue;
         fold.set_arg(0, std::int32_t(axis));
         const std::size_t a = extent[axis == 0 ? 1 : 0], b = extent[axis == 2 ? 1 : 2];
-        context.run(fold, {2, a, b}, {2, 1, b});
+        context.run(fold, ghost_range(a, b), {std::min(a, ghost_group), 1, 1});
     }
 }
 
@@ -485,6 +508,8 @@ ClSimulation::ClSimulation(const Scene& scene, const lbm::SimulationOptions& opt
         m.settle_pair = m.context.kernel(m.program, "settle_pair");
     }
     if (m.plan.free_surface) {
+        m.busy_rows = m.context.kernel(m.program, "find_busy_rows");
+        m.active_rows = m.context.kernel(m.program, "mark_active_rows");
         m.mark = m.context.kernel(m.program, "mark_conversions");
         m.convert = m.context.kernel(m.program, "convert_cells");
         m.weigh = m.context.kernel(m.program, "weigh_excess_takers");
@@ -557,6 +582,16 @@ void ClSimulation::sweep_step() {
     }
 
     if (m.plan.free_surface) {
+        // The rows sweeps 4-6 visit, one work-item a row.
+        const std::array<std::size_t, 3> rows{m.global[1], m.global[2], 1};
+        m.busy_rows.set_arg(0, m.flags);
+        m.busy_rows.set_arg(1, m.excess);
+        m.busy_rows.set_arg(2, m.busy);
+        m.context.run(m.busy_rows, rows, {0, 0, 0});
+        m.active_rows.set_arg(0, m.busy);
+        m.active_rows.set_arg(1, m.active);
+        m.context.run(m.active_rows, rows, {0, 0, 0});
+
         m.mark.set_arg(0, m.flags);
         m.mark.set_arg(1, m.mass);
         m.mark.set_arg(2, m.rho);
@@ -564,6 +599,7 @@ void ClSimulation::sweep_step() {
         m.mark.set_arg(4, m.near_filling);
         m.mark.set_arg(5, m.near_emptying);
         m.mark.set_arg(6, m.fill[m.current_fill]);
+        m.mark.set_arg(7, m.active);
         m.context.run(m.mark, m.global, m.local);
 
         m.convert.set_arg(0, m.flags);
@@ -579,12 +615,14 @@ void ClSimulation::sweep_step() {
         m.convert.set_arg(10, m.fill[m.current_fill]);
         m.convert.set_arg(11, m.bubble);
         m.convert.set_arg(12, m.bubble_rho);
+        m.convert.set_arg(13, m.active);
         m.context.run(m.convert, m.global, m.local);
 
         m.weigh.set_arg(0, m.next_flags);
         m.weigh.set_arg(1, m.excess);
         m.weigh.set_arg(2, m.fill[m.current_fill]);
         m.weigh.set_arg(3, m.excess_weight);
+        m.weigh.set_arg(4, m.active);
         m.context.run(m.weigh, m.global, m.local);
 
         m.gather.set_arg(0, m.next_flags);
@@ -594,6 +632,7 @@ void ClSimulation::sweep_step() {
         m.gather.set_arg(4, m.rho);
         m.gather.set_arg(5, m.fill[m.current_fill]);
         m.gather.set_arg(6, m.fill[1 - m.current_fill]);
+        m.gather.set_arg(7, m.active);
         m.context.run(m.gather, m.global, m.local);
         m.current_fill = 1 - m.current_fill;
 
@@ -601,6 +640,8 @@ void ClSimulation::sweep_step() {
         m.finish.set_arg(1, m.excess_weight);
         m.finish.set_arg(2, m.excess);
         m.finish.set_arg(3, m.flags);
+        m.finish.set_arg(4, m.conversion);
+        m.finish.set_arg(5, m.active);
         m.context.run(m.finish, m.global, m.local);
     }
     if (m.in_place && m.streamed)

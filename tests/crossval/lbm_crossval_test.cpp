@@ -145,9 +145,28 @@ TEST(LbmCrossval, DropSplashFlagsAndFieldsAgree) {
     std::printf("  (%.2f s)\n", seconds_since(start));
 }
 
+/// Cells of the port whose fill level is not their type's: a gas cell's must be 0 and a fluid
+/// cell's 1 exactly (the surface's cells are compared with the reference elsewhere). Sweeps 4-6
+/// leave the rows away from the surface alone, and a stale level there (a spray cell that
+/// emptied) would render as liquid.
+std::int64_t cells_with_stale_fill(const gpu::ClSimulation& port) {
+    const GridShape& s = port.shape();
+    const std::vector<std::uint8_t> types = port.cell_types();
+    std::int64_t stale = 0, k = 0;
+    for (int z = 0; z < s.nz; ++z)
+        for (int y = 0; y < s.ny; ++y)
+            for (int x = 0; x < s.nx; ++x, ++k) {
+                const std::uint8_t t = types[std::size_t(k)];
+                if (t == lbm::cell_gas || t == lbm::cell_fluid)
+                    stale += port.fill(x, y, z) != (t == lbm::cell_fluid ? 1.0 : 0.0);
+            }
+    return stale;
+}
+
 /// The port's mass against the reference's, both float, at every 10th of 2000 steps of
 /// drop_splash 48^3 (the flags part somewhere after step 400, so the two runs are different
 /// splashes by the end; the masses must still agree to float rounding), and the port's drift.
+/// At the same steps, the port's gas and fluid cells hold fill levels 0 and 1.
 TEST(LbmCrossval, DropSplashMassFollowsTheReferenceStepByStep) {
     // Measured on PoCL 2026-12-16: |m_port - m_ref| / m_0 at most 8.6e-9 (at step 1990; it
     // grows as the runs go apart); the port's drift at most 2.51e-7 (the float reference's
@@ -164,6 +183,7 @@ TEST(LbmCrossval, DropSplashMassFollowsTheReferenceStepByStep) {
     const double mass0 = reference.stats().mass, port_mass0 = port->stats().mass;
     double worst_difference = 0, worst_drift = 0;
     int worst_step = 0;
+    std::int64_t stale_fill = 0;
     lbm::SimulationStats st, ref_st;
     for (int step = compare_every; step <= steps; step += compare_every) {
         reference.advance(compare_every);
@@ -173,6 +193,7 @@ TEST(LbmCrossval, DropSplashMassFollowsTheReferenceStepByStep) {
         const double difference = std::abs(st.mass - ref_st.mass) / mass0;
         if (difference > worst_difference) worst_difference = difference, worst_step = step;
         worst_drift = std::max(worst_drift, std::abs(st.mass_drift));
+        stale_fill += cells_with_stale_fill(*port);
     }
     std::printf(
         "mass drop_splash %d^3 OpenCL float against the reference float, every %d steps of %d: "
@@ -183,8 +204,13 @@ TEST(LbmCrossval, DropSplashMassFollowsTheReferenceStepByStep) {
         port_mass0, st.mass, worst_drift, drift_bound, steps, ref_st.mass_drift,
         static_cast<long long>(st.fluid), static_cast<long long>(st.interface),
         static_cast<long long>(st.gas));
+    std::printf(
+        "  gas or fluid cells of the port whose fill is not 0 or 1, summed over the %d checks: "
+        "%lld (bound 0)\n",
+        steps / compare_every, static_cast<long long>(stale_fill));
     EXPECT_LE(worst_difference, step_difference_bound);
     EXPECT_LE(worst_drift, drift_bound);
+    EXPECT_EQ(stale_fill, 0);
     std::printf("  (%.2f s)\n", seconds_since(start));
 }
 

@@ -29,6 +29,22 @@ int main() {
         std::printf("}\n");
     }
     print_list("LATTICE_OPPOSITE", opposite, [](int v) { std::printf("%d", v); });
+    // The directions that cross each face into the interior, in order: (axis, side) pairs x-, x+,
+    // y-, ..., each with the directions whose component along the axis is +1 (low face) or -1
+    // (high face); the periodic ghost kernels copy these alone.
+    std::printf("#define LATTICE_PULLED {");
+    int per_face = -1;
+    for (int axis = 0; axis < 3; ++axis)
+        for (int side = 0; side < 2; ++side) {
+            int count = 0;
+            for (int i = 1; i < q; ++i)
+                if (e[i][axis] == (side ? -1 : 1)) {
+                    std::printf(axis + side + count ? ", %d" : "%d", i);
+                    ++count;
+                }
+            per_face = count;
+        }
+    std::printf("}\n#define LATTICE_PULLED_PER_FACE %d\n", per_face);
     // Nine significant digits give back the same float; the kernels work in float.
     print_list("LATTICE_W", w, [](double v) { std::printf("%.9ef", v); });
     std::printf("#define LATTICE_CS2 %.9ef\n", cs2);

@@ -565,35 +565,58 @@ __kernel void stream_collide_vector(__global const float* F_RESTRICT src,
 
 // ---------------------------------------------------------------------------------------------
 // Periodic faces: ghost cells of a periodic axis copy the opposite interior layer. Launched per
-// periodic axis in the order x, y, z over (2, the other two storage extents), so that edges and
-// corners pick up what the earlier axes wrote.
+// periodic axis in the order x, y, z over (the other two storage extents, the face's pulled
+// directions), so that edges and corners pick up what the earlier axes wrote.
+//
+// A work-item copies one value. Global ids 0 and 1 are the face's other two coordinates, -1
+// based, the one nearer to x first; id 2 picks the side and one of the five directions that
+// cross it (the reference's pulled_sides). A work-group then walks one block along a row (y and
+// z faces: neighbouring addresses; x faces: one stride), as the reference's copy does. With the
+// side first, the slower coordinate across the group and all 19 directions in each work-item,
+// the two copies took half the time of the sweep on PoCL (a fifth of the reference's share).
+// The directions that cross each face into the interior, PULLED_PER_FACE each, faces x-, x+,
+// y-, ...: what a cell pulls from the low ghost layer moves up the axis (e_i > 0), from the high
+// one down (generated from common/lattice.h).
+#define PULLED_PER_FACE LATTICE_PULLED_PER_FACE
+__constant int pulled[6 * PULLED_PER_FACE] = LATTICE_PULLED;
 
-// The work-item's ghost cell (side 0: layer -1, side 1: layer N along `axis`) and the interior
-// cell it mirrors (layer N - 1 or 0); the other two coordinates from the global id, -1 based.
-inline void ghost_pair(const int axis, int* ghost, int* interior) {
-    const int side = get_global_id(0);
-    const int a = (int)get_global_id(1) - 1, b = (int)get_global_id(2) - 1;
+// The work-item's direction (returned), side (0: layer -1, 1: layer N along `axis`), ghost cell
+// and the interior cell that ghost mirrors (layer N - 1 or 0); -1 for a work-item past the end
+// of its row (the host rounds the rows up to whole groups).
+inline int ghost_pair(const int axis, int* side, int* ghost, int* interior) {
+    const int a = (int)get_global_id(0) - 1, b = (int)get_global_id(1) - 1;
+    if (a + 1 >= (axis == 0 ? SY : SX)) return -1;
+    const int slot = get_global_id(2), k = slot % PULLED_PER_FACE;
+    *side = slot / PULLED_PER_FACE;
     if (axis == 0) {
-        *ghost = storage_index(side ? NX : -1, a, b);
-        *interior = storage_index(side ? 0 : NX - 1, a, b);
+        *ghost = storage_index(*side ? NX : -1, a, b);
+        *interior = storage_index(*side ? 0 : NX - 1, a, b);
     } else if (axis == 1) {
-        *ghost = storage_index(a, side ? NY : -1, b);
-        *interior = storage_index(a, side ? 0 : NY - 1, b);
+        *ghost = storage_index(a, *side ? NY : -1, b);
+        *interior = storage_index(a, *side ? 0 : NY - 1, b);
     } else {
-        *ghost = storage_index(a, b, side ? NZ : -1);
-        *interior = storage_index(a, b, side ? 0 : NZ - 1);
+        *ghost = storage_index(a, b, *side ? NZ : -1);
+        *interior = storage_index(a, b, *side ? 0 : NZ - 1);
     }
+    return pulled[(2 * axis + *side) * PULLED_PER_FACE + k];
 }
 
+// Only the directions pulled across the face: the sweeps read a ghost cell's f_i only when
+// streaming it into the interior along e_i, and the free-surface kernels find distributions by
+// wrapping; flags and fill are read from every neighbour (the first direction's work-items copy
+// them).
 __kernel void refresh_periodic_ghosts(const int axis, __global float* restrict f,
                                       __global uchar* restrict flags,
                                       __global float* restrict fill) {
-    int ghost, source;
-    ghost_pair(axis, &ghost, &source);
-    for (int i = 0; i < LATTICE_Q; ++i) f[i * CELLS + ghost] = f[i * CELLS + source];
+    int side, ghost, source;
+    const int i = ghost_pair(axis, &side, &ghost, &source);
+    if (i < 0) return;
+    f[i * CELLS + ghost] = f[i * CELLS + source];
 #if FREE_SURFACE
-    flags[ghost] = flags[source];
-    fill[ghost] = fill[source];
+    if (get_global_id(2) % PULLED_PER_FACE == 0) {
+        flags[ghost] = flags[source];
+        fill[ghost] = fill[source];
+    }
 #endif
 }
 
@@ -601,15 +624,13 @@ __kernel void refresh_periodic_ghosts(const int axis, __global float* restrict f
 // After the first in-place sweep: what it pushed across a periodic face into a ghost layer goes
 // to the interior cell it belongs to. Block j holds values moving along -e_j, so the low ghost
 // layer of an axis holds those of the blocks with e_j > 0 along it, the high one those with
-// e_j < 0. Launched per periodic axis in the order z, y, x (edges reach their cell last).
+// e_j < 0: the directions pulled across it. Launched per periodic axis in the order z, y, x
+// (edges reach their cell last).
 __kernel void fold_periodic_ghosts(const int axis, __global float* f) {
-    const int side = get_global_id(0);
-    int ghost, target;
-    ghost_pair(axis, &ghost, &target);
-    for (int j = 1; j < LATTICE_Q; ++j) {
-        const int e = axis == 0 ? ex[j] : axis == 1 ? ey[j] : ez[j];
-        if (side ? e < 0 : e > 0) f[j * CELLS + target] = f[j * CELLS + ghost];
-    }
+    int side, ghost, target;
+    const int j = ghost_pair(axis, &side, &ghost, &target);
+    if (j < 0) return;
+    f[j * CELLS + target] = f[j * CELLS + ghost];
 }
 
 // After an odd number of in-place sweeps, the post-collision f_j of x sits in A_opp(j)[x + e_j].
@@ -635,6 +656,42 @@ __kernel void settle_pair(const int j, __global float* f, __global const float* 
 // writes only its own cell; neighbours are found with periodic wrapping, since only the flags,
 // fill and distributions have fresh ghost copies.
 
+// The rows (y, z) that sweeps 4-6 visit, as the reference's active rows: those holding an
+// interface cell or excess mass, and their neighbour rows in y and z. Every other cell is gas or
+// fluid away from the surface and keeps its type, mass and fill, so the kernels leave it at once
+// (before, each ran its whole path over every cell: on PoCL the five took 1.7 times the sweep's
+// time over the first 300 steps of drop_splash 128^3). find_busy_rows and mark_active_rows run
+// after the sweep, which changes neither flags nor excess: the rows are those the reference
+// finds at the end of the step before. A row left alone keeps its fill level, carried over into
+// the second fill buffer; the marks are cleared at the end of each step, so a row left alone
+// holds none for its neighbours to read.
+__kernel void find_busy_rows(__global const uchar* restrict flags,
+                             __global const float* restrict excess,
+                             __global uchar* restrict busy) {
+    const int y = get_global_id(0), z = get_global_id(1);
+    const int base = storage_index(0, y, z);
+    int any = 0;
+    for (int x = 0; x < NX; ++x)
+        any |= (CELL_TYPE(flags[base + x]) == CELL_INTERFACE) | (excess[base + x] != 0.0f);
+    busy[y + NY * z] = (uchar)any;
+}
+
+__kernel void mark_active_rows(__global const uchar* restrict busy,
+                               __global uchar* restrict active) {
+    const int y = get_global_id(0), z = get_global_id(1);
+    uchar any = 0;
+    for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy) {
+            const int ny = wrap(y + dy, NY, PERIODIC_Y), nz = wrap(z + dz, NZ, PERIODIC_Z);
+            if (ny >= 0 && nz >= 0 && ny < NY && nz < NZ) any |= busy[ny + NY * nz];
+        }
+    active[y + NY * z] = any;
+}
+
+inline bool row_active(__global const uchar* active, int y, int z) {
+    return active[y + NY * z] != 0;
+}
+
 // 4a: interface cells that filled, emptied, or have no gas neighbour left (those become fluid).
 // Marked cells also tell their neighbours (near_filling, near_emptying), so that 4b looks at
 // the neighbourhood of only those cells; the flags are cleared again by 4b.
@@ -644,8 +701,10 @@ __kernel void mark_conversions(__global const uchar* restrict flags,
                                __global uchar* restrict conversion,
                                __global uchar* restrict near_filling,
                                __global uchar* restrict near_emptying,
-                               __global const float* restrict fill) {
+                               __global const float* restrict fill,
+                               __global const uchar* restrict active_rows) {
     const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
+    if (!row_active(active_rows, y, z)) return;
     const int cell = storage_index(x, y, z);
     uchar mark = MARK_NONE;
     if (CELL_TYPE(flags[cell]) == CELL_INTERFACE) {
@@ -731,8 +790,10 @@ __kernel void convert_cells(__global const uchar* restrict flags,
                             __global const float* restrict previous,
                             __global const float* restrict fill,
                             __global const int* restrict bubble,
-                            __global const float* restrict bubble_rho) {
+                            __global const float* restrict bubble_rho,
+                            __global const uchar* restrict active_rows) {
     const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
+    if (!row_active(active_rows, y, z)) return;
     const int cell = storage_index(x, y, z);
     uchar next = flags[cell];
     const uchar type = CELL_TYPE(next);
@@ -834,8 +895,10 @@ inline float excess_share(float3 normal, float held, int i) {
 __kernel void weigh_excess_takers(__global const uchar* restrict next_flags,
                                   __global const float* restrict excess,
                                   __global const float* restrict fill,
-                                  __global float* restrict excess_weight) {
+                                  __global float* restrict excess_weight,
+                                  __global const uchar* restrict active_rows) {
     const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
+    if (!row_active(active_rows, y, z)) return;
     const int cell = storage_index(x, y, z);
     const float held = excess[cell];
     float total = 0.0f;
@@ -863,8 +926,14 @@ __kernel void gather_excess_and_fill(__global const uchar* restrict next_flags,
                                      __global float* restrict mass,
                                      __global const float* restrict rho_field,
                                      __global const float* restrict fill,
-                                     __global float* restrict next_fill) {
+                                     __global float* restrict next_fill,
+                                     __global const uchar* restrict active_rows) {
     const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
+    if (!row_active(active_rows, y, z)) {
+        const int cell = storage_index(x, y, z);
+        next_fill[cell] = fill[cell];
+        return;
+    }
     const int cell = storage_index(x, y, z);
     const uchar type = CELL_TYPE(next_flags[cell]);
     float level = 0.0f;
@@ -893,13 +962,17 @@ __kernel void gather_excess_and_fill(__global const uchar* restrict next_flags,
     next_fill[cell] = level;
 }
 
-// Holders that handed their excess on keep none; the new flags take over.
+// Holders that handed their excess on keep none; the new flags take over; the marks are cleared.
 __kernel void finish_conversion(__global const uchar* restrict next_flags,
                                 __global const float* restrict excess_weight,
-                                __global float* restrict excess, __global uchar* restrict flags) {
+                                __global float* restrict excess, __global uchar* restrict flags,
+                                __global uchar* restrict conversion,
+                                __global const uchar* restrict active_rows) {
     const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
+    if (!row_active(active_rows, y, z)) return;
     const int cell = storage_index(x, y, z);
     if (excess_weight[cell] != 0.0f) excess[cell] = 0.0f;
     flags[cell] = next_flags[cell];
+    conversion[cell] = MARK_NONE;
 }
 #endif
