@@ -273,6 +273,9 @@ std::string ClSimulation::Impl::defines() const {
     define("SY", std::to_string(s.sy()));
     define("CELLS", std::to_string(s.storage_cells()));
     define("VW", std::to_string(vector_width));
+    // CPU devices (PoCL) only: __builtin_prefetch is Clang's, not OpenCL C's (whose prefetch()
+    // PoCL compiles to nothing), and a GPU's compiler need not know it.
+    define("PREFETCH_NEXT_ROW", context.device().type.find("CPU") != std::string::npos ? "1" : "0");
     define("IN_PLACE", std::to_string(int(in_place)));
     define("PERIODIC_X", std::to_string(int(host.periodic[0])));
     define("PERIODIC_Y", std::to_string(int(host.periodic[1])));

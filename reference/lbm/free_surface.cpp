@@ -145,6 +145,9 @@ T liquid_from_droplets(const LatticeState<T>& state, const CollisionParams<T>& p
     for (int i = 1; i < d3q19::q; ++i) {
         // The sender at cell + e_i sees this cell as its neighbour cell - e_i: direction i.
         const std::int64_t sender = wrapped_neighbour(state, x, y, z, i);
+        // Droplets are interface cells, and the flags have not changed since the pass: most
+        // neighbours are ruled out here, without the search (16% of a drop_splash 128^3 run).
+        if (type_of(state.flags[sender]) != cell_interface) continue;
         const auto at = std::lower_bound(
             state.droplets.begin(), state.droplets.end(), sender,
             [](const auto& droplet, std::int64_t cell) { return droplet.first < cell; });

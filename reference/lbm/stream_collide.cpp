@@ -327,10 +327,13 @@ SweepReport stream_collide(LatticeState<T>& state, const CollisionParams<T>& par
     // Periodic faces: refresh the ghost copies of exactly the directions pulled across them.
     // The second in-place sweep pulls nothing from neighbours.
     const bool first_in_place = state.in_place && !state.streamed;
+    // Each direction is its own block, so the copies run in parallel over the directions (one
+    // thread copied them all: 8% of a plain periodic 128^3 step on 2 threads).
     if (stages.periodic_exchange && !(state.in_place && state.streamed))
-        for (int i = 1; i < d3q19::q; ++i)
+        tbb::parallel_for(1, d3q19::q, [&](int i) {
             copy_periodic_ghosts(state.shape, state.periodic, state.f(state.current, i),
                                  pulled_sides(i));
+        });
     const bool with_force = stages.force, free_surface = stages.free_surface;
     SweepReport report;
     switch (model) {
@@ -349,8 +352,9 @@ SweepReport stream_collide(LatticeState<T>& state, const CollisionParams<T>& par
     // direction's values to the interior cells they belong to. Block A_j holds f*_opp(j), which
     // moves along -e_j: into the ghost layer A_j is pulled from.
     if (first_in_place && stages.periodic_exchange)
-        for (int j = 1; j < d3q19::q; ++j)
+        tbb::parallel_for(1, d3q19::q, [&](int j) {
             fold_periodic_ghosts(state.shape, state.periodic, state.f(0, j), pulled_sides(j));
+        });
     return report;
 }
 

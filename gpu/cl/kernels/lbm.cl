@@ -13,6 +13,8 @@
 //   MOVING_WALLS WALL_UX/UY/UZ   per face (x-, x+, y-, y+, z-, z+) wall velocities
 //   FREE_SURFACE KAPPA EXCESS_NORMAL BUBBLES
 //   CELL_FLUID CELL_INTERFACE CELL_GAS CELL_WALL CELL_TYPE_MASK  (common/cell_flags.h)
+//   VW IN_PLACE                  cells per work-item of the vector kernel; one buffer in place
+//   PREFETCH_NEXT_ROW            1 on CPU devices: the vector kernel prefetches the next row
 //
 // The distributions are stored as deviations f_i - w_i from the rest state at rho = 1, the
 // reference's convention: float keeps its precision on the small part.
@@ -311,9 +313,9 @@ inline intv load_types(__global const uchar* flags, int at) {
 // A work-item stores only where it loaded, so work-items stay independent.
 #if IN_PLACE
 #define F_RESTRICT
-#define ARRIVING(i) \
-    (second ? VLOAD(src + opposite[i] * CELLS + cell) \
-            : VLOAD(src + (i) * CELLS + cell - direction_offset(i)))
+#define ARRIVING_AT(i) \
+    (second ? src + opposite[i] * CELLS + cell : src + (i) * CELLS + cell - direction_offset(i))
+#define ARRIVING(i) VLOAD(ARRIVING_AT(i))
 #define LEAVING(i) \
     (second ? VLOAD(src + (i) * CELLS + cell - direction_offset(i)) \
             : VLOAD(src + opposite[i] * CELLS + cell))
@@ -321,7 +323,8 @@ inline intv load_types(__global const uchar* flags, int at) {
     (second ? dst + (i) * CELLS + cell : dst + opposite[i] * CELLS + cell + direction_offset(i))
 #else
 #define F_RESTRICT restrict
-#define ARRIVING(i) VLOAD(src + (i) * CELLS + cell - direction_offset(i))
+#define ARRIVING_AT(i) (src + (i) * CELLS + cell - direction_offset(i))
+#define ARRIVING(i) VLOAD(ARRIVING_AT(i))
 #define LEAVING(i) VLOAD(src + opposite[i] * CELLS + cell)
 #define STORE_AT(i) (dst + (i) * CELLS + cell)
 #endif
@@ -355,6 +358,17 @@ __kernel void stream_collide_vector(__global const float* F_RESTRICT src,
     intv from_gas = (intv)(0), fluid_neighbour = (intv)(0);
     floatv dm = (floatv)(0.0f);
     const floatv own_fill = VLOAD(fill + cell);
+#endif
+#if PREFETCH_NEXT_ROW
+    // 38 streams a row are more than a CPU's prefetchers follow: ask for the next row's lines
+    // while this one is computed, as the reference's sweep does (stream_collide.cpp). On PoCL
+    // (bench lbm --backend opencl, two runs each, alternating): plain in place 137 and 180 MLUPs
+    // without, 187 and 233 with; two buffers 113 and 132 against 172 and 211.
+#pragma unroll
+    for (int i = 0; i < LATTICE_Q; ++i) {
+        __builtin_prefetch(&ARRIVING_AT(i)[SX]);
+        __builtin_prefetch(&STORE_AT(i)[SX]);
+    }
 #endif
     if (all(own_flags == CELL_FLUID)) {
         // Bulk fluid away from walls and interface (no near-wall bit): pure pull, as the
