@@ -77,7 +77,7 @@ template <class T>
 [[gnu::always_inline]] inline void moment_deviations(const T (&f)[19], T& drho, T& jx, T& jy,
                                                      T& jz) {
     drho = 0, jx = 0, jy = 0, jz = 0;
-    static_for<19>([&](auto i) {
+    static_for<19>([&](auto i) LBMTRACE_UNROLLED {
         constexpr auto e = d3q19::e[i];
         drho += f[i];
         if constexpr (e[0] != 0) jx += T(e[0]) * f[i];
@@ -132,7 +132,7 @@ template <class T, CollisionModel model, bool with_force>
 
     // Symmetric non-equilibrium part of each opposite pair (k -> directions 2k+1, 2k+2).
     T neq_plus[9];
-    static_for<9>([&](auto k) {
+    static_for<9>([&](auto k) LBMTRACE_UNROLLED {
         constexpr int i = 2 * k + 1;
         constexpr auto e = d3q19::e[i];
         constexpr T w = T(d3q19::w[i]);
@@ -145,7 +145,7 @@ template <class T, CollisionModel model, bool with_force>
     if constexpr (model == CollisionModel::smagorinsky) {
         // |Pi_neq| from the symmetric non-equilibrium parts: Pi_ab = sum 2 neq+ e_a e_b.
         T pxx = 0, pyy = 0, pzz = 0, pxy = 0, pxz = 0, pyz = 0;
-        static_for<9>([&](auto k) {
+        static_for<9>([&](auto k) LBMTRACE_UNROLLED {
             constexpr auto e = d3q19::e[2 * k + 1];
             const T n2 = T(2) * neq_plus[k];
             if constexpr (e[0] != 0) pxx += n2;
@@ -172,7 +172,7 @@ template <class T, CollisionModel model, bool with_force>
         if constexpr (with_force) d += source_plus * w0 * (T(-3) * uf);
         f[0] += d;
     }
-    static_for<9>([&](auto k) {
+    static_for<9>([&](auto k) LBMTRACE_UNROLLED {
         constexpr int i = 2 * k + 1;
         constexpr auto e = d3q19::e[i];
         constexpr T w = T(d3q19::w[i]);

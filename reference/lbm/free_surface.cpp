@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <tbb/blocked_range.h>
+#include <tbb/combinable.h>
 #include <tbb/parallel_for.h>
 
 #include "common/cell_flags.h"
@@ -273,11 +274,9 @@ void weigh_excess_takers(LatticeState<T>& state, ExcessMassModel model) {
     });
 }
 
-/// Sweep 5b and 6: interface cells gather their shares of the neighbours' excess mass, then
-/// (a second pass) every cell gets its fill level (m / rho clamped to [0, 1] for interface
-/// cells).
+/// Sweep 5b: interface cells gather their shares of the neighbours' excess mass.
 template <class T>
-void gather_excess_and_fill(LatticeState<T>& state, ExcessMassModel model) {
+void gather_excess(LatticeState<T>& state, ExcessMassModel model) {
     for_active_cells(state, [&](int x, int y, int z, std::int64_t cell) {
         const std::uint8_t type = type_of(state.next_flags[cell]);
         if (type == cell_interface) {
@@ -299,35 +298,55 @@ void gather_excess_and_fill(LatticeState<T>& state, ExcessMassModel model) {
             state.mass[cell] += gained;
         }
     });
-    // The fill levels in a pass of their own: the gather above reads the neighbours' fill (for
-    // their normals), so writing it there would race with neighbouring cells.
-    for_active_cells(state, [&](int, int, int, std::int64_t cell) {
-        const std::uint8_t type = type_of(state.next_flags[cell]);
-        state.fill[cell] = type == cell_fluid ? T(1)
-                           : type == cell_interface
-                               ? std::clamp(state.mass[cell] / state.rho[cell], T(0), T(1))
-                               : T(0);
-    });
 }
 
-/// Cells that handed their excess on hold none; the new flags become the flags.
+/// Sweep 6, after the gather (which reads the neighbours' fill for their normals, so it cannot
+/// write the fill itself): every cell of the active rows gets its fill level (m / rho clamped to
+/// [0, 1] for interface cells), cells that handed their excess on hold none, and the new flags
+/// become the flags. One pass, cell by cell; it also counts the cells whose type changed.
 template <class T>
-void finish_conversion(LatticeState<T>& state) {
-    for_active_cells(state, [&](int, int, int, std::int64_t cell) {
-        if (state.excess_weight[cell] != 0) state.excess[cell] = 0;
-        state.flags[cell] = state.next_flags[cell];
-        state.conversion[cell] = convert_none;
+ConversionCounts finish_conversion(LatticeState<T>& state) {
+    tbb::combinable<ConversionCounts> counted;
+    for_active_rows(state, [&](int, int, std::int64_t base) {
+        ConversionCounts& counts = counted.local();
+        for (std::int64_t cell = base; cell < base + state.shape.nx; ++cell) {
+            const std::uint8_t before = type_of(state.flags[cell]);
+            const std::uint8_t after = type_of(state.next_flags[cell]);
+            if (before != after) {
+                counts.to_fluid += after == cell_fluid;
+                counts.to_gas += after == cell_gas;
+                counts.new_interface += after == cell_interface;
+            }
+            state.fill[cell] = after == cell_fluid ? T(1)
+                               : after == cell_interface
+                                   ? std::clamp(state.mass[cell] / state.rho[cell], T(0), T(1))
+                                   : T(0);
+            if (state.excess_weight[cell] != 0) state.excess[cell] = 0;
+            state.flags[cell] = state.next_flags[cell];
+            state.conversion[cell] = convert_none;
+        }
     });
+    // Integer counts: the sum is the same in any order.
+    ConversionCounts total;
+    counted.combine_each([&](const ConversionCounts& c) {
+        total.to_fluid += c.to_fluid;
+        total.to_gas += c.to_gas;
+        total.new_interface += c.new_interface;
+    });
+    return total;
 }
 
-}  // namespace
-
+/// update_active_rows; with `after_conversion`, only the rows that were active are scanned. A
+/// row holds interface cells or excess mass only where the conversion sweeps ran (the active
+/// rows): elsewhere the flags and the excess have not changed since they were found to hold
+/// neither.
 template <class T>
-void update_active_rows(LatticeState<T>& state) {
+void mark_active_rows(LatticeState<T>& state, bool after_conversion) {
     const GridShape& s = state.shape;
     const int rows = s.ny * s.nz;
     std::vector<std::uint8_t> busy(rows, 0);
     tbb::parallel_for(0, rows, [&](int row) {
+        if (after_conversion && !state.active_rows[row]) return;
         const int y = row % s.ny, z = row / s.ny;
         const std::int64_t base = s.index(0, y, z);
         const std::uint8_t* flags = state.flags.data() + base;
@@ -354,33 +373,26 @@ void update_active_rows(LatticeState<T>& state) {
     });
 }
 
+}  // namespace
+
+template <class T>
+void update_active_rows(LatticeState<T>& state) {
+    mark_active_rows(state, false);
+}
+
 template <class T>
 ConversionCounts convert_and_redistribute(LatticeState<T>& state, const Physics& physics,
                                           const CollisionParams<T>& params, bool forced) {
     mark_conversions(state, T(physics.kappa));
     convert_cells(state, params, forced);
     weigh_excess_takers(state, physics.excess_mass);
-    gather_excess_and_fill(state, physics.excess_mass);
+    gather_excess(state, physics.excess_mass);
 
-    ConversionCounts counts;
+    const ConversionCounts counts = finish_conversion(state);
     const GridShape& s = state.shape;
-    for (int z = 0; z < s.nz; ++z)
-        for (int y = 0; y < s.ny; ++y) {
-            if (!state.active_rows[y + s.ny * z]) continue;
-            const std::int64_t base = s.index(0, y, z);
-            for (int x = 0; x < s.nx; ++x) {
-                const std::uint8_t before = type_of(state.flags[base + x]);
-                const std::uint8_t after = type_of(state.next_flags[base + x]);
-                if (before == after) continue;
-                counts.to_fluid += after == cell_fluid;
-                counts.to_gas += after == cell_gas;
-                counts.new_interface += after == cell_interface;
-            }
-        }
-    finish_conversion(state);
     copy_periodic_ghosts(s, state.periodic, state.flags.data());
     copy_periodic_ghosts(s, state.periodic, state.fill.data());
-    update_active_rows(state);
+    mark_active_rows(state, true);
     return counts;
 }
 

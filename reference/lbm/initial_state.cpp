@@ -30,6 +30,8 @@ DomainFacts initialise(LatticeState<T>& state, const Scene& scene, bool full_pip
         for (int a = 0; a < 3; ++a) state.wall_velocity[face][a] = T(init.wall_velocity[face][a]);
     state.flags = init.flags;
     state.wall_face = init.wall_face;
+    state.moving_walls = std::any_of(init.wall_face.begin(), init.wall_face.end(),
+                                     [](std::uint8_t face) { return face != 0; });
     state.bubble = init.gas_region;
     const std::int64_t cells = s.storage_cells();
     std::vector<T> density(cells);

@@ -31,6 +31,7 @@ struct LatticeState {
     bool streamed = false;
     std::vector<std::uint8_t> flags;      ///< CellType | near_wall
     std::vector<std::uint8_t> wall_face;  ///< ghost cells: face index + 1 of a moving wall, else 0
+    bool moving_walls = false;            ///< some wall_face is set (from the scene)
 
     // Free-surface fields (empty on the plain path).
     std::vector<T> mass;           ///< interface cells: liquid mass; fluid cells carry rho instead

@@ -20,6 +20,10 @@ namespace {
 /// How many rows ahead the sweep prefetches (at 128^3 on one thread: none 69, one row 83 MLUPs).
 constexpr int prefetch_rows = 1;
 
+/// Plain fluid cells in a row that end a run of the wall-and-interface path (sweep): a shorter
+/// stretch goes with the run, a longer one to the plain path, which loads no flags.
+constexpr int plain_stretch = 16;
+
 /// Lattice sound speed squared: the instability bound on |u|^2.
 template <class T>
 constexpr T sound_speed_squared = T(1.0 / 3.0);
@@ -42,10 +46,10 @@ template <class T, CollisionModel model, bool with_force>
 #pragma GCC ivdep
     for (int x = x0; x < x1; ++x) {
         T f[19];
-        static_for<19>([&](auto i) { f[i] = src[i][x]; });
+        static_for<19>([&](auto i) LBMTRACE_UNROLLED { f[i] = src[i][x]; });
         CollisionResult<T> r;
         collide<T, model, with_force>(f, p, r);
-        static_for<19>([&](auto i) { dst[i][x] = f[i]; });
+        static_for<19>([&](auto i) LBMTRACE_UNROLLED { dst[i][x] = f[i]; });
         row_bad |= unsigned(!(r.rho > T(0))) | unsigned(!(r.u2 <= sound_speed_squared<T>));
         row_bad |= implausible_bit(r, p);
         row_clamped += unsigned(r.clamped);
@@ -223,6 +227,45 @@ inline void stream_collide_cell(LatticeState<T>& state, const CollisionParams<T>
     clamped += r.clamped;
 }
 
+/// A run of liquid cells next to walls or interface, with no gas or wall cell among them and no
+/// moving wall in the scene: stream_collide_cell's update, branch-free so that it vectorises
+/// along x. Each direction takes the wall's bounce-back or what streams in by a select on the
+/// neighbour's flags (all contiguous along x), interface cells keep their density by a select
+/// on their own. The same arithmetic in the same order as the per-cell path, so the same bits.
+/// The bounce-back slot out[i][x] may be one that cell x - e_i of this run writes; it is read
+/// only where x - e_i is a wall, which is not in the run.
+template <class T, CollisionModel model, bool with_force, bool free_surface>
+[[gnu::noinline]] void stream_collide_liquid_run(const Rows<T>& rows,
+                                                 const std::uint8_t* const (&from)[19],
+                                                 const std::uint8_t* flags, T* rho, int x0, int x1,
+                                                 const CollisionParams<T>& p, unsigned& bad,
+                                                 std::int64_t& clamped) {
+    unsigned row_bad = 0, row_clamped = 0;
+#pragma GCC ivdep
+    for (int x = x0; x < x1; ++x) {
+        T f[19];
+        f[0] = rows.in[0][x];
+        static_for<18>([&](auto k) LBMTRACE_UNROLLED {
+            constexpr int i = k + 1;
+            // Both loaded, then selected: a select of loads vectorises, a branch does not.
+            const T streamed = rows.in[i][x], back = rows.out[i][x];
+            f[i] = (from[i][x] & cell_type_mask) == cell_wall ? back : streamed;
+        });
+        CollisionResult<T> r;
+        collide<T, model, with_force>(f, p, r);
+        static_for<19>([&](auto i) LBMTRACE_UNROLLED { rows.dst[i][x] = f[i]; });
+        if constexpr (free_surface) {
+            const T kept = rho[x];
+            rho[x] = (flags[x] & cell_type_mask) == cell_interface ? r.rho : kept;
+        }
+        row_bad |= unsigned(!(r.rho > T(0))) | unsigned(!(r.u2 <= sound_speed_squared<T>));
+        row_bad |= implausible_bit(r, p);
+        row_clamped += unsigned(r.clamped);
+    }
+    bad |= row_bad;
+    clamped += row_clamped;
+}
+
 template <class T, CollisionModel model, bool with_force, bool free_surface, Layout layout>
 SweepReport sweep(LatticeState<T>& state, const CollisionParams<T>& p) {
     const GridShape& s = state.shape;
@@ -230,6 +273,7 @@ SweepReport sweep(LatticeState<T>& state, const CollisionParams<T>& p) {
     std::vector<unsigned> row_bad(rows, 0);
     std::vector<std::int64_t> row_clamped(rows, 0);
     const std::array<std::int64_t, 19> offsets = state.offsets();
+    const bool moving_walls = state.moving_walls;
     tbb::parallel_for(tbb::blocked_range<int>(0, rows, 8), [&](const tbb::blocked_range<int>& r) {
         for (int row = r.begin(); row != r.end(); ++row) {
             const int y = row % s.ny, z = row / s.ny;
@@ -262,6 +306,22 @@ SweepReport sweep(LatticeState<T>& state, const CollisionParams<T>& p) {
                 if (end > x) {
                     stream_collide_run<T, model, with_force>(src_row, dst_row, x, end, p, bad,
                                                              clamped);
+                    x = end;
+                    continue;
+                }
+                // So does a run of liquid cells next to walls or interface, where no wall moves
+                // (the per-cell path adds the moving wall's term). It takes short stretches of
+                // plain fluid cells with it and leaves a long one to the plain path above.
+                if (!moving_walls && is_liquid(flags[x])) {
+                    int plain = 0;
+                    while (end < s.nx && is_liquid(flags[end]) && plain < plain_stretch)
+                        plain = flags[end++] == cell_fluid ? plain + 1 : 0;
+                    if (plain == plain_stretch) end -= plain_stretch;
+                    const std::uint8_t* from[19];
+                    for (int i = 0; i < d3q19::q; ++i) from[i] = flags - offsets[i];
+                    T* const rho = free_surface ? state.rho.data() + base : nullptr;
+                    stream_collide_liquid_run<T, model, with_force, free_surface>(
+                        addresses, from, flags, rho, x, end, p, bad, clamped);
                     x = end;
                     continue;
                 }
