@@ -81,9 +81,15 @@ SimulationPlan plan_simulation(const Scene& scene, const DomainFacts& facts, boo
     if (plan.free_surface) {
         const char* why = facts.has_gas ? "gas in the domain: free surface"
                                         : "--full-pipeline (no gas: no interface cell takes part)";
-        run.push_back({"stream_and_exchange_mass", why});
-        run.push_back({"reconstruct_from_gas", facts.has_gas ? "interface cells receive from gas"
-                                                             : "--full-pipeline (no gas)"});
+        // As the sweep runs them: one pass over the interface cells before each streaming
+        // sweep exchanges their mass and rebuilds what gas sends them, in the slots the sweep
+        // then streams from (reference/lbm/stream_collide.cpp, exchange_interface_mass).
+        run.push_back({"exchange_interface_mass", why});
+        run.push_back({"rebuild_from_gas", facts.has_gas
+                                               ? "interface cells receive from gas, in the same "
+                                                 "pass before the sweep"
+                                               : "--full-pipeline (no gas)"});
+        run.push_back({"stream", "the sweep, interface cells included"});
     } else {
         run.push_back({"stream", "no gas: plain LBM path, compiled without interface work"});
         skip.push_back({"free_surface_sweeps", "no gas in the domain"});

@@ -46,7 +46,7 @@ TEST(PlanCli, LidCavityLeavesOutTheFreeSurfaceAndTheForce) {
     std::printf("%s", full.output.c_str());
     ASSERT_EQ(full.status, 0);
     EXPECT_TRUE(lists(full.output, "run", "guo_force"));
-    EXPECT_TRUE(lists(full.output, "run", "stream_and_exchange_mass"));
+    EXPECT_TRUE(lists(full.output, "run", "exchange_interface_mass"));
     EXPECT_TRUE(lists(full.output, "run", "absorption"));
     const auto stored =
         run_command(binary() + " plan " + scene("dam_break") + " --volume --method mesh");

@@ -47,10 +47,10 @@ TEST(Planner, PoolUnderGravityRunsTheFreeSurfaceSweepsAndTheForce) {
     const SimulationPlan& plan = sim.plan();
     std::printf("%s", describe(plan).c_str());
     for (const char* stage :
-         {"hydrostatic_density", "stream_and_exchange_mass", "reconstruct_from_gas", "collide",
+         {"hydrostatic_density", "exchange_interface_mass", "rebuild_from_gas", "stream", "collide",
           "guo_force", "convert_cells", "distribute_excess_mass", "update_fill_levels"})
         EXPECT_TRUE(has(plan.stages, stage)) << stage;
-    EXPECT_FALSE(has(plan.stages, "stream"));
+    EXPECT_FALSE(has(plan.skipped, "free_surface_sweeps"));
     EXPECT_TRUE(has(plan.skipped, "periodic_ghost_exchange"));
     EXPECT_TRUE(sim.free_surface());
     EXPECT_TRUE(sim.with_force());
