@@ -52,8 +52,8 @@ std::int64_t interior_cells(const Scene& scene) {
 std::int64_t lattice_bytes_per_cell(int scalar_bytes) {
     const std::int64_t distributions = 19 * scalar_bytes;  // one buffer, streamed in place
     const std::int64_t flags = 1 + 1;                      // cell type, moving-wall face
-    // mass, rho, fill, excess, excess weight; the conversion marks and the next flags.
-    const std::int64_t free_surface = 5 * scalar_bytes + 1 + 1;
+    // mass, rho, fill, excess; the conversion marks and the next flags.
+    const std::int64_t free_surface = 4 * scalar_bytes + 1 + 1;
     const std::int64_t gas_regions = 4 + 4;  // region index, and the labels of a relabelling
     return distributions + flags + free_surface + gas_regions;
 }

@@ -247,31 +247,36 @@ void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p, bool for
     });
 }
 
-/// Sweep 5a: the total weight of each holder of excess mass over its interface neighbours.
+/// The total weight with which the holder of `excess` at (x, y, z) hands it to its interface
+/// neighbours (by the new flags): the sum of their shares or, where the normal points away from
+/// every taker, minus their count (even shares); 0 when it has no taker. Computed where it is
+/// needed, not stored: it depends only on the new flags and the fill levels, which do not
+/// change between the conversion and the end of the gather (4 B a cell less).
 template <class T>
-void weigh_excess_takers(LatticeState<T>& state, ExcessMassModel model) {
-    for_active_cells(state, [&](int x, int y, int z, std::int64_t cell) {
-        const T excess = state.excess[cell];
-        T total = 0;
-        if (excess != 0) {
-            T normal[3] = {0, 0, 0};
-            if (model == ExcessMassModel::normal) surface_normal(state, x, y, z, normal);
-            for (int i = 1; i < d3q19::q; ++i) {
-                const std::int64_t n = wrapped_neighbour(state, x, y, z, i);
-                if (type_of(state.next_flags[n]) == cell_interface)
-                    total += excess_share(model, normal, excess, i);
-            }
-            // The normal may point away from every taker: then even shares, marked by a
-            // negative total.
-            if (total == 0 && model == ExcessMassModel::normal) {
-                for (int i = 1; i < d3q19::q; ++i)
-                    if (type_of(state.next_flags[wrapped_neighbour(state, x, y, z, i)]) ==
-                        cell_interface)
-                        total -= T(1);
-            }
-        }
-        state.excess_weight[cell] = total;
-    });
+T excess_weight(const LatticeState<T>& state, ExcessMassModel model, const T (&normal)[3], T excess,
+                int x, int y, int z) {
+    T total = 0;
+    for (int i = 1; i < d3q19::q; ++i) {
+        const std::int64_t n = wrapped_neighbour(state, x, y, z, i);
+        if (type_of(state.next_flags[n]) == cell_interface)
+            total += excess_share(model, normal, excess, i);
+    }
+    if (total == 0 && model == ExcessMassModel::normal) {
+        for (int i = 1; i < d3q19::q; ++i)
+            if (type_of(state.next_flags[wrapped_neighbour(state, x, y, z, i)]) == cell_interface)
+                total -= T(1);
+    }
+    return total;
+}
+
+/// Whether the cell (x, y, z) has an interface neighbour by the new flags: exactly where
+/// excess_weight is not 0 (every share is >= 0, and with none > 0 the count is taken).
+template <class T>
+bool has_excess_taker(const LatticeState<T>& state, int x, int y, int z) {
+    for (int i = 1; i < d3q19::q; ++i)
+        if (type_of(state.next_flags[wrapped_neighbour(state, x, y, z, i)]) == cell_interface)
+            return true;
+    return false;
 }
 
 /// Sweep 5b: interface cells gather their shares of the neighbours' excess mass.
@@ -283,16 +288,18 @@ void gather_excess(LatticeState<T>& state, ExcessMassModel model) {
             T gained = 0;
             for (int i = 1; i < d3q19::q; ++i) {
                 const std::int64_t n = wrapped_neighbour(state, x, y, z, i);
-                const T excess = state.excess[n], total = state.excess_weight[n];
-                if (excess == 0 || total == 0) continue;
-                T share = 1;
-                if (model == ExcessMassModel::normal && total > 0) {
-                    // The neighbour hands its excess on along the opposite direction.
-                    const auto c = neighbour_coords(state, x, y, z, i);
-                    T normal[3];
+                const T excess = state.excess[n];
+                if (excess == 0) continue;
+                const auto c = neighbour_coords(state, x, y, z, i);
+                T normal[3] = {0, 0, 0};
+                if (model == ExcessMassModel::normal)
                     surface_normal(state, c[0], c[1], c[2], normal);
-                    share = excess_share(model, normal, excess, d3q19::opposite[i]);
-                }
+                const T total = excess_weight(state, model, normal, excess, c[0], c[1], c[2]);
+                if (total == 0) continue;
+                // The neighbour hands its excess on along the opposite direction.
+                const T share = model == ExcessMassModel::normal && total > 0
+                                    ? excess_share(model, normal, excess, d3q19::opposite[i])
+                                    : T(1);
                 gained += excess * share / std::abs(total);
             }
             state.mass[cell] += gained;
@@ -307,7 +314,7 @@ void gather_excess(LatticeState<T>& state, ExcessMassModel model) {
 template <class T>
 ConversionCounts finish_conversion(LatticeState<T>& state) {
     tbb::combinable<ConversionCounts> counted;
-    for_active_rows(state, [&](int, int, std::int64_t base) {
+    for_active_rows(state, [&](int y, int z, std::int64_t base) {
         ConversionCounts& counts = counted.local();
         for (std::int64_t cell = base; cell < base + state.shape.nx; ++cell) {
             const std::uint8_t before = type_of(state.flags[cell]);
@@ -321,7 +328,8 @@ ConversionCounts finish_conversion(LatticeState<T>& state) {
                                : after == cell_interface
                                    ? std::clamp(state.mass[cell] / state.rho[cell], T(0), T(1))
                                    : T(0);
-            if (state.excess_weight[cell] != 0) state.excess[cell] = 0;
+            if (state.excess[cell] != 0 && has_excess_taker(state, int(cell - base), y, z))
+                state.excess[cell] = 0;
             state.flags[cell] = state.next_flags[cell];
             state.conversion[cell] = convert_none;
         }
@@ -385,7 +393,6 @@ ConversionCounts convert_and_redistribute(LatticeState<T>& state, const Physics&
                                           const CollisionParams<T>& params, bool forced) {
     mark_conversions(state, T(physics.kappa));
     convert_cells(state, params, forced);
-    weigh_excess_takers(state, physics.excess_mass);
     gather_excess(state, physics.excess_mass);
 
     const ConversionCounts counts = finish_conversion(state);

@@ -34,11 +34,10 @@ struct LatticeState {
     bool moving_walls = false;            ///< some wall_face is set (from the scene)
 
     // Free-surface fields (empty on the plain path).
-    std::vector<T> mass;           ///< interface cells: liquid mass; fluid cells carry rho instead
-    std::vector<T> rho;            ///< density from the last collision (interface cells)
-    std::vector<T> fill;           ///< fill level eps in [0, 1]
-    std::vector<T> excess;         ///< excess mass held by a cell that found no taker yet
-    std::vector<T> excess_weight;  ///< sum of distribution weights over takers
+    std::vector<T> mass;    ///< interface cells: liquid mass; fluid cells carry rho instead
+    std::vector<T> rho;     ///< density from the last collision (interface cells)
+    std::vector<T> fill;    ///< fill level eps in [0, 1]
+    std::vector<T> excess;  ///< excess mass held by a cell that found no taker yet
     std::vector<std::uint8_t> conversion;  ///< marks of the conversion sweeps
     std::vector<std::uint8_t> next_flags;
     /// Per (y, z) row, index y + ny z: rows that hold interface cells or held excess mass, and
@@ -75,7 +74,6 @@ struct LatticeState {
         add(rho);
         add(fill);
         add(excess);
-        add(excess_weight);
         add(conversion);
         add(next_flags);
         add(bubble);

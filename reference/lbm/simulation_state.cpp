@@ -27,7 +27,6 @@ void for_each_field(State& s, Visit&& visit) {
     visit("rho", s.rho, true);
     visit("fill", s.fill, true);
     visit("excess", s.excess, true);
-    visit("excess_weight", s.excess_weight, true);
     visit("conversion", s.conversion, true);
     visit("next_flags", s.next_flags, true);
     visit("active_rows", s.active_rows, true);

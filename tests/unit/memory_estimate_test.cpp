@@ -26,8 +26,8 @@ std::int64_t lattice_state_bytes(const Scene& scene) {
     const lbm::LatticeState<T>& s = sim.state();
     return bytes_of(s.distributions[0]) + bytes_of(s.distributions[1]) + bytes_of(s.flags) +
            bytes_of(s.wall_face) + bytes_of(s.mass) + bytes_of(s.rho) + bytes_of(s.fill) +
-           bytes_of(s.excess) + bytes_of(s.excess_weight) + bytes_of(s.conversion) +
-           bytes_of(s.next_flags) + bytes_of(s.active_rows) + bytes_of(s.bubble);
+           bytes_of(s.excess) + bytes_of(s.conversion) + bytes_of(s.next_flags) +
+           bytes_of(s.active_rows) + bytes_of(s.bubble);
 }
 
 Scene bubble_scene() {
@@ -63,11 +63,11 @@ TEST(MemoryEstimate, A1200CubeIsHundredsOfGigabytes) {
     add_lattice(estimate, scene, 8);
     add_snapshot(estimate, scene);
     std::printf("  %s = %s\n", estimate.describe().c_str(), memory_text(estimate.total()).c_str());
-    EXPECT_EQ(lattice_bytes_per_cell(8), 204);
-    EXPECT_EQ(lattice_bytes_per_cell(4), 108);
-    EXPECT_EQ(estimate.lattice, std::int64_t(1202) * 1202 * 1202 * 204);
-    EXPECT_EQ(memory_text(estimate.lattice), "329.9 GiB");
-    EXPECT_NE(estimate.describe().find("1202 x 1202 x 1202 storage cells x 204 bytes, double"),
+    EXPECT_EQ(lattice_bytes_per_cell(8), 196);
+    EXPECT_EQ(lattice_bytes_per_cell(4), 104);
+    EXPECT_EQ(estimate.lattice, std::int64_t(1202) * 1202 * 1202 * 196);
+    EXPECT_EQ(memory_text(estimate.lattice), "317.0 GiB");
+    EXPECT_NE(estimate.describe().find("1202 x 1202 x 1202 storage cells x 196 bytes, double"),
               std::string::npos)
         << estimate.describe();
 }
@@ -104,7 +104,7 @@ TEST(MemoryEstimate, RefusalNamesFileCellsAndBothFigures) {
     } catch (const InputError& e) {
         const std::string message = e.what();
         std::printf("  %s\n", message.c_str());
-        EXPECT_EQ(message.rfind("bubble.json: /domain/cells: [20,12,9] needs about 801.5 KiB", 0),
+        EXPECT_EQ(message.rfind("bubble.json: /domain/cells: [20,12,9] needs about 775.0 KiB", 0),
                   0u)
             << message;
         EXPECT_NE(message.find("more than the 512.0 KiB --max-memory"), std::string::npos)
