@@ -36,26 +36,51 @@ template <class T>
                  unsigned(r.rho > p.plausible_rho_max));
 }
 
+/// A cell update's bits for the sweep's mask: bit 0 unstable (rho <= 0 or |u|^2 above c_s^2,
+/// NaN included), bit 1 implausible.
+template <class T>
+[[gnu::always_inline]] inline unsigned update_bits(const CollisionResult<T>& r,
+                                                   const CollisionParams<T>& p) {
+    return unsigned(!(r.rho > T(0))) | unsigned(!(r.u2 <= sound_speed_squared<T>)) |
+           implausible_bit(r, p);
+}
+
+/// The loop of a vectorised run of cells x0 <= x < x1: load(x, f) the cell's incoming values,
+/// collide, store(x, f, r) the results; the cells' mask bits and clamps summed into bad and
+/// clamped. Inlined into each run with its lambdas, so that the loop vectorises along x.
+template <class T, CollisionModel model, bool with_force, class Load, class Store>
+[[gnu::always_inline]] inline void collide_cells(int x0, int x1, const CollisionParams<T>& p,
+                                                 unsigned& bad, std::int64_t& clamped, Load&& load,
+                                                 Store&& store) {
+    unsigned row_bad = 0, row_clamped = 0;
+#pragma GCC ivdep
+    for (int x = x0; x < x1; ++x) {
+        T f[19];
+        load(x, f);
+        CollisionResult<T> r;
+        collide<T, model, with_force>(f, p, r);
+        store(x, f, r);
+        row_bad |= update_bits(r, p);
+        row_clamped += unsigned(r.clamped);
+    }
+    bad |= row_bad;
+    clamped += row_clamped;
+}
+
 /// Bulk fluid cells away from walls and interface: pure pull streaming and collision,
 /// branch-free so that it vectorises along x.
 template <class T, CollisionModel model, bool with_force>
 [[gnu::noinline]] void stream_collide_run(T* const (&src)[19], T* const (&dst)[19], int x0, int x1,
                                           const CollisionParams<T>& p, unsigned& bad,
                                           std::int64_t& clamped) {
-    unsigned row_bad = 0, row_clamped = 0;
-#pragma GCC ivdep
-    for (int x = x0; x < x1; ++x) {
-        T f[19];
-        static_for<19>([&](auto i) LBMTRACE_UNROLLED { f[i] = src[i][x]; });
-        CollisionResult<T> r;
-        collide<T, model, with_force>(f, p, r);
-        static_for<19>([&](auto i) LBMTRACE_UNROLLED { dst[i][x] = f[i]; });
-        row_bad |= unsigned(!(r.rho > T(0))) | unsigned(!(r.u2 <= sound_speed_squared<T>));
-        row_bad |= implausible_bit(r, p);
-        row_clamped += unsigned(r.clamped);
-    }
-    bad |= row_bad;
-    clamped += row_clamped;
+    collide_cells<T, model, with_force>(
+        x0, x1, p, bad, clamped,
+        [&](int x, T(&f)[19]) LBMTRACE_UNROLLED {
+            static_for<19>([&](auto i) LBMTRACE_UNROLLED { f[i] = src[i][x]; });
+        },
+        [&](int x, const T(&f)[19], const CollisionResult<T>&) LBMTRACE_UNROLLED {
+            static_for<19>([&](auto i) LBMTRACE_UNROLLED { dst[i][x] = f[i]; });
+        });
 }
 
 /// Whether the row of nx cells from storage index `base` holds a fluid or interface cell.
@@ -222,8 +247,7 @@ inline void stream_collide_cell(LatticeState<T>& state, const CollisionParams<T>
     for (int i = 0; i < d3q19::q; ++i) rows.dst[i][x] = f[i];
     if constexpr (free_surface)
         if (type == cell_interface) state.rho[cell] = r.rho;
-    bad |= unsigned(!(r.rho > T(0))) | unsigned(!(r.u2 <= sound_speed_squared<T>));
-    bad |= implausible_bit(r, p);
+    bad |= update_bits(r, p);
     clamped += r.clamped;
 }
 
@@ -240,30 +264,24 @@ template <class T, CollisionModel model, bool with_force, bool free_surface>
                                                  const std::uint8_t* flags, T* rho, int x0, int x1,
                                                  const CollisionParams<T>& p, unsigned& bad,
                                                  std::int64_t& clamped) {
-    unsigned row_bad = 0, row_clamped = 0;
-#pragma GCC ivdep
-    for (int x = x0; x < x1; ++x) {
-        T f[19];
-        f[0] = rows.in[0][x];
-        static_for<18>([&](auto k) LBMTRACE_UNROLLED {
-            constexpr int i = k + 1;
-            // Both loaded, then selected: a select of loads vectorises, a branch does not.
-            const T streamed = rows.in[i][x], back = rows.out[i][x];
-            f[i] = (from[i][x] & cell_type_mask) == cell_wall ? back : streamed;
+    collide_cells<T, model, with_force>(
+        x0, x1, p, bad, clamped,
+        [&](int x, T(&f)[19]) LBMTRACE_UNROLLED {
+            f[0] = rows.in[0][x];
+            static_for<18>([&](auto k) LBMTRACE_UNROLLED {
+                constexpr int i = k + 1;
+                // Both loaded, then selected: a select of loads vectorises, a branch does not.
+                const T streamed = rows.in[i][x], back = rows.out[i][x];
+                f[i] = (from[i][x] & cell_type_mask) == cell_wall ? back : streamed;
+            });
+        },
+        [&](int x, const T(&f)[19], const CollisionResult<T>& r) LBMTRACE_UNROLLED {
+            static_for<19>([&](auto i) LBMTRACE_UNROLLED { rows.dst[i][x] = f[i]; });
+            if constexpr (free_surface) {
+                const T kept = rho[x];
+                rho[x] = (flags[x] & cell_type_mask) == cell_interface ? r.rho : kept;
+            }
         });
-        CollisionResult<T> r;
-        collide<T, model, with_force>(f, p, r);
-        static_for<19>([&](auto i) LBMTRACE_UNROLLED { rows.dst[i][x] = f[i]; });
-        if constexpr (free_surface) {
-            const T kept = rho[x];
-            rho[x] = (flags[x] & cell_type_mask) == cell_interface ? r.rho : kept;
-        }
-        row_bad |= unsigned(!(r.rho > T(0))) | unsigned(!(r.u2 <= sound_speed_squared<T>));
-        row_bad |= implausible_bit(r, p);
-        row_clamped += unsigned(r.clamped);
-    }
-    bad |= row_bad;
-    clamped += row_clamped;
 }
 
 template <class T, CollisionModel model, bool with_force, bool free_surface, Layout layout>
