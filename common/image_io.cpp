@@ -121,6 +121,26 @@ int exr_lines_per_chunk(std::uint8_t compression) {
     return compression < std::size(lines) ? lines[compression] : 1;
 }
 
+/// The bytes OpenEXR 3.1 reads for an attribute of a fixed-size type, whatever size the file
+/// claims for it; -1 for the other types. A file whose claimed size differs would put OpenEXR's
+/// reading of the header out of step with the sizes (and with this walk): after a 'box2i' of
+/// 39 bytes it read the next attribute from the middle of the value, and a string there
+/// claimed 509 MB.
+int exr_fixed_size(const std::string& type) {
+    static const std::pair<const char*, int> sizes[] = {
+        {"box2i", 16},      {"box2f", 16},   {"chromaticities", 32},
+        {"compression", 1}, {"double", 8},   {"envmap", 1},
+        {"float", 4},       {"int", 4},      {"keycode", 28},
+        {"lineOrder", 1},   {"m33f", 36},    {"m33d", 72},
+        {"m44f", 64},       {"m44d", 128},   {"rational", 8},
+        {"tiledesc", 9},    {"timecode", 8}, {"v2i", 8},
+        {"v2f", 8},         {"v2d", 16},     {"v3i", 12},
+        {"v3f", 12},        {"v3d", 24},     {"deepImageState", 1}};
+    for (const auto& [name, bytes] : sizes)
+        if (type == name) return bytes;
+    return -1;
+}
+
 /// InputError unless every attribute of `path`'s EXR header(s) fits the file, the data window
 /// holds at most `max_pixels` pixels and the offset table (8 bytes a chunk) fits after the
 /// header. Files without EXR's magic number are left to OpenImageIO.
@@ -173,6 +193,60 @@ void check_exr_header(const fs::path& path, std::int64_t max_pixels) {
             if (value_size < 0 || std::uint64_t(value_size) > size - at) {
                 corrupt(at, fmt::format("attribute '{}' (type '{}') claims {} bytes, {} are left",
                                         name, type, value_size, size - at));
+            }
+            // OpenEXR reads these types without the claimed size: it must be the one it reads.
+            if (const int fixed = exr_fixed_size(type); fixed >= 0 && value_size != fixed) {
+                corrupt(at, fmt::format("attribute '{}' (type '{}') claims {} bytes, where a "
+                                        "{} has {}",
+                                        name, type, value_size, type, fixed));
+            }
+            const std::uint64_t value_end = at + std::uint64_t(value_size);
+            if (type == "chlist") {
+                // Channels until an empty name, each a name and 16 bytes: OpenEXR reads them
+                // so, whatever the size says.
+                std::uint64_t c = at;
+                while (c < value_end && bytes_at(c, 1)[0] != '\0') {
+                    const std::string channel = bytes_at(c, max_name + 1);
+                    const std::size_t length = channel.find('\0');
+                    if (length == std::string::npos || value_end - c < length + 1 + 16) {
+                        corrupt(c, fmt::format("channel list '{}' runs past its {} bytes", name,
+                                               value_size));
+                    }
+                    // OpenImageIO 2.4 aborts (an assertion) on a pixel type other than uint,
+                    // half and float.
+                    const std::int32_t pixel_type = int32_at(c + length + 1);
+                    if (pixel_type < 0 || pixel_type > 2) {
+                        corrupt(c, fmt::format("channel '{}' has pixel type {}; expected 0 "
+                                               "(uint), 1 (half) or 2 (float)",
+                                               channel.substr(0, length), pixel_type));
+                    }
+                    c += length + 1 + 16;
+                }
+                if (c + 1 != value_end) {
+                    corrupt(c, fmt::format("channel list '{}' ends at byte {}, its size says {}",
+                                           name, c + 1, value_end));
+                }
+            } else if (type == "stringvector") {
+                // Strings of an int32 length each: OpenEXR allocates each length it reads.
+                for (std::uint64_t c = at; c < value_end;) {
+                    const std::int32_t length = value_end - c < 4 ? -1 : int32_at(c);
+                    if (length < 0 || std::uint64_t(length) > value_end - c - 4) {
+                        corrupt(c, fmt::format("string vector '{}' holds a string of {} bytes "
+                                               "past its {} bytes",
+                                               name, length, value_size));
+                    }
+                    c += 4 + std::uint64_t(length);
+                }
+            } else if (type == "preview") {
+                // Width and height, then 4 bytes a pixel: OpenEXR allocates what they say.
+                const std::uint64_t w = value_size < 8 ? 0 : file.uint32_at(at, false),
+                                    h = value_size < 8 ? 0 : file.uint32_at(at + 4, false);
+                if (value_size < 8 || w > (1u << 30) || h > (1u << 30) ||
+                    8 + 4 * w * h != std::uint64_t(value_size)) {
+                    corrupt(at, fmt::format("preview '{}' of {} x {} pixels does not fill its "
+                                            "{} bytes",
+                                            name, w, h, value_size));
+                }
             }
             if (name == "dataWindow" && type == "box2i" && value_size == 16) {
                 const std::int64_t x_min = int32_at(at), y_min = int32_at(at + 4),

@@ -281,6 +281,92 @@ TEST_F(ImageIoTest, ExrAttributeLargerThanTheFileIsRefusedBeforeOpenImageIOReads
     EXPECT_LT(corrupt_seconds, valid_seconds);
 }
 
+// Found with the image fuzz target (clean-clone CI of b6da950): this 573-byte two-part EXR (a
+// mutated y_two_parts.exr) gives its displayWindow, a box2i, a size of 39 bytes. OpenEXR 3.1
+// reads the 16 bytes of a box2i whatever the size says, so it read the next attribute from the
+// middle of the value, and a string there claimed 509 MB: ASan's out-of-memory report. The
+// header walk checked the size against the bytes left only; it now holds every type whose
+// value OpenEXR reads without its size to that type's size, and walks the three it reads by
+// their content (chlist, stringvector, preview).
+TEST_F(ImageIoTest, ExrAttributeSizesOpenExrDoesNotReadByAreChecked) {
+    expect_corpus_image_refused("image_oom_box_size.exr",
+                                "attribute 'displayWindow' (type 'box2i') claims 39 bytes, where "
+                                "a box2i has 16");
+    // A valid file with one attribute put first, as a writer may (the order is free).
+    const fs::path valid =
+        fs::path(LBMTRACE_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / "image" / "y_float_none.exr";
+    std::ifstream in(valid, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    ASSERT_GT(bytes.size(), 8u);
+    const auto le32 = [](std::uint32_t v) {
+        std::string out(4, '\0');
+        for (int k = 0; k < 4; ++k) out[std::size_t(k)] = char((v >> (8 * k)) & 0xffu);
+        return out;
+    };
+    // Its two chunks (3 x 2 floats, no compression: a line each) are indexed by the 8-byte file
+    // offsets that follow the header; the first points just past the table.
+    const auto le64_at = [&](std::size_t at) {
+        std::uint64_t v = 0;
+        for (int k = 7; k >= 0; --k) v = (v << 8) | std::uint8_t(bytes[at + std::size_t(k)]);
+        return v;
+    };
+    std::size_t table = 0;
+    for (std::size_t at = 8; at + 16 <= bytes.size() && table == 0; ++at)
+        if (le64_at(at) == at + 16 && le64_at(at + 8) > at + 16) table = at;
+    ASSERT_GT(table, 0u);
+    const auto with_attribute = [&](const std::string& name, const std::string& type,
+                                    const std::string& value, int claimed) {
+        std::string inserted = name + '\0' + type + '\0' + le32(std::uint32_t(claimed)) + value;
+        std::string file_bytes = bytes.substr(0, 8) + inserted + bytes.substr(8);
+        for (std::size_t k = 0; k < 2; ++k) {  // the chunks moved by what was inserted
+            std::uint64_t offset = le64_at(table + 8 * k) + inserted.size();
+            for (std::size_t b = 0; b < 8; ++b, offset >>= 8)
+                file_bytes[inserted.size() + table + 8 * k + b] = char(offset & 0xffu);
+        }
+        const fs::path file = directory_ / (name + ".exr");
+        std::ofstream(file, std::ios::binary) << file_bytes;
+        return file;
+    };
+    const auto refused = [&](const fs::path& file, const std::string& reason) {
+        const std::string message = input_error_message([&] { lbmtrace::read_image(file); });
+        EXPECT_NE(message.find(file.string()), std::string::npos) << message;
+        EXPECT_NE(message.find(reason), std::string::npos) << message;
+    };
+    // Each well-formed attribute reads back; each one whose content disagrees with its size is
+    // refused, naming it.
+    const std::string channel =
+        std::string("Z") + '\0' + le32(2) + std::string(4, '\0') + le32(1) + le32(1);
+    const std::string chlist = channel + '\0';
+    EXPECT_NO_THROW(lbmtrace::read_image(
+        with_attribute("extraChannels", "chlist", chlist, int(chlist.size()))));
+    refused(with_attribute("shortChannels", "chlist", chlist + "xyz", int(chlist.size()) + 3),
+            "channel list 'shortChannels' ends at byte");
+    const std::string strings = le32(2) + "ab" + le32(0);
+    EXPECT_NO_THROW(lbmtrace::read_image(
+        with_attribute("notes", "stringvector", strings, int(strings.size()))));
+    const std::string long_string = le32(1u << 30) + "abcd";
+    refused(with_attribute("notes", "stringvector", long_string, int(long_string.size())),
+            "string vector 'notes' holds a string of 1073741824 bytes past its 8 bytes");
+    const std::string preview = le32(1) + le32(1) + std::string(4, '\x7f');
+    EXPECT_NO_THROW(
+        lbmtrace::read_image(with_attribute("thumb", "preview", preview, int(preview.size()))));
+    const std::string big_preview = le32(60000) + le32(60000) + std::string(4, '\x7f');
+    refused(with_attribute("thumb", "preview", big_preview, int(big_preview.size())),
+            "preview 'thumb' of 60000 x 60000 pixels does not fill its 12 bytes");
+    refused(with_attribute("pixelAspectRatio", "float", "abcdefgh", 8),
+            "attribute 'pixelAspectRatio' (type 'float') claims 8 bytes, where a float has 4");
+}
+
+// Found with the image fuzz target (tools/fuzz image 120, after the fix above): this 1807-byte
+// two-part EXR's channel 'Y' has a pixel type outside uint, half and float. OpenEXR 3.1 reads it
+// into its enum unchecked, and OpenImageIO 2.4 then fails an assertion and aborts the process
+// ("Unknown Imf::PixelType"): exit 134 from `lbmtrace diff`.
+TEST_F(ImageIoTest, ExrChannelOfAnUnknownPixelTypeIsRefusedBeforeOpenImageIOAborts) {
+    expect_corpus_image_refused("image_abort_pixel_type.exr",
+                                "channel 'Y' has pixel type -201326592; expected 0 (uint), 1 "
+                                "(half) or 2 (float)");
+}
+
 TEST_F(ImageIoTest, MalformedImageIsRejected) {
     Image image = make_image(3);
     image.pixels.pop_back();
