@@ -160,15 +160,16 @@ void check_exr_header(const fs::path& path, std::int64_t max_pixels) {
     const auto flags = std::uint32_t(int32_at(4));
     const std::size_t max_name = (flags & exr_long_names_flag) ? 255 : 31;
     std::uint64_t at = 8;
-    // Reads a NUL-terminated name of at most max_name characters.
-    auto name_at = [&](const char* what) {
-        std::string name = bytes_at(at, max_name + 1);
+    // Reads a NUL-terminated name of at most max_name characters at `pos`, and moves past it.
+    auto name_at = [&](std::uint64_t& pos, const std::string& what) {
+        std::string name = bytes_at(pos, max_name + 1);
         const std::size_t length = name.find('\0');
         if (length == std::string::npos) {
-            corrupt(at, fmt::format("{} is not a string of at most {} characters", what, max_name));
+            corrupt(pos,
+                    fmt::format("{} is not a string of at most {} characters", what, max_name));
         }
         name.resize(length);
-        at += length + 1;
+        pos += length + 1;
         return name;
     };
     std::int64_t chunks = 0;
@@ -185,8 +186,8 @@ void check_exr_header(const fs::path& path, std::int64_t max_pixels) {
                      tile_height = 0, width = 0, height = 0;
         bool tiled = (flags & exr_tiled_flag) != 0;
         while (at < size && bytes_at(at, 1)[0] != '\0') {
-            const std::string name = name_at("an attribute name");
-            const std::string type = name_at(fmt::format("attribute '{}''s type", name).c_str());
+            const std::string name = name_at(at, "an attribute name");
+            const std::string type = name_at(at, fmt::format("attribute '{}''s type", name));
             if (size - at < 4) corrupt(at, fmt::format("attribute '{}' has no size", name));
             const std::int32_t value_size = int32_at(at);
             at += 4;
@@ -206,21 +207,21 @@ void check_exr_header(const fs::path& path, std::int64_t max_pixels) {
                 // so, whatever the size says.
                 std::uint64_t c = at;
                 while (c < value_end && bytes_at(c, 1)[0] != '\0') {
-                    const std::string channel = bytes_at(c, max_name + 1);
-                    const std::size_t length = channel.find('\0');
-                    if (length == std::string::npos || value_end - c < length + 1 + 16) {
-                        corrupt(c, fmt::format("channel list '{}' runs past its {} bytes", name,
-                                               value_size));
+                    const std::uint64_t start = c;
+                    const std::string channel = name_at(c, fmt::format("a channel of '{}'", name));
+                    if (c > value_end || value_end - c < 16) {
+                        corrupt(start, fmt::format("channel list '{}' runs past its {} bytes", name,
+                                                   value_size));
                     }
                     // OpenImageIO 2.4 aborts (an assertion) on a pixel type other than uint,
                     // half and float.
-                    const std::int32_t pixel_type = int32_at(c + length + 1);
+                    const std::int32_t pixel_type = int32_at(c);
                     if (pixel_type < 0 || pixel_type > 2) {
-                        corrupt(c, fmt::format("channel '{}' has pixel type {}; expected 0 "
-                                               "(uint), 1 (half) or 2 (float)",
-                                               channel.substr(0, length), pixel_type));
+                        corrupt(start, fmt::format("channel '{}' has pixel type {}; expected 0 "
+                                                   "(uint), 1 (half) or 2 (float)",
+                                                   channel, pixel_type));
                     }
-                    c += length + 1 + 16;
+                    c += 16;
                 }
                 if (c + 1 != value_end) {
                     corrupt(c, fmt::format("channel list '{}' ends at byte {}, its size says {}",

@@ -247,6 +247,17 @@ void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p, bool for
     });
 }
 
+/// The interface neighbours of the cell (x, y, z) by the new flags: those that take a share of
+/// its excess. excess_weight is 0 exactly where there are none (every share is >= 0, and with
+/// none > 0 the count is taken).
+template <class T>
+int excess_takers(const LatticeState<T>& state, int x, int y, int z) {
+    int takers = 0;
+    for (int i = 1; i < d3q19::q; ++i)
+        takers += type_of(state.next_flags[wrapped_neighbour(state, x, y, z, i)]) == cell_interface;
+    return takers;
+}
+
 /// The total weight with which the holder of `excess` at (x, y, z) hands it to its interface
 /// neighbours (by the new flags): the sum of their shares or, where the normal points away from
 /// every taker, minus their count (even shares); 0 when it has no taker. Computed where it is
@@ -261,22 +272,9 @@ T excess_weight(const LatticeState<T>& state, ExcessMassModel model, const T (&n
         if (type_of(state.next_flags[n]) == cell_interface)
             total += excess_share(model, normal, excess, i);
     }
-    if (total == 0 && model == ExcessMassModel::normal) {
-        for (int i = 1; i < d3q19::q; ++i)
-            if (type_of(state.next_flags[wrapped_neighbour(state, x, y, z, i)]) == cell_interface)
-                total -= T(1);
-    }
+    // A count of at most 18, so -count is exactly the sum of 18 times -1.
+    if (total == 0 && model == ExcessMassModel::normal) total = -T(excess_takers(state, x, y, z));
     return total;
-}
-
-/// Whether the cell (x, y, z) has an interface neighbour by the new flags: exactly where
-/// excess_weight is not 0 (every share is >= 0, and with none > 0 the count is taken).
-template <class T>
-bool has_excess_taker(const LatticeState<T>& state, int x, int y, int z) {
-    for (int i = 1; i < d3q19::q; ++i)
-        if (type_of(state.next_flags[wrapped_neighbour(state, x, y, z, i)]) == cell_interface)
-            return true;
-    return false;
 }
 
 /// Sweep 5b: interface cells gather their shares of the neighbours' excess mass.
@@ -328,7 +326,7 @@ ConversionCounts finish_conversion(LatticeState<T>& state) {
                                : after == cell_interface
                                    ? std::clamp(state.mass[cell] / state.rho[cell], T(0), T(1))
                                    : T(0);
-            if (state.excess[cell] != 0 && has_excess_taker(state, int(cell - base), y, z))
+            if (state.excess[cell] != 0 && excess_takers(state, int(cell - base), y, z) > 0)
                 state.excess[cell] = 0;
             state.flags[cell] = state.next_flags[cell];
             state.conversion[cell] = convert_none;
