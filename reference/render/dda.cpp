@@ -42,43 +42,63 @@ template <class T>
 void LatticeWalk<T>::start_inside(const WalkLattice& lattice, const Vec3& origin,
                                   const Vec3& direction, T t_start, T t_stop) {
     lattice_ = lattice;
-    origin_ = origin;
-    direction_ = direction;
-    exit_ = glm::ivec3(0);
-    t_next_ = Vec3(std::numeric_limits<T>::infinity());
+    glm_origin_ = origin;
+    glm_direction_ = direction;
     t_in_ = t_start;
     t_stop_ = t_stop;
+    const T inf = std::numeric_limits<T>::infinity();
+    // Lane 3 never moves: t_next inf, direction 1 (its division is harmless).
+    origin_ = Reals{origin.x, origin.y, origin.z, T(0)};
+    direction_ = Reals{direction.x, direction.y, direction.z, T(1)};
+    offset_ = Lanes{lattice.offset.x, lattice.offset.y, lattice.offset.z, 0};
+    size_ = Lanes{lattice.size, lattice.size, lattice.size, 0};
+    // Worked out in scalars, then moved into the lanes whole (a lane written alone would make
+    // the next whole-vector load wait for the store).
+    glm::ivec3 cell(0), step(0), ahead(0);
+    Vec3 t_next(inf), t_after(inf);
     for (int a = 0; a < 3; ++a) {
         const int lower = lattice.lower[a], upper = lattice.upper[a];
         const auto box_of = [&](T x) {
-            const T i = std::floor((x - T(0.5) - T(lattice.offset[a])) / T(lattice.size));
-            return int(std::clamp(i, T(lower), T(upper - 1)));
+            T i = x - T(0.5) - T(lattice.offset[a]);
+            if (lattice.size != 1) i /= T(lattice.size);  // x / 1 is x
+            return int(std::clamp(std::floor(i), T(lower), T(upper - 1)));
         };
         if (direction[a] == T(0)) {
-            step_[a] = 0;
-            cell_[a] = box_of(origin[a]);
-            continue;  // t_next_[a] stays +inf
+            cell[a] = box_of(origin[a]);
+            continue;  // t_next[a] stays +inf
         }
         // The box whose entry plane the ray meets at or before t_in and whose exit plane after
-        // it, decided on the same plane t's that advance() compares (not on the rounded point
+        // it, decided on the same plane t's that stepping compares (not on the rounded point
         // origin + t_in * direction). A restart at any t then lands where stepping would be.
+        // Each plane's t is computed once: the last one compared is the box's exit plane.
         int c = box_of(origin[a] + t_in_ * direction[a]);
         if (direction[a] > T(0)) {
-            step_[a] = 1;
-            exit_[a] = upper;
-            while (c + 1 < upper && plane_t(a, c + 1) <= t_in_) ++c;
-            while (c > lower && plane_t(a, c) > t_in_) --c;
-            t_next_[a] = plane_t(a, c + 1);
+            step[a] = 1;
+            ahead[a] = 2;
+            T t_exit = plane_t(a, c + 1);
+            while (c + 1 < upper && t_exit <= t_in_) t_exit = plane_t(a, ++c + 1);
+            for (T t_entry = plane_t(a, c); c > lower && t_entry > t_in_;)
+                t_exit = std::exchange(t_entry, plane_t(a, --c));
+            t_next[a] = t_exit;
+            t_after[a] = plane_t(a, c + 2);
         } else {
-            step_[a] = -1;
-            exit_[a] = lower - 1;
-            while (c > lower && plane_t(a, c) <= t_in_) --c;
-            while (c + 1 < upper && plane_t(a, c + 1) > t_in_) ++c;
-            t_next_[a] = plane_t(a, c);
+            step[a] = -1;
+            ahead[a] = -1;
+            T t_exit = plane_t(a, c);
+            while (c > lower && t_exit <= t_in_) t_exit = plane_t(a, --c);
+            for (T t_entry = plane_t(a, c + 1); c + 1 < upper && t_entry > t_in_;)
+                t_exit = std::exchange(t_entry, plane_t(a, ++c + 1));
+            t_next[a] = t_exit;
+            t_after[a] = plane_t(a, c - 1);
         }
-        cell_[a] = c;
+        cell[a] = c;
     }
-    t_out_ = std::min(std::min(t_next_.x, t_next_.y), std::min(t_next_.z, t_stop_));
+    cell_ = Lanes{cell.x, cell.y, cell.z, 0};
+    step_ = Lanes{step.x, step.y, step.z, 0};
+    ahead_ = Lanes{ahead.x, ahead.y, ahead.z, 0};
+    t_next_ = Reals{t_next.x, t_next.y, t_next.z, inf};
+    t_after_ = Reals{t_after.x, t_after.y, t_after.z, inf};
+    t_out_ = std::min(std::min(t_next.x, t_next.y), std::min(t_next.z, t_stop_));
     done_ = false;
 }
 

@@ -54,6 +54,21 @@ struct WalkCounts {
     std::int64_t blocks_skipped = 0;
 };
 
+/// Four lanes of T and of integers as wide as T (GCC's vector extension, which Clang shares), so
+/// a comparison of Reals is a mask of Integers. LatticeWalk keeps its stepping state in them.
+template <class T>
+struct WalkLanes;
+template <>
+struct WalkLanes<float> {
+    using Reals = float __attribute__((vector_size(16)));
+    using Integers = std::int32_t __attribute__((vector_size(16)));
+};
+template <>
+struct WalkLanes<double> {
+    using Reals = double __attribute__((vector_size(32)));
+    using Integers = std::int64_t __attribute__((vector_size(32)));
+};
+
 /// Boxes whose faces lie on half-integer planes: along axis a, box i spans
 /// [offset_a + i * size + 0.5, offset_a + (i + 1) * size + 0.5], for lower_a <= i < upper_a.
 /// Dual cells are boxes of size 1 (offset 0); MinMaxGrid blocks are boxes of size 8 whose
@@ -126,7 +141,7 @@ class LatticeWalk {
     /// True once the ray has left the lattice's box or reached t_stop.
     bool done() const { return done_; }
     /// The current box and the ray's range in it.
-    const glm::ivec3& cell() const { return cell_; }
+    glm::ivec3 cell() const { return {int(cell_[0]), int(cell_[1]), int(cell_[2])}; }
     T t_in() const { return t_in_; }
     T t_out() const { return t_out_; }
 
@@ -137,18 +152,9 @@ class LatticeWalk {
             done_ = true;
             return;
         }
-        const T t = t_out_;  // the smallest t_next_
-        for (int a = 0; a < 3; ++a) {
-            if (t_next_[a] != t) continue;
-            cell_[a] += step_[a];
-            if (cell_[a] == exit_[a]) {
-                done_ = true;
-                return;
-            }
-            t_next_[a] = plane_t(a, step_[a] > 0 ? cell_[a] + 1 : cell_[a]);
-        }
-        t_in_ = t;
-        t_out_ = std::min(std::min(t_next_.x, t_next_.y), std::min(t_next_.z, t_stop_));
+        step_from(cell_, t_next_, t_after_, t_out_);
+        t_in_ = t_out_;
+        t_out_ = t_out_of(t_next_);
     }
 
     /// Steps on from the current box while it comes before `t_limit` and `pass(cell)` holds,
@@ -158,30 +164,24 @@ class LatticeWalk {
     template <class Pass>
     std::int64_t advance_while(Pass&& pass, T t_limit) {
         if (done_) return 0;
-        glm::ivec3 cell = cell_;
-        Vec3 t_next = t_next_;
+        Lanes cell = cell_;
+        Reals t_next = t_next_, t_after = t_after_;
         T t_in = t_in_, t_out = t_out_;
         std::int64_t passed = 0;
         bool done = false;
-        while (t_in < t_limit && pass(std::as_const(cell))) {
+        while (t_in < t_limit && pass(glm::ivec3(int(cell[0]), int(cell[1]), int(cell[2])))) {
             ++passed;
             if (t_out >= t_stop_) {
                 done = true;
                 break;
             }
-            const T t = t_out;
-            for (int a = 0; a < 3 && !done; ++a) {
-                if (t_next[a] != t) continue;
-                cell[a] += step_[a];
-                if (cell[a] == exit_[a]) done = true;
-                t_next[a] = plane_t(a, step_[a] > 0 ? cell[a] + 1 : cell[a]);
-            }
-            if (done) break;
-            t_in = t;
-            t_out = std::min(std::min(t_next.x, t_next.y), std::min(t_next.z, t_stop_));
+            step_from(cell, t_next, t_after, t_out);
+            t_in = t_out;
+            t_out = t_out_of(t_next);
         }
         cell_ = cell;
         t_next_ = t_next;
+        t_after_ = t_after;
         t_in_ = t_in;
         t_out_ = t_out;
         done_ = done;
@@ -189,14 +189,49 @@ class LatticeWalk {
     }
 
   private:
+    // The stepping state in vector lanes (WalkLanes; lane 3 is padding that never
+    // moves): all three axes' plane t's come from one vector division, which costs what a
+    // scalar one does.
+    using Reals = typename WalkLanes<T>::Reals;
+    using Lanes = typename WalkLanes<T>::Integers;
+
     T plane_t(int axis, int plane) const {
-        return lattice_plane_t(lattice_, axis, plane, origin_, direction_);
+        return lattice_plane_t(lattice_, axis, plane, glm_origin_, glm_direction_);
+    }
+    /// lattice_plane_t of each lane's plane, in one division (inf or NaN where the direction
+    /// is 0; callers mask those lanes).
+    Reals plane_ts(const Lanes& plane) const {
+        const Reals coordinate = __builtin_convertvector(offset_ + plane * size_, Reals) + T(0.5);
+        return (coordinate - origin_) / direction_;
+    }
+    T t_out_of(const Reals& t_next) const {
+        return std::min(std::min(t_next[0], t_next[1]), std::min(t_next[2], t_stop_));
+    }
+    /// One step out of the box `cell` at t = its t_out (the smallest of `t_next`): every axis
+    /// whose next plane is at t steps (ties step together), its next plane becomes the one after
+    /// (`t_after`, computed a step ahead) and the plane after that is computed, lane by lane as
+    /// lattice_plane_t does (so bitwise the same t's). Without branches on the axis (which axis
+    /// steps is what a branch predictor cannot guess), and with the division a step ahead, so
+    /// the step's critical path is a compare, a select and a min. An axis that does not move
+    /// (direction 0, and the padding lane) has t_next = inf, never equal to the finite t.
+    /// The walk never steps out of the lattice's box: its range ends at or before the ray's
+    /// exit (clip_to_lattice, or start_inside's contract), and the exit plane's t is the clip's
+    /// own, so the walk is done (t_out >= t_stop) before that step.
+    void step_from(Lanes& cell, Reals& t_next, Reals& t_after, T t) const {
+        const Lanes moves = t_next == t;
+        cell += moves & step_;
+        const Reals after = plane_ts(cell + ahead_);
+        t_next = moves ? t_after : t_next;
+        t_after = moves ? after : t_after;
     }
 
     WalkLattice lattice_;
-    Vec3 origin_, direction_;
-    glm::ivec3 cell_{0}, step_{0}, exit_{0};
-    Vec3 t_next_{std::numeric_limits<T>::infinity()};
+    Vec3 glm_origin_, glm_direction_;
+    Reals origin_{}, direction_{};
+    Lanes cell_{}, step_{};
+    Lanes ahead_{};  ///< plane of t_after relative to the cell: 2 up, -1 down, 0 still
+    Lanes offset_{}, size_{};
+    Reals t_next_{}, t_after_{};  ///< the next plane's t and the one after it, per axis
     T t_in_ = 0, t_out_ = 0, t_stop_ = 0;
     bool done_ = true;
 };

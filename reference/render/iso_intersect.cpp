@@ -196,15 +196,22 @@ template <typename Real>
 IsoIntersection<Real> iso_intersect(const std::array<Real, 8>& corners, Real iso,
                                     const glm::vec<3, Real>& o, const glm::vec<3, Real>& d,
                                     Real t_in, Real t_out, Real tolerance) {
+    return iso_intersect(ray_cubic(corners, iso, o, d, t_in), corner_value_scale(corners, iso), d,
+                         t_in, t_out, tolerance);
+}
+
+template <typename Real>
+IsoIntersection<Real> iso_intersect(const Cubic<Real>& cubic, Real value_scale,
+                                    const glm::vec<3, Real>& d, Real t_in, Real t_out,
+                                    Real tolerance) {
     IsoIntersection<Real> result;
-    result.cubic = ray_cubic(corners, iso, o, d, t_in);
+    result.cubic = cubic;
     result.starts_inside = result.cubic.c[0] >= 0;
     if (!(t_out >= t_in)) return result;
 
     // The tolerance is a distance in cells; t advances |d| cells per unit.
     const Real speed = glm::length(d);
     const Real s_tolerance = speed > 0 ? tolerance / speed : tolerance;
-    const Real value_scale = corner_value_scale(corners, iso);
     const FirstRoot<Real> root = first_root(result.cubic, t_out - t_in, s_tolerance, value_scale);
     result.kind = root.kind;
     result.t = std::min(t_in + root.s, t_out);
@@ -224,6 +231,10 @@ template Cubic<float> ray_cubic(const std::array<float, 8>&, float, const glm::v
 template IsoIntersection<float> iso_intersect(const std::array<float, 8>&, float,
                                               const glm::vec<3, float>&, const glm::vec<3, float>&,
                                               float, float, float);
+template IsoIntersection<float> iso_intersect(const Cubic<float>&, float, const glm::vec<3, float>&,
+                                              float, float, float);
+template IsoIntersection<double> iso_intersect(const Cubic<double>&, double,
+                                               const glm::vec<3, double>&, double, double, double);
 template double zero_band(const Cubic<double>&, double, double);
 template FirstRoot<double> first_root(const Cubic<double>&, double, double, double);
 template Cubic<double> ray_cubic(const std::array<double, 8>&, double, const glm::vec<3, double>&,

@@ -102,5 +102,11 @@ template <typename Real>
 IsoIntersection<Real> iso_intersect(const std::array<Real, 8>& corners, Real iso,
                                     const glm::vec<3, Real>& o, const glm::vec<3, Real>& d,
                                     Real t_in, Real t_out, Real tolerance = Real(1e-6));
+/// The same on a cubic already set up, ray_cubic(corners, iso, o, d, t_in), with the corners'
+/// corner_value_scale: a caller that tested the cubic first (clear_of_zero) sets it up once.
+template <typename Real>
+IsoIntersection<Real> iso_intersect(const Cubic<Real>& cubic, Real value_scale,
+                                    const glm::vec<3, Real>& d, Real t_in, Real t_out,
+                                    Real tolerance = Real(1e-6));
 
 }  // namespace lbmtrace::render

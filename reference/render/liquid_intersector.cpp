@@ -86,16 +86,16 @@ std::optional<VolumeHit<T>> LiquidVolumeIntersector<T>::intersect_cells(const Dd
         // ray's origin is.
         const Vec3 entry = ray.at(crossing.t_in);
         const Vec3 local = entry - Volume<T>::dual_cell_origin(crossing.dual_cell);
+        const Cubic<T> cubic = ray_cubic(corners, iso_, local, ray.direction, T(0));
+        const T value_scale = corner_value_scale(corners, iso_);
+        const T s_end = crossing.t_out - crossing.t_in;
         if constexpr (!Events::enabled) {
             // Most candidate cells hold no root along the ray; settle those without the root
             // finder (the ray log keeps the full answer, extrema included, for every cell).
-            const Cubic<T> cubic = ray_cubic(corners, iso_, local, ray.direction, T(0));
-            if (clear_of_zero(cubic, crossing.t_out - crossing.t_in,
-                              corner_value_scale(corners, iso_)))
-                return WalkControl::proceed;
+            if (clear_of_zero(cubic, s_end, value_scale)) return WalkControl::proceed;
         }
-        const IsoIntersection<T> root = iso_intersect(corners, iso_, local, ray.direction, T(0),
-                                                      crossing.t_out - crossing.t_in);
+        const IsoIntersection<T> root =
+            iso_intersect(cubic, value_scale, ray.direction, T(0), s_end);
         if (!root.hit()) return WalkControl::proceed;
         VolumeHit<T> hit;
         hit.t = crossing.t_in + root.t;
