@@ -77,7 +77,7 @@ bool mesh_walk(__global const float* v, real3 origin, real3 direction, float3 o,
     Walk walk;
     for (walk_init(&walk, &grid, of, df, seg_in, seg_out); !walk.done && !found;
          walk_advance(&walk)) {
-        const int3 c = (int3)(walk.cell[0], walk.cell[1], walk.cell[2]);
+        const int3 c = walk.cell.xyz;
         found = mesh_cell_hit(v, c, od, dd, fmax((real)t_min, walk.t_in - slack),
                               fmin((real)t_max, walk.t_out + slack), &th, normal, inside);
         if (!found) continue;
@@ -86,7 +86,7 @@ bool mesh_walk(__global const float* v, real3 origin, real3 direction, float3 o,
         for (int n = 0; n < 2; ++n) {
             walk_advance(&next);
             if (next.done) break;
-            const int3 cn = (int3)(next.cell[0], next.cell[1], next.cell[2]);
+            const int3 cn = next.cell.xyz;
             real tn;
             float3 nn;
             int in;

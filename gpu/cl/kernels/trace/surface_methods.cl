@@ -121,7 +121,7 @@ bool trace_cells(__global const float* v, __global const float2* ranges, float3 
     bool restart = true;
     for (walk_init(&block, &blocks, of, df, seg_in, seg_out); !block.done && !found;
          walk_advance(&block)) {
-        const int b = block.cell[0] + BX * (block.cell[1] + BY * block.cell[2]);
+        const int b = block.cell.x + BX * (block.cell.y + BY * block.cell.z);
         const float2 range = ranges[b];
         if (!(range.x <= ISO && ISO <= range.y)) {
             restart = true;
@@ -132,7 +132,7 @@ bool trace_cells(__global const float* v, __global const float2* ranges, float3 
             restart = false;
         }
         for (; !walk.done && walk.t_in < block.t_out; walk_advance(&walk)) {
-            const int3 c = (int3)(walk.cell[0], walk.cell[1], walk.cell[2]);
+            const int3 c = walk.cell.xyz;
             // A ray log records every cell; otherwise one bit tells what the corners would.
             if (!events_enabled(sink) && !may_hold_iso(ranges, c)) continue;
             float corners[8];
