@@ -14,11 +14,14 @@ struct Lattice {
     int upper[3];
 };
 
+// The stepping state in vectors, as dda.cl keeps it: every axis' next plane t a step ahead, the
+// stepping axes a mask.
 struct Walk {
     Lattice lat;
-    float o[3], d[3];
-    int cell[3], step[3], exit[3];
-    float t_next[3];
+    vec3 ov, dv;
+    ivec3 cell, step;
+    ivec3 ahead;          // the plane of t_after relative to the cell: 2 up, -1 down, 0 still
+    vec3 t_next, t_after;  // the next plane's t and the one after it, per axis
     float t_in, t_out, t_stop;
     int done;
 };
@@ -65,7 +68,8 @@ bool clip_lattice(Lattice lat, float o[3], float d[3], inout float t0, inout flo
 }
 
 // Axis a of walk_init's second loop (the CL's loop body): the starting cell along a, its step,
-// exit and next plane. Called once per axis with a literal (clip_axis says why).
+// next plane and the plane after it (each plane t once). Called once per axis with a literal
+// (clip_axis says why).
 void walk_init_axis(inout Walk w, Lattice lat, int a, float o[3], float d[3], float t0) {
     LOOP_TICK;
     int lower = lat.lower[a], upper = lat.upper[a];
@@ -79,28 +83,40 @@ void walk_init_axis(inout Walk w, Lattice lat, int a, float o[3], float d[3], fl
     int c = int(clamp(i, float(lower), float(upper - 1)));
     if (d[a] > 0.0f) {
         w.step[a] = 1;
-        w.exit[a] = upper;
-        while (c + 1 < upper && plane_t(lat, a, c + 1, o, d) <= t0) {
+        w.ahead[a] = 2;
+        float t_exit = plane_t(lat, a, c + 1, o, d);
+        while (c + 1 < upper && t_exit <= t0) {
             LOOP_TICK;
             ++c;
+            t_exit = plane_t(lat, a, c + 1, o, d);
         }
-        while (c > lower && plane_t(lat, a, c, o, d) > t0) {
+        float t_entry = plane_t(lat, a, c, o, d);
+        while (c > lower && t_entry > t0) {
             LOOP_TICK;
             --c;
+            t_exit = t_entry;
+            t_entry = plane_t(lat, a, c, o, d);
         }
-        w.t_next[a] = plane_t(lat, a, c + 1, o, d);
+        w.t_next[a] = t_exit;
+        w.t_after[a] = plane_t(lat, a, c + 2, o, d);
     } else {
         w.step[a] = -1;
-        w.exit[a] = lower - 1;
-        while (c > lower && plane_t(lat, a, c, o, d) <= t0) {
+        w.ahead[a] = -1;
+        float t_exit = plane_t(lat, a, c, o, d);
+        while (c > lower && t_exit <= t0) {
             LOOP_TICK;
             --c;
+            t_exit = plane_t(lat, a, c, o, d);
         }
-        while (c + 1 < upper && plane_t(lat, a, c + 1, o, d) > t0) {
+        float t_entry = plane_t(lat, a, c + 1, o, d);
+        while (c + 1 < upper && t_entry > t0) {
             LOOP_TICK;
             ++c;
+            t_exit = t_entry;
+            t_entry = plane_t(lat, a, c + 1, o, d);
         }
-        w.t_next[a] = plane_t(lat, a, c, o, d);
+        w.t_next[a] = t_exit;
+        w.t_after[a] = plane_t(lat, a, c - 1, o, d);
     }
     w.cell[a] = c;
 }
@@ -111,12 +127,13 @@ void walk_init(out Walk w, Lattice lat, float o[3], float d[3], float t_start, f
     LOOP_TICK;
     LOOP_TICK;
     LOOP_TICK;  // the three iterations of the CL's first loop, unrolled here
-    w.o = o;
-    w.d = d;
-    w.t_next = float[3](INF_F, INF_F, INF_F);
-    w.step = int[3](0, 0, 0);
-    w.exit = int[3](0, 0, 0);
-    w.cell = int[3](0, 0, 0);
+    w.ov = vec3(o[0], o[1], o[2]);
+    w.dv = vec3(d[0], d[1], d[2]);
+    w.t_next = vec3(INF_F);
+    w.t_after = vec3(INF_F);
+    w.step = ivec3(0);
+    w.ahead = ivec3(0);
+    w.cell = ivec3(0);
     float t0 = t_start, t1 = t_stop;
     if (!clip_lattice(lat, o, d, t0, t1)) return;
     w.t_in = t0;
@@ -128,18 +145,10 @@ void walk_init(out Walk w, Lattice lat, float o[3], float d[3], float t_start, f
     w.done = 0;
 }
 
-// One axis of walk_advance: steps it if its next plane is at t; true when that leaves the lattice.
-bool walk_axis(inout Walk w, int a, float t) {
-    if (w.t_next[a] != t) return false;
-    w.cell[a] += w.step[a];
-    if (w.cell[a] == w.exit[a]) {
-        w.done = 1;
-        return true;
-    }
-    w.t_next[a] = plane_t(w.lat, a, w.step[a] > 0 ? w.cell[a] + 1 : w.cell[a], w.o, w.d);
-    return false;
-}
-
+// One step: every axis whose next plane is at t steps (ties together), takes the plane after as
+// its next and computes the one after that (each lane as plane_t does; inf or NaN where the
+// direction is 0, masked). The walk never steps out of the lattice's box: its range was clipped
+// to it, so it is done (t_out >= t_stop) first.
 void walk_advance(inout Walk w) {
     if (w.done != 0) return;
     if (w.t_out >= w.t_stop) {
@@ -147,9 +156,13 @@ void walk_advance(inout Walk w) {
         return;
     }
     float t = w.t_out;
-    // The axes in order, unrolled (base.glsl, "the loop guard"); || stops at the axis that
-    // leaves the lattice, as the CL loop's return does.
-    if (walk_axis(w, 0, t) || walk_axis(w, 1, t) || walk_axis(w, 2, t)) return;
+    bvec3 moves = equal(w.t_next, vec3(t));
+    w.cell += ivec3(moves) * w.step;
+    ivec3 offset = ivec3(w.lat.offset[0], w.lat.offset[1], w.lat.offset[2]);
+    precise vec3 coordinate = vec3(offset + (w.cell + w.ahead) * w.lat.size) + 0.5f;
+    precise vec3 after = (coordinate - w.ov) / w.dv;
+    w.t_next = mix(w.t_next, w.t_after, moves);
+    w.t_after = mix(w.t_after, after, moves);
     w.t_in = t;
     w.t_out = cl_fmin(cl_fmin(w.t_next[0], w.t_next[1]), cl_fmin(w.t_next[2], w.t_stop));
 }
