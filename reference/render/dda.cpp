@@ -52,6 +52,42 @@ void LatticeWalk<T>::start_inside(const WalkLattice& lattice, const Vec3& origin
     direction_ = Reals{direction.x, direction.y, direction.z, T(1)};
     offset_ = Lanes{lattice.offset.x, lattice.offset.y, lattice.offset.z, 0};
     size_ = Lanes{lattice.size, lattice.size, lattice.size, 0};
+    // The common case in lanes: the box of the rounded point origin + t_in * direction is the
+    // one the plane t's decide (below) on every axis, so the walk starts there with the planes'
+    // t's from two divisions. Where it is not (the point within rounding of a plane), the scalar
+    // loop below steps to it.
+    {
+        const Reals zero{};
+        const Lanes moving = (direction_ != zero) & Lanes{-1, -1, -1, 0};
+        const Lanes rising = direction_ > zero;
+        // A zero direction adds +-0 (t_in is finite): the origin's box, as below.
+        Reals x = origin_ + t_in_ * direction_ - T(0.5) - __builtin_convertvector(offset_, Reals);
+        if (lattice.size != 1) x /= T(lattice.size);  // x / 1 is x
+        Lanes cell{}, lower{}, upper{};
+        for (int a = 0; a < 3; ++a) {
+            lower[a] = lattice.lower[a];
+            upper[a] = lattice.upper[a];
+            cell[a] = int(std::clamp(std::floor(x[a]), T(lower[a]), T(upper[a] - 1)));
+        }
+        const Lanes up = rising & 1;
+        const Reals t_exit = plane_ts(cell + up), t_entry = plane_ts(cell + 1 - up);
+        const Reals t0 = zero + t_in_;
+        const Lanes more_up = cell + 1 < upper, more_down = cell > lower;
+        const Lanes steps_on = rising ? (more_up & (t_exit <= t0)) | (more_down & (t_entry > t0))
+                                      : (more_down & (t_exit <= t0)) | (more_up & (t_entry > t0));
+        const Lanes settled = ~(moving & steps_on);
+        if (settled[0] & settled[1] & settled[2]) {
+            cell_ = cell;
+            step_ = moving & (rising ? Lanes{} + 1 : Lanes{} - 1);
+            ahead_ = moving & (rising ? Lanes{} + 2 : Lanes{} - 1);
+            const Reals none = zero + inf;
+            t_next_ = moving ? t_exit : none;
+            t_after_ = moving ? plane_ts(cell + ahead_) : none;
+            t_out_ = t_out_of(t_next_);
+            done_ = false;
+            return;
+        }
+    }
     // Worked out in scalars, then moved into the lanes whole (a lane written alone would make
     // the next whole-vector load wait for the store).
     glm::ivec3 cell(0), step(0), ahead(0);
