@@ -60,8 +60,8 @@ Real zero_band(const Cubic<Real>& f, Real s, Real value_scale);
 /// Whether f stays farther from 0 than twice its zero band at s_end over all of [0, s_end]: its
 /// Bernstein coefficients on that interval, which bound it (convex hull), share a sign with that
 /// margin. first_root then finds no root of any kind there (the margin covers the rounding of
-/// the coefficients and of Horner). No division and no square root: a cheap early answer for a
-/// segment that holds no root.
+/// the coefficients and of Horner). No square root and no root search, only two divisions by 3:
+/// a cheap early answer for a segment that holds no root.
 template <typename Real>
 bool clear_of_zero(const Cubic<Real>& f, Real s_end, Real value_scale);
 
