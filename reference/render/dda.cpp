@@ -41,100 +41,70 @@ void LatticeWalk<T>::start(const WalkLattice& lattice, const Vec3& origin, const
 template <class T>
 void LatticeWalk<T>::start_inside(const WalkLattice& lattice, const Vec3& origin,
                                   const Vec3& direction, T t_start, T t_stop) {
-    lattice_ = lattice;
-    glm_origin_ = origin;
-    glm_direction_ = direction;
     t_in_ = t_start;
     t_stop_ = t_stop;
-    const T inf = std::numeric_limits<T>::infinity();
-    // Lane 3 never moves: t_next inf, direction 1 (its division is harmless).
+    // Lane 3 never moves: direction 1 (its division is harmless), t_next inf.
     origin_ = Reals{origin.x, origin.y, origin.z, T(0)};
     direction_ = Reals{direction.x, direction.y, direction.z, T(1)};
     offset_ = Lanes{lattice.offset.x, lattice.offset.y, lattice.offset.z, 0};
     size_ = Lanes{lattice.size, lattice.size, lattice.size, 0};
-    // The common case in lanes: the box of the rounded point origin + t_in * direction is the
-    // one the plane t's decide (below) on every axis, so the walk starts there with the planes'
-    // t's from two divisions. Where it is not (the point within rounding of a plane), the scalar
-    // loop below steps to it.
-    {
-        const Reals zero{};
-        const Lanes moving = (direction_ != zero) & Lanes{-1, -1, -1, 0};
-        const Lanes rising = direction_ > zero;
-        // A zero direction adds +-0 (t_in is finite): the origin's box, as below.
-        Reals x = origin_ + t_in_ * direction_ - T(0.5) - __builtin_convertvector(offset_, Reals);
-        if (lattice.size != 1) x /= T(lattice.size);  // x / 1 is x
-        Lanes cell{}, lower{}, upper{};
-        for (int a = 0; a < 3; ++a) {
-            lower[a] = lattice.lower[a];
-            upper[a] = lattice.upper[a];
-            cell[a] = int(std::clamp(std::floor(x[a]), T(lower[a]), T(upper[a] - 1)));
-        }
-        const Lanes up = rising & 1;
-        const Reals t_exit = plane_ts(cell + up), t_entry = plane_ts(cell + 1 - up);
-        const Reals t0 = zero + t_in_;
-        const Lanes more_up = cell + 1 < upper, more_down = cell > lower;
-        const Lanes steps_on = rising ? (more_up & (t_exit <= t0)) | (more_down & (t_entry > t0))
-                                      : (more_down & (t_exit <= t0)) | (more_up & (t_entry > t0));
-        const Lanes settled = ~(moving & steps_on);
-        if (settled[0] & settled[1] & settled[2]) {
-            cell_ = cell;
-            step_ = moving & (rising ? Lanes{} + 1 : Lanes{} - 1);
-            ahead_ = moving & (rising ? Lanes{} + 2 : Lanes{} - 1);
-            const Reals none = zero + inf;
-            t_next_ = moving ? t_exit : none;
-            t_after_ = moving ? plane_ts(cell + ahead_) : none;
-            t_out_ = t_out_of(t_next_);
-            done_ = false;
-            return;
-        }
-    }
-    // Worked out in scalars, then moved into the lanes whole (a lane written alone would make
-    // the next whole-vector load wait for the store).
-    glm::ivec3 cell(0), step(0), ahead(0);
-    Vec3 t_next(inf), t_after(inf);
+    const Reals zero{};
+    const Lanes moving = (direction_ != zero) & Lanes{-1, -1, -1, 0};
+    const Lanes rising = direction_ > zero;
+    // The box of the rounded point origin + t_in * direction (a zero direction adds +-0, t_in
+    // being finite: the origin's box).
+    Reals x = origin_ + t_in_ * direction_ - T(0.5) - __builtin_convertvector(offset_, Reals);
+    if (lattice.size != 1) x /= T(lattice.size);  // x / 1 is x
+    Lanes cell{}, lower{}, upper{};
     for (int a = 0; a < 3; ++a) {
-        const int lower = lattice.lower[a], upper = lattice.upper[a];
-        const auto box_of = [&](T x) {
-            T i = x - T(0.5) - T(lattice.offset[a]);
-            if (lattice.size != 1) i /= T(lattice.size);  // x / 1 is x
-            return int(std::clamp(std::floor(i), T(lower), T(upper - 1)));
-        };
-        if (direction[a] == T(0)) {
-            cell[a] = box_of(origin[a]);
-            continue;  // t_next[a] stays +inf
-        }
-        // The box whose entry plane the ray meets at or before t_in and whose exit plane after
-        // it, decided on the same plane t's that stepping compares (not on the rounded point
-        // origin + t_in * direction). A restart at any t then lands where stepping would be.
-        // Each plane's t is computed once: the last one compared is the box's exit plane.
-        int c = box_of(origin[a] + t_in_ * direction[a]);
-        if (direction[a] > T(0)) {
-            step[a] = 1;
-            ahead[a] = 2;
-            T t_exit = plane_t(a, c + 1);
-            while (c + 1 < upper && t_exit <= t_in_) t_exit = plane_t(a, ++c + 1);
-            for (T t_entry = plane_t(a, c); c > lower && t_entry > t_in_;)
-                t_exit = std::exchange(t_entry, plane_t(a, --c));
-            t_next[a] = t_exit;
-            t_after[a] = plane_t(a, c + 2);
-        } else {
-            step[a] = -1;
-            ahead[a] = -1;
-            T t_exit = plane_t(a, c);
-            while (c > lower && t_exit <= t_in_) t_exit = plane_t(a, --c);
-            for (T t_entry = plane_t(a, c + 1); c + 1 < upper && t_entry > t_in_;)
-                t_exit = std::exchange(t_entry, plane_t(a, ++c + 1));
-            t_next[a] = t_exit;
-            t_after[a] = plane_t(a, c - 1);
-        }
-        cell[a] = c;
+        lower[a] = lattice.lower[a];
+        upper[a] = lattice.upper[a];
+        cell[a] = int(std::clamp(std::floor(x[a]), T(lower[a]), T(upper[a] - 1)));
     }
-    cell_ = Lanes{cell.x, cell.y, cell.z, 0};
-    step_ = Lanes{step.x, step.y, step.z, 0};
-    ahead_ = Lanes{ahead.x, ahead.y, ahead.z, 0};
-    t_next_ = Reals{t_next.x, t_next.y, t_next.z, inf};
-    t_after_ = Reals{t_after.x, t_after.y, t_after.z, inf};
-    t_out_ = std::min(std::min(t_next.x, t_next.y), std::min(t_next.z, t_stop_));
+    // The box whose entry plane the ray meets at or before t_in and whose exit plane after it,
+    // decided on the same plane t's that stepping compares (not on the rounded point), so a
+    // restart at any t lands where stepping would be. The rounded point's box is that box but
+    // within rounding of a plane; there a lane steps on, plane by plane, each plane's t computed
+    // once as lattice_plane_t computes it (the last one compared is the box's exit plane).
+    const Lanes up = rising & 1;
+    Reals t_exit = plane_ts(cell + up), t_entry = plane_ts(cell + 1 - up);
+    const Reals t0 = zero + t_in_;
+    const Lanes more_up = cell + 1 < upper, more_down = cell > lower;
+    const Lanes steps_on =
+        moving & (rising ? (more_up & (t_exit <= t0)) | (more_down & (t_entry > t0))
+                         : (more_down & (t_exit <= t0)) | (more_up & (t_entry > t0)));
+    if (steps_on[0] | steps_on[1] | steps_on[2]) {
+        // Rare: worked out in scalars and moved back into the lanes whole (lanes written one by
+        // one would keep the vectors in memory on the common path too).
+        int c[3] = {int(cell[0]), int(cell[1]), int(cell[2])};
+        T exit[3] = {t_exit[0], t_exit[1], t_exit[2]},
+          entry[3] = {t_entry[0], t_entry[1], t_entry[2]};
+        for (int a = 0; a < 3; ++a) {
+            if (!steps_on[a]) continue;
+            const auto plane = [&](int p) {
+                return lattice_plane_t(lattice, a, p, origin, direction);
+            };
+            const int lo = lattice.lower[a], hi = lattice.upper[a];
+            int& i = c[a];
+            T &out = exit[a], &in = entry[a];
+            if (rising[a]) {
+                while (i + 1 < hi && out <= t_in_) in = std::exchange(out, plane(++i + 1));
+                while (i > lo && in > t_in_) out = std::exchange(in, plane(--i));
+            } else {
+                while (i > lo && out <= t_in_) in = std::exchange(out, plane(--i));
+                while (i + 1 < hi && in > t_in_) out = std::exchange(in, plane(++i + 1));
+            }
+        }
+        cell = Lanes{c[0], c[1], c[2], 0};
+        t_exit = Reals{exit[0], exit[1], exit[2], t_exit[3]};
+    }
+    cell_ = cell;
+    step_ = moving & (rising ? Lanes{} + 1 : Lanes{} - 1);
+    ahead_ = moving & (rising ? Lanes{} + 2 : Lanes{} - 1);
+    const Reals none = zero + std::numeric_limits<T>::infinity();
+    t_next_ = moving ? t_exit : none;
+    t_after_ = moving ? plane_ts(cell + ahead_) : none;
+    t_out_ = t_out_of(t_next_);
     done_ = false;
 }
 

@@ -195,9 +195,6 @@ class LatticeWalk {
     using Reals = typename WalkLanes<T>::Reals;
     using Lanes = typename WalkLanes<T>::Integers;
 
-    T plane_t(int axis, int plane) const {
-        return lattice_plane_t(lattice_, axis, plane, glm_origin_, glm_direction_);
-    }
     /// lattice_plane_t of each lane's plane, in one division (inf or NaN where the direction
     /// is 0; callers mask those lanes).
     Reals plane_ts(const Lanes& plane) const {
@@ -225,8 +222,6 @@ class LatticeWalk {
         t_after = moves ? after : t_after;
     }
 
-    WalkLattice lattice_;
-    Vec3 glm_origin_, glm_direction_;
     Reals origin_{}, direction_{};
     Lanes cell_{}, step_{};
     Lanes ahead_{};  ///< plane of t_after relative to the cell: 2 up, -1 down, 0 still
