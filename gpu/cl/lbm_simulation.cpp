@@ -182,14 +182,14 @@ struct ClSimulation::Impl {
     ClContext context;
     ClProgram program;
     ClKernel stream_collide, ghosts, busy_rows, active_rows, mark, convert, weigh, gather, finish;
-    ClKernel fold, settle_hold, settle_pair;
+    ClKernel fold, settle_hold, settle_pair, exchange, receive;
     std::array<std::size_t, 3> global{}, local{};
     int vector_width = 1;  ///< cells per work-item of stream-collide (1: the scalar kernel)
     std::array<std::size_t, 3> vector_global{}, vector_local{};
 
     ClBuffer f[2];
     int current = 0;
-    /// One distribution buffer streamed in place (no free surface, the vector kernel, and not
+    /// One distribution buffer streamed in place (the vector kernel, and not
     /// SimulationOptions::two_buffers); f[1] is then a placeholder of one float.
     bool in_place = false;
     /// In place, after the first sweep of a pair: each value sits where the second reads it.
@@ -222,7 +222,9 @@ struct ClSimulation::Impl {
     void upload_bubbles();
     void fetch();
     void fetch_flags();
-    void run_ghosts();
+    /// The periodic ghost copies of flags and fill, and with `distributions` of what the next
+    /// sweep pulls across the faces.
+    void run_ghosts(bool distributions = true);
     /// In place: the first sweep's pushes across periodic faces to their interior cells.
     void run_fold();
     /// In place, after an odd number of sweeps: back to the post-collision layout.
@@ -387,12 +389,13 @@ void ClSimulation::Impl::fetch() {
     host_fresh = true;
 }
 
-void ClSimulation::Impl::run_ghosts() {
+void ClSimulation::Impl::run_ghosts(bool distributions) {
     const GridShape& s = host.shape;
     const std::size_t extent[3] = {std::size_t(s.sx()), std::size_t(s.sy()), std::size_t(s.sz())};
     ghosts.set_arg(1, f[current]);
     ghosts.set_arg(2, flags);
     ghosts.set_arg(3, fill[current_fill]);
+    ghosts.set_arg(4, std::int32_t(distributions));
     for (int axis = 0; axis < 3; ++axis) {
         if (!host.periodic[axis]) continue;
         ghosts.set_arg(0, std::int32_t(axis));
@@ -490,7 +493,7 @@ ClSimulation::ClSimulation(const Scene& scene, const lbm::SimulationOptions& opt
             m.vector_width = width;
             break;
         }
-    m.in_place = !m.plan.free_surface && m.vector_width > 1 && !options.two_buffers;
+    m.in_place = m.vector_width > 1 && !options.two_buffers;
     if (m.host.shape.storage_cells() * 19 >= std::numeric_limits<std::int32_t>::max())
         throw InputError(
             fmt::format("{}: {}x{}x{} cells are too many for the OpenCL port's 32-bit "
@@ -509,6 +512,10 @@ ClSimulation::ClSimulation(const Scene& scene, const lbm::SimulationOptions& opt
         m.fold = m.context.kernel(m.program, "fold_periodic_ghosts");
         m.settle_hold = m.context.kernel(m.program, "settle_hold");
         m.settle_pair = m.context.kernel(m.program, "settle_pair");
+        if (m.plan.free_surface) {
+            m.exchange = m.context.kernel(m.program, "exchange_interface_mass");
+            m.receive = m.context.kernel(m.program, "receive_from_droplets");
+        }
     }
     if (m.plan.free_surface) {
         m.busy_rows = m.context.kernel(m.program, "find_busy_rows");
@@ -546,6 +553,35 @@ void ClSimulation::sweep_step() {
         return;
     }
     m.write_host_distributions();
+    // The rows sweeps 4-6 (and in place the interface pass) visit, one work-item a row; the
+    // sweep changes neither flags nor excess, so they are found before it.
+    const std::array<std::size_t, 3> rows{m.global[1], m.global[2], 1};
+    if (m.plan.free_surface) {
+        m.busy_rows.set_arg(0, m.flags);
+        m.busy_rows.set_arg(1, m.excess);
+        m.busy_rows.set_arg(2, m.busy);
+        m.context.run(m.busy_rows, rows, {0, 0, 0});
+        m.active_rows.set_arg(0, m.busy);
+        m.active_rows.set_arg(1, m.active);
+        m.context.run(m.active_rows, rows, {0, 0, 0});
+    }
+    if (m.plan.free_surface && m.in_place) {
+        // The interface pass, then the gas cells' shares from droplets (lbm.cl); the two
+        // kernels take the same arguments.
+        for (ClKernel* k : {&m.exchange, &m.receive}) {
+            k->set_arg(0, m.f[0]);
+            k->set_arg(1, m.flags);
+            k->set_arg(2, m.mass);
+            k->set_arg(3, m.fill[m.current_fill]);
+            k->set_arg(4, m.bubble);
+            k->set_arg(5, m.bubble_rho);
+            k->set_arg(6, m.near_filling);
+            k->set_arg(7, m.active);
+            k->set_arg(8, std::int32_t(m.streamed));
+        }
+        m.context.run(m.exchange, m.vector_global, m.vector_local);
+        m.context.run(m.receive, rows, {0, 0, 0});
+    }
     const int src = m.current, dst = m.in_place ? src : 1 - src;
     ClKernel& sc = m.stream_collide;
     sc.set_arg(0, m.f[src]);
@@ -567,6 +603,9 @@ void ClSimulation::sweep_step() {
     }
     m.current = dst;
     if (m.in_place) m.streamed = !m.streamed;
+    // What the first sweep of a pair pushed across periodic faces goes to its cells before the
+    // conversions read the distributions.
+    if (m.in_place && m.streamed) m.run_fold();
     ++m.step;
     m.host_fresh = false;
     m.flags_fresh = !m.plan.free_surface;
@@ -585,16 +624,6 @@ void ClSimulation::sweep_step() {
     }
 
     if (m.plan.free_surface) {
-        // The rows sweeps 4-6 visit, one work-item a row.
-        const std::array<std::size_t, 3> rows{m.global[1], m.global[2], 1};
-        m.busy_rows.set_arg(0, m.flags);
-        m.busy_rows.set_arg(1, m.excess);
-        m.busy_rows.set_arg(2, m.busy);
-        m.context.run(m.busy_rows, rows, {0, 0, 0});
-        m.active_rows.set_arg(0, m.busy);
-        m.active_rows.set_arg(1, m.active);
-        m.context.run(m.active_rows, rows, {0, 0, 0});
-
         m.mark.set_arg(0, m.flags);
         m.mark.set_arg(1, m.mass);
         m.mark.set_arg(2, m.rho);
@@ -614,11 +643,12 @@ void ClSimulation::sweep_step() {
         m.convert.set_arg(6, m.next_flags);
         m.convert.set_arg(7, m.near_filling);
         m.convert.set_arg(8, m.near_emptying);
-        m.convert.set_arg(9, m.f[1 - m.current]);
+        m.convert.set_arg(9, m.f[m.in_place ? 0 : 1 - m.current]);  // in place: not read
         m.convert.set_arg(10, m.fill[m.current_fill]);
         m.convert.set_arg(11, m.bubble);
         m.convert.set_arg(12, m.bubble_rho);
         m.convert.set_arg(13, m.active);
+        m.convert.set_arg(14, std::int32_t(m.streamed));
         m.context.run(m.convert, m.global, m.local);
 
         m.weigh.set_arg(0, m.next_flags);
@@ -647,10 +677,12 @@ void ClSimulation::sweep_step() {
         m.finish.set_arg(5, m.active);
         m.context.run(m.finish, m.global, m.local);
     }
-    if (m.in_place && m.streamed)
-        m.run_fold();
-    else
+    // Between the sweeps of a pair the ghost slots hold what the next interface pass and sweep
+    // read there; only the flags and fill levels are copied.
+    if (!(m.in_place && m.streamed))
         m.run_ghosts();
+    else if (m.plan.free_surface)
+        m.run_ghosts(false);
     if (m.plan.bubbles) {
         // Region labelling on the host (cl_gas_regions.h; see the class comment). The volumes
         // count the empty share of interface cells, so the fill levels come along.
@@ -738,6 +770,11 @@ bool ClSimulation::free_surface() const {
 }
 bool ClSimulation::in_place() const {
     return impl_->in_place;
+}
+std::size_t ClSimulation::device_bytes() const {
+    std::size_t bytes = impl_->held.bytes() + impl_->busy.bytes() + impl_->active.bytes();
+    for (const auto& [name, buffer] : impl_->state_buffers()) bytes += buffer->bytes();
+    return bytes;
 }
 bool ClSimulation::with_force() const {
     return impl_->plan.force;

@@ -2,6 +2,7 @@
 // The OpenCL port of the simulation: the same scene stepped by the kernels of
 // gpu/cl/kernels/lbm.cl, in float, with the step / stats / snapshot surface of
 // lbm::Simulation<T>, so the commands drive either one.
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -40,14 +41,19 @@ class ClSimulation {
 
     /// One time step; throws InstabilityError naming the step, the cell and the values.
     void step() { advance(1); }
-    /// `steps` time steps. Without free surface the distributions are one buffer streamed in
-    /// place (the reference's pattern, reference/lbm/stream_collide.h) in pairs of sweeps.
+    /// `steps` time steps. Where the vector kernel runs (2, 4, 8 or 16 divides nx) and
+    /// SimulationOptions::two_buffers is not set, the distributions are one buffer streamed in
+    /// place (the reference's pattern, reference/lbm/stream_collide.h) in pairs of sweeps; with
+    /// a free surface an interface pass before each sweep exchanges the mass (lbm.cl).
     /// After an odd count the state is left streamed; the readers below move the values back
     /// first, so what they read is the post-collision state as with two buffers, and a run
     /// stepped one step at a time settles only where it is read.
     void advance(int steps);
     /// Whether the distributions are one buffer streamed in place.
     bool in_place() const;
+    /// Bytes of the device buffers that hold the state (as save_state writes them) and the
+    /// settle buffer once allocated; per-row and per-region buffers included.
+    std::size_t device_bytes() const;
     /// Waits until the device has done what was enqueued (for timing).
     void finish();
 

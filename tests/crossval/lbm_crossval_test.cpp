@@ -400,5 +400,18 @@ TEST(LbmCrossval, InPlaceEqualsTwoBuffersBitForBit) {
     }
 }
 
+/// With a free surface the port streams in place too: an interface pass before each sweep
+/// exchanges the mass and rebuilds what streams in from gas, and gas cells take what droplets
+/// hand them, while the previous state is still there. The run must be the port's own run with
+/// two buffers bit for bit (tests/support/streaming_cases.h; float drift bound 2.4e-6).
+TEST(LbmCrossval, FreeSurfaceInPlaceEqualsTwoBuffersBitForBit) {
+    lbm::SimulationOptions pull_options;
+    pull_options.two_buffers = true;
+    for (const test::StreamingCase& c : test::free_surface_cases()) {
+        gpu::ClSimulation in_place(c.scene, lbm::SimulationOptions{}), pull(c.scene, pull_options);
+        test::expect_same_free_surface_run(in_place, pull, "OpenCL " + c.name, 2.4e-6, [] {});
+    }
+}
+
 }  // namespace
 }  // namespace lbmtrace

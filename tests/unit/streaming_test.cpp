@@ -167,88 +167,25 @@ TEST(Streaming, InPlaceEqualsPullBitForBitInFloat) {
     expect_in_place_equals_pull<float>("float");
 }
 
-/// Free-surface scenes that run every path of the interface pass and the conversions: a
-/// one-cell droplet (interface cells with no fluid neighbour hand liquid to gas, and the
-/// conversion reads what they held before the sweep), a pool and a drop periodic in x and z
-/// under a moving lid, and a bubble (the bubble pressure model).
-std::vector<test::StreamingCase> free_surface_cases() {
-    std::vector<test::StreamingCase> cases;
-    cases.push_back(
-        {"one-cell droplet over a pool", test::pool_scene("droplet", test::droplets()[0].shape)});
-    {
-        Scene s =
-            test::pool_scene("periodic", R"({"sphere": {"center": [3, 9, 14], "radius": 3}})");
-        test::set_axis(s, 0, BoundaryType::periodic);
-        test::set_axis(s, 2, BoundaryType::periodic);
-        s.faces[3].type = BoundaryType::moving_wall;
-        s.faces[3].velocity = {0.05, 0.0, 0.02};
-        s.physics.gravity = {0.0, -5e-3, 0.0};
-        cases.push_back({"drop through periodic faces under a lid", s});
-    }
-    cases.push_back({"bubble", test::bubble_scene()});
-    return cases;
-}
-
-/// Cells (x, y, z) whose type, mass or fill differ between two simulations, or, for liquid
-/// cells, any of their 19 distributions (exact comparison).
-template <class T>
-std::int64_t differing_cells(const Simulation<T>& a, const Simulation<T>& b) {
-    const GridShape& s = a.shape();
-    std::int64_t differ = 0;
-    for (int z = 0; z < s.nz; ++z)
-        for (int y = 0; y < s.ny; ++y)
-            for (int x = 0; x < s.nx; ++x) {
-                bool same = a.cell_type(x, y, z) == b.cell_type(x, y, z) &&
-                            a.mass(x, y, z) == b.mass(x, y, z) &&
-                            a.fill(x, y, z) == b.fill(x, y, z);
-                if (is_liquid(a.cell_type(x, y, z)))
-                    for (int i = 0; i < d3q19::q; ++i)
-                        same = same && a.distribution(i, x, y, z) == b.distribution(i, x, y, z);
-                differ += !same;
-            }
-    return differ;
-}
-
-/// In-place streaming with a free surface gives the two buffers' run bit for bit: types,
-/// masses, fill levels and distributions after 1, 2, 1, 5, 8, 3 and then 80 steps (odd and even
-/// counts, each ending settled, so conversions run both between the sweeps of a pair and
-/// after them); the droplet case must have run the droplet path, and the mass balance holds.
+/// In-place streaming with a free surface gives the two buffers' run bit for bit
+/// (tests/support/streaming_cases.h); the droplet case must have run the droplet path.
 template <class T>
 void expect_free_surface_in_place_equals_pull(const char* precision) {
     SimulationOptions pull_options;
     pull_options.two_buffers = true;
-    for (const test::StreamingCase& c : free_surface_cases()) {
+    for (const test::StreamingCase& c : test::free_surface_cases()) {
         Simulation<T> in_place(c.scene), pull(c.scene, pull_options);
-        ASSERT_TRUE(in_place.free_surface()) << c.name;
-        ASSERT_TRUE(in_place.in_place()) << c.name;
-        ASSERT_FALSE(pull.in_place()) << c.name;
         EXPECT_TRUE(in_place.state().distributions[1].empty()) << c.name;
-        std::int64_t done = 0, droplet_runs = 0;
-        for (const int steps : {1, 2, 1, 5, 8, 3, 80}) {
-            in_place.advance(steps);
-            pull.advance(steps);
-            droplet_runs += !in_place.state().droplets.empty();
-            done += steps;
-            const std::int64_t differ = differing_cells(in_place, pull);
-            std::printf("%s, %s, after %lld steps: %lld cells differ (bound 0)\n", c.name.c_str(),
-                        precision, (long long)done, (long long)differ);
-            EXPECT_EQ(differ, 0) << c.name << " after " << done << " steps";
-            EXPECT_EQ(in_place.stats().mass, pull.stats().mass) << c.name;
-        }
-        // Both runs could be wrong alike; the mass balance, which the droplets' senders and
-        // receivers must keep between them, is held to a free-surface run's noise floor
-        // (tests/validation/mass_conservation_test.cpp: 3.2e-14 in double, 2.4e-6 in float).
-        const double drift = in_place.stats().mass_drift;
-        const double drift_bound = sizeof(T) == 8 ? 3.2e-14 : 2.4e-6;
-        std::printf(
-            "%s, %s: runs ending with droplet senders %lld of 7; relative mass drift %.3e "
-            "(bound %.1e)\n",
-            c.name.c_str(), precision, (long long)droplet_runs, drift, drift_bound);
-        EXPECT_LE(std::abs(drift), drift_bound) << c.name;
+        std::int64_t droplet_runs = 0;
+        // Bound from tests/validation/mass_conservation_test.cpp (see the helper).
+        test::expect_same_free_surface_run(
+            in_place, pull, c.name + ", " + precision, sizeof(T) == 8 ? 3.2e-14 : 2.4e-6,
+            [&] { droplet_runs += !in_place.state().droplets.empty(); });
+        std::printf("%s, %s: runs ending with droplet senders %lld of 7\n", c.name.c_str(),
+                    precision, (long long)droplet_runs);
         if (c.name.starts_with("one-cell")) {
             EXPECT_GT(droplet_runs, 0) << c.name;
         }
-        EXPECT_GT(in_place.stats().max_velocity, 1e-4) << c.name;
     }
 }
 

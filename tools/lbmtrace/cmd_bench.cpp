@@ -105,6 +105,7 @@ int steps_for(int n) {
 #if LBMTRACE_WITH_OPENCL
 struct ClFigure {
     double mlups = 0;
+    double bytes_per_cell = 0;  ///< device buffers per interior cell
     double compile_seconds = 0;
     std::string device;
 };
@@ -130,6 +131,7 @@ ClFigure opencl_mlups(const Scene& scene, const std::string& device, int steps, 
         rates.push_back(cells * steps / w.seconds() / 1e6);
     }
     figure.mlups = median(rates);
+    figure.bytes_per_cell = double(sim.device_bytes()) / cells;
     return figure;
 }
 #endif
@@ -254,18 +256,24 @@ int bench_lbm(const BenchOptions& o, const GlobalOptions& g) {
         const ClFigure cl_plain = opencl_mlups(box, o.device, steps, o.repeats, 1);
         const ClFigure cl_pull = opencl_mlups(box, o.device, steps, o.repeats, 1, true);
         const ClFigure cl_splash = opencl_mlups(splash, o.device, steps, o.repeats, splash_warmup);
+        const ClFigure cl_splash_pull =
+            opencl_mlups(splash, o.device, steps, o.repeats, splash_warmup, true);
         say("");
         say(fmt::format("OpenCL on {} (kernels compiled in {:.2f} s plain, {:.2f} s free surface)",
                         cl_plain.device, cl_plain.compile_seconds, cl_splash.compile_seconds));
-        say(fmt::format("{:<34} {:>9} {:>10} {:>9}  {}", "case", "OpenCL", "reference", "ratio",
-                        "target (issue 12)"));
-        const auto cl_row = [&](const std::string& name, double cl, double ref) {
-            say(fmt::format("{:<34} {:>9.1f} {:>10.1f} {:>8.2f}x  >= 1.0x the reference: {}", name,
-                            cl, ref, cl / ref, cl >= ref ? "met" : "MISSED"));
+        say(fmt::format("{:<34} {:>9} {:>10} {:>9} {:>7}  {}", "case", "OpenCL", "reference",
+                        "ratio", "B/cell", "target (issue 12)"));
+        const auto cl_row = [&](const std::string& name, const ClFigure& cl, double ref) {
+            say(
+                fmt::format("{:<34} {:>9.1f} {:>10.1f} {:>8.2f}x {:>7.1f}  >= 1.0x the "
+                            "reference: {}",
+                            name, cl.mlups, ref, cl.mlups / ref, cl.bytes_per_cell,
+                            cl.mlups >= ref ? "met" : "MISSED"));
         };
-        cl_row("plain D3Q19 TRT float", cl_plain.mlups, plain);
-        cl_row("plain float, port with two buffers", cl_pull.mlups, plain);
-        cl_row("drop_splash free surface float", cl_splash.mlups, free_surface);
+        cl_row("plain D3Q19 TRT float", cl_plain, plain);
+        cl_row("plain float, port with two buffers", cl_pull, plain);
+        cl_row("drop_splash free surface float", cl_splash, free_surface);
+        cl_row("free surface, port with two buffers", cl_splash_pull, free_surface);
 #else
         throw_no_opencl();
 #endif

@@ -67,6 +67,27 @@ inline int neighbour(int x, int y, int z, int i) {
                          wrap(z + ez[i], NZ, PERIODIC_Z));
 }
 
+// Where the post-collision f_j of the cell at storage index `cell` lies: its own slot, or, in
+// place between the sweeps of a pair (`streamed`), slot opp(j) of the neighbour along e_j, as
+// the first sweep pushed it (a ghost slot across a periodic face, which the fold copied to the
+// interior cell it wraps to).
+inline int post_slot(int j, int cell, int streamed) {
+    return streamed ? opposite[j] * CELLS + cell + direction_offset(j) : j * CELLS + cell;
+}
+
+// The same for an interior cell, wrapped across periodic faces (the interior copy).
+inline int post_slot_wrapped(int j, int x, int y, int z, int streamed) {
+    return streamed ? opposite[j] * CELLS + neighbour(x, y, z, j)
+                    : j * CELLS + storage_index(x, y, z);
+}
+
+// Where what streams into the cell at storage index `cell` along e_i lies before a sweep: in
+// the first of an in-place pair (and with two buffers) slot i of the neighbour it streams from,
+// in the second (`second`) the cell's own slot opp(i) (the stream_collide_vector layouts).
+inline int arriving_slot(int i, int cell, int second) {
+    return second ? opposite[i] * CELLS + cell : i * CELLS + cell - direction_offset(i);
+}
+
 #if FREE_SURFACE
 // Velocity of a cell's post-collision state (deviations): u = j / rho - g / 2 (Guo; every
 // liquid cell is forced where the scene has gravity).
@@ -304,13 +325,20 @@ inline intv load_types(__global const uchar* flags, int at) {
     return TO_INTV(VLOAD(flags + at)) & CELL_TYPE_MASK;
 }
 
-// IN_PLACE (no free surface): src and dst are the one buffer, streamed in place in pairs of
-// sweeps (Bailey et al.'s AA pattern, as the reference's stream_collide.h). With x the cell
-// and A_j direction j's block:
+// IN_PLACE: src and dst are the one buffer, streamed in place in pairs of sweeps (Bailey et
+// al.'s AA pattern, as the reference's stream_collide.h). With x the cell and A_j direction
+// j's block:
 //   two buffers:           arriving A_i[x - e_i], leaving A_opp(i)[x], store A_i[x] (in dst);
 //   first sweep (second 0): arriving A_i[x - e_i], leaving A_opp(i)[x], store A_opp(i)[x + e_i];
 //   second sweep (1):       arriving A_opp(i)[x], leaving A_i[x - e_i], store A_i[x].
-// A work-item stores only where it loaded, so work-items stay independent.
+// A work-item stores only where it loaded, so work-items stay independent. A cell's `leaving`
+// slots are its neighbours': the sweep reads them only from walls, which do not run. With a
+// free surface the mass exchange, which needs them against liquid neighbours, and the values
+// from gas run before the sweep (exchange_interface_mass), and the sweep streams what they
+// left in the arriving slots.
+// With two buffers the sweep also exchanges mass and rebuilds what streams in from gas.
+#define SWEEP_EXCHANGES_MASS (FREE_SURFACE && !IN_PLACE)
+
 #if IN_PLACE
 #define F_RESTRICT
 #define ARRIVING_AT(i) \
@@ -327,6 +355,88 @@ inline intv load_types(__global const uchar* flags, int at) {
 #define ARRIVING(i) VLOAD(ARRIVING_AT(i))
 #define LEAVING(i) VLOAD(src + opposite[i] * CELLS + cell)
 #define STORE_AT(i) (dst + (i) * CELLS + cell)
+#endif
+
+#if FREE_SURFACE
+// The interface lanes of VW cells from `cell`: the mass exchange and the values streaming in
+// from gas, for the two buffers' sweep and, in place, for the pass before it
+// (exchange_interface_mass). in[i] holds what streams in along e_i; the cells' own
+// post-collision values lie at post_slot(j, cell, second). dm_i = s_i (f_in - f_out), s = 1
+// against fluid, against interface the fill of the cell the net flow leaves (donor-cell
+// upwinding), nothing against walls and gas. Each value from gas is rebuilt into in[i] with u
+// of the cell's last post-collision state (Koerner et al. 2005); a cell with no fluid neighbour
+// also hands liquid to the gas it flows into (gas_outflow, lane by lane) and marks the receiver
+// in near_filling. Returns dm; *rebuilt gets per lane the bits of the directions rebuilt.
+inline floatv exchange_lanes(__global const float* f, int cell, int second, int x, int y, int z,
+                             intv interface, floatv* in, __global const uchar* flags,
+                             __global const float* fill, __global const int* bubble,
+                             __global const float* bubble_rho, __global uchar* near_filling,
+                             intv* rebuilt) {
+    const floatv own_fill = VLOAD(fill + cell);
+    intv from_gas = (intv)(0), fluid_neighbour = (intv)(0);
+    floatv dm = (floatv)(0.0f);
+#pragma unroll
+    for (int i = 1; i < LATTICE_Q; ++i) {
+        const int n = cell - direction_offset(i);
+        const intv neighbour_type = load_types(flags, n);
+        const intv gas = neighbour_type == CELL_GAS;
+        const intv fluid = neighbour_type == CELL_FLUID;
+        fluid_neighbour |= fluid;
+        from_gas |= select((intv)(0), (intv)(1 << i), gas);
+        const floatv flow = in[i] - VLOAD(f + post_slot(opposite[i], cell, second));
+        const floatv s =
+            select(select(own_fill, VLOAD(fill + n), flow > 0.0f), (floatv)(1.0f), fluid);
+        dm += select((floatv)(0.0f), s * flow, interface & (neighbour_type != CELL_WALL) & ~gas);
+    }
+    from_gas = select((intv)(0), from_gas, interface);
+    *rebuilt = from_gas;
+    if (!any(from_gas != 0)) return dm;
+#define POST(j) VLOAD(f + post_slot((j), cell, second))
+    floatv prho = (floatv)(0.0f), pjx = prho, pjy = prho, pjz = prho;
+#pragma unroll
+    for (int j = 0; j < LATTICE_Q; ++j) {
+        const floatv own = POST(j);
+        prho += own;
+        pjx += ex[j] * own;
+        pjy += ey[j] * own;
+        pjz += ez[j] * own;
+    }
+    prho += 1.0f;
+    const float shift = WITH_FORCE ? 0.5f : 0.0f;
+    const floatv ux = pjx / prho - shift * GX, uy = pjy / prho - shift * GY,
+                 uz = pjz / prho - shift * GZ;
+    const floatv u2 = ux * ux + uy * uy + uz * uz;
+#pragma unroll
+    for (int i = 1; i < LATTICE_Q; ++i) {
+        const intv take = (from_gas & (1 << i)) != 0;
+        if (!any(take)) continue;
+#if BUBBLES
+        float lanes[VW];
+        for (int k = 0; k < VW; ++k) {
+            const int label = bubble[cell + k - direction_offset(i)];
+            lanes[k] = label >= 0 ? bubble_rho[label] : 1.0f;
+        }
+        const floatv rho_gas = VLOAD(lanes);
+#else
+        const floatv rho_gas = (floatv)(1.0f);
+#endif
+        const floatv eu = ex[i] * ux + ey[i] * uy + ez[i] * uz;
+        const floatv post_opposite = POST(opposite[i]);
+        const floatv value =
+            2.0f * weight[i] * ((rho_gas - 1.0f) + rho_gas * (4.5f * eu * eu - 1.5f * u2)) -
+            post_opposite;
+        in[i] = select(in[i], value, take);
+        const floatv out = own_fill * (post_opposite - value);
+        const intv sends = take & ~fluid_neighbour & (out > KAPPA);
+        if (any(sends)) {
+            dm -= select((floatv)(0.0f), out, sends);
+            for (int k = 0; k < VW; ++k)
+                if (((int*)&sends)[k] != 0) near_filling[neighbour(x + k, y, z, opposite[i])] = 1;
+        }
+    }
+#undef POST
+    return dm;
+}
 #endif
 
 __kernel void stream_collide_vector(__global const float* F_RESTRICT src,
@@ -355,9 +465,9 @@ __kernel void stream_collide_vector(__global const float* F_RESTRICT src,
     f[0] = OWN(0);
 #if FREE_SURFACE
     const intv interface = type == CELL_INTERFACE;
-    intv from_gas = (intv)(0), fluid_neighbour = (intv)(0);
+#endif
+#if SWEEP_EXCHANGES_MASS
     floatv dm = (floatv)(0.0f);
-    const floatv own_fill = VLOAD(fill + cell);
 #endif
 #if PREFETCH_NEXT_ROW
     // 38 streams a row are more than a CPU's prefetchers follow: ask for the next row's lines
@@ -391,66 +501,14 @@ __kernel void stream_collide_vector(__global const float* F_RESTRICT src,
                 arriving += select((floatv)(0.0f), (floatv)(term), wall & (face == w + 1));
             }
 #endif
-#if FREE_SURFACE
-            const intv gas = neighbour_type == CELL_GAS;
-            const intv fluid = neighbour_type == CELL_FLUID;
-            fluid_neighbour |= fluid;
-            from_gas |= select((intv)(0), (intv)(1 << i), gas);
-            const floatv flow = arriving - leaving;
-            const floatv s =
-                select(select(own_fill, VLOAD(fill + n), flow > 0.0f), (floatv)(1.0f), fluid);
-            dm += select((floatv)(0.0f), s * flow, interface & ~wall & ~gas);
-#endif
             f[i] = arriving;
         }
 
-#if FREE_SURFACE
-        const intv rebuild = interface & (from_gas != 0);
-        if (any(rebuild)) {
-            floatv prho = (floatv)(0.0f), pjx = prho, pjy = prho, pjz = prho;
-#pragma unroll
-            for (int i = 0; i < LATTICE_Q; ++i) {
-                const floatv own = OWN(i);
-                prho += own;
-                pjx += ex[i] * own;
-                pjy += ey[i] * own;
-                pjz += ez[i] * own;
-            }
-            prho += 1.0f;
-            const float shift = WITH_FORCE ? 0.5f : 0.0f;
-            const floatv ux = pjx / prho - shift * GX, uy = pjy / prho - shift * GY,
-                         uz = pjz / prho - shift * GZ;
-            const floatv u2 = ux * ux + uy * uy + uz * uz;
-#pragma unroll
-            for (int i = 1; i < LATTICE_Q; ++i) {
-                const intv take = rebuild & ((from_gas & (1 << i)) != 0);
-                if (!any(take)) continue;
-#if BUBBLES
-                float lanes[VW];
-                for (int k = 0; k < VW; ++k) {
-                    const int label = bubble[cell + k - direction_offset(i)];
-                    lanes[k] = label >= 0 ? bubble_rho[label] : 1.0f;
-                }
-                const floatv rho_gas = VLOAD(lanes);
-#else
-                const floatv rho_gas = (floatv)(1.0f);
-#endif
-                const floatv eu = ex[i] * ux + ey[i] * uy + ez[i] * uz;
-                const floatv post_opposite = OWN(opposite[i]);
-                const floatv rebuilt =
-                    2.0f * weight[i] * ((rho_gas - 1.0f) + rho_gas * (4.5f * eu * eu - 1.5f * u2)) -
-                    post_opposite;
-                f[i] = select(f[i], rebuilt, take);
-                // gas_outflow, lane by lane, for cells with no fluid neighbour.
-                const floatv out = own_fill * (post_opposite - rebuilt);
-                const intv sends = take & ~fluid_neighbour & (out > KAPPA);
-                if (any(sends)) {
-                    dm -= select((floatv)(0.0f), out, sends);
-                    for (int k = 0; k < VW; ++k)
-                        if (((int*)&sends)[k] != 0)
-                            near_filling[neighbour(x + k, y, z, opposite[i])] = 1;
-                }
-            }
+#if SWEEP_EXCHANGES_MASS
+        if (any(interface)) {
+            intv rebuilt;
+            dm = exchange_lanes(src, cell, 0, x, y, z, interface, f, flags, fill, bubble,
+                                bubble_rho, near_filling, &rebuilt);
         }
 #endif
     }
@@ -567,8 +625,10 @@ __kernel void stream_collide_vector(__global const float* F_RESTRICT src,
 #undef OWN
 #if FREE_SURFACE
     if (any(interface)) {
+#if SWEEP_EXCHANGES_MASS
         const floatv m = VLOAD(mass + cell);
         VSTORE(select(m, m + dm, interface), mass + cell);
+#endif
         const floatv r = VLOAD(rho_field + cell);
         VSTORE(select(r, rho, interface), rho_field + cell);
     }
@@ -618,14 +678,16 @@ inline int ghost_pair(const int axis, int* side, int* ghost, int* interior) {
 // Only the directions pulled across the face: the sweeps read a ghost cell's f_i only when
 // streaming it into the interior along e_i, and the free-surface kernels find distributions by
 // wrapping; flags and fill are read from every neighbour (the first direction's work-items copy
-// them).
+// them). In place between the sweeps of a pair the fold has just made each ghost slot agree
+// with its interior cell, and the interface pass reads there what the first sweep pushed
+// across the face: only flags and fill are copied then (`distributions` 0).
 __kernel void refresh_periodic_ghosts(const int axis, __global float* restrict f,
                                       __global uchar* restrict flags,
-                                      __global float* restrict fill) {
+                                      __global float* restrict fill, const int distributions) {
     int side, ghost, source;
     const int i = ghost_pair(axis, &side, &ghost, &source);
     if (i < 0) return;
-    f[i * CELLS + ghost] = f[i * CELLS + source];
+    if (distributions) f[i * CELLS + ghost] = f[i * CELLS + source];
 #if FREE_SURFACE
     if (get_global_id(2) % PULLED_PER_FACE == 0) {
         flags[ghost] = flags[source];
@@ -763,18 +825,20 @@ inline bool has_fluid_neighbour(__global const uchar* flags, int cell) {
 }
 
 // What the gas cell (x, y, z) receives from its interface neighbours with no fluid neighbour,
-// each share computed from the sender's post-collision state of the last step (`previous`)
-// exactly as the sender's streaming kernel computed it.
-inline float liquid_from_droplets(__global const uchar* flags, __global const float* previous,
-                                  __global const float* fill, __global const int* bubble,
-                                  __global const float* bubble_rho, int x, int y, int z) {
+// each share computed from the sender's post-collision state of the last step (in `post_f`,
+// laid out as `streamed` says) exactly as the sender computed it (the two buffers' streaming
+// kernel, or exchange_interface_mass in place).
+inline float liquid_from_droplets(__global const uchar* flags, __global const float* post_f,
+                                  int streamed, __global const float* fill,
+                                  __global const int* bubble, __global const float* bubble_rho,
+                                  int x, int y, int z) {
     float received = 0.0f;
     for (int i = 1; i < LATTICE_Q; ++i) {
         const int sender = neighbour(x, y, z, i);
         if (CELL_TYPE(flags[sender]) != CELL_INTERFACE || has_fluid_neighbour(flags, sender))
             continue;
         float post[LATTICE_Q];
-        for (int j = 0; j < LATTICE_Q; ++j) post[j] = previous[j * CELLS + sender];
+        for (int j = 0; j < LATTICE_Q; ++j) post[j] = post_f[post_slot(j, sender, streamed)];
         float ux, uy, uz;
         post_collision_velocity(post, &ux, &uy, &uz);
         const float u2 = ux * ux + uy * uy + uz * uz;
@@ -783,17 +847,86 @@ inline float liquid_from_droplets(__global const uchar* flags, __global const fl
 #else
         const float rho_gas = 1.0f;
 #endif
-        const float post_opposite = previous[opposite[i] * CELLS + sender];
+        const float post_opposite = post[opposite[i]];
         const float rebuilt = rebuilt_from_gas(i, rho_gas, ux, uy, uz, u2, post_opposite);
         received += gas_outflow(post_opposite, rebuilt, fill[sender]);
     }
     return received;
 }
 
+#if IN_PLACE
+// Sweeps 1-2 of the interface cells in place, before the streaming sweep while the buffer still
+// holds the previous step's post-collision state (as the reference's exchange_interface_mass):
+// the mass exchange and the values from gas of the two buffers' streaming kernel, lane for lane
+// its arithmetic in its order, each value rebuilt from gas written into the slot the sweep
+// streams it in from (that slot belongs to this cell alone: it streams from a gas cell). An
+// interface cell with no fluid neighbour (a droplet) marks the gas cells it hands liquid to in
+// near_filling, as that sweep does. `second`: the sweep to come is the second of a pair.
+//
+// VW cells a work-item, as the sweep (IN_PLACE needs VW > 1). The pass is bound by the latency
+// of its scattered loads (each cell reads 37 values from 19 blocks far apart): one cell at a
+// time with a branch per neighbour took 2.5 ms a step on PoCL at 128^3 (a quarter of the step),
+// where the unrolled, branch-free lanes issue the loads together.
+__kernel void exchange_interface_mass(__global float* restrict f,
+                                      __global const uchar* restrict flags,
+                                      __global float* restrict mass,
+                                      __global const float* restrict fill,
+                                      __global const int* restrict bubble,
+                                      __global const float* restrict bubble_rho,
+                                      __global uchar* restrict near_filling,
+                                      __global const uchar* restrict active_rows,
+                                      const int second) {
+    const int x = get_global_id(0) * VW, y = get_global_id(1), z = get_global_id(2);
+    if (!row_active(active_rows, y, z)) return;
+    const int cell = storage_index(x, y, z);
+    const intv interface = load_types(flags, cell) == CELL_INTERFACE;
+    if (!any(interface)) return;
+    floatv in[LATTICE_Q];
+#pragma unroll
+    for (int i = 1; i < LATTICE_Q; ++i) in[i] = VLOAD(f + arriving_slot(i, cell, second));
+    intv rebuilt;
+    const floatv dm = exchange_lanes(f, cell, second, x, y, z, interface, in, flags, fill, bubble,
+                                     bubble_rho, near_filling, &rebuilt);
+#pragma unroll
+    for (int i = 1; i < LATTICE_Q; ++i) {
+        const intv take = (rebuilt & (1 << i)) != 0;
+        if (!any(take)) continue;
+        // The other lanes' slots are their own cells' (and get back what they held).
+        __global float* at = f + arriving_slot(i, cell, second);
+        VSTORE(select(VLOAD(at), in[i], take), at);
+    }
+    const floatv m = VLOAD(mass + cell);
+    VSTORE(select(m, m + dm, interface), mass + cell);
+}
+
+// After exchange_interface_mass, before the sweep: each gas cell a droplet marked sums its
+// shares from the senders' values, which that pass left in place, into its mass (0 in every
+// gas cell until then) for convert_cells. One work-item a row (y, z): few cells are marked.
+__kernel void receive_from_droplets(__global const float* restrict f,
+                                    __global const uchar* restrict flags,
+                                    __global float* restrict mass,
+                                    __global const float* restrict fill,
+                                    __global const int* restrict bubble,
+                                    __global const float* restrict bubble_rho,
+                                    __global const uchar* restrict near_filling,
+                                    __global const uchar* restrict active_rows, const int second) {
+    const int y = get_global_id(0), z = get_global_id(1);
+    if (!row_active(active_rows, y, z)) return;
+    const int base = storage_index(0, y, z);
+    for (int x = 0; x < NX; ++x) {
+        if (near_filling[base + x] == 0 || CELL_TYPE(flags[base + x]) != CELL_GAS) continue;
+        mass[base + x] =
+            liquid_from_droplets(flags, f, second, fill, bubble, bubble_rho, x, y, z);
+    }
+}
+#endif
+
 // 4b: the type of every cell after the step. Filled cells turn fluid, emptied ones gas, each
 // holding its excess; gas next to a filled cell, or receiving liquid from a droplet, becomes
 // interface at the equilibrium of its liquid neighbours' mean rho and u, with what it
-// received; fluid next to a cell turning to gas becomes interface.
+// received; fluid next to a cell turning to gas becomes interface. `previous` is the two
+// buffers' state before the sweep; in place (`streamed`: between the sweeps of a pair) the
+// distributions are found and set with post_slot.
 __kernel void convert_cells(__global const uchar* restrict flags,
                             __global const uchar* restrict conversion, __global float* restrict f,
                             __global float* restrict mass, __global float* restrict rho_field,
@@ -805,7 +938,7 @@ __kernel void convert_cells(__global const uchar* restrict flags,
                             __global const float* restrict fill,
                             __global const int* restrict bubble,
                             __global const float* restrict bubble_rho,
-                            __global const uchar* restrict active_rows) {
+                            __global const uchar* restrict active_rows, const int streamed) {
     const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
     if (!row_active(active_rows, y, z)) return;
     const int cell = storage_index(x, y, z);
@@ -815,10 +948,16 @@ __kernel void convert_cells(__global const uchar* restrict flags,
     const bool filling_near = near_filling[cell] != 0, emptying_near = near_emptying[cell] != 0;
     if (filling_near) near_filling[cell] = 0;
     if (emptying_near) near_emptying[cell] = 0;
+#if IN_PLACE
+    // Computed before the sweep overwrote the senders' values (exchange_interface_mass), and
+    // kept in the gas cell's mass, which is 0 otherwise.
+    const float received = type == CELL_GAS ? mass[cell] : 0.0f;
+#else
     const float received = type == CELL_GAS && filling_near
-                               ? liquid_from_droplets(flags, previous, fill, bubble, bubble_rho,
-                                                      x, y, z)
+                               ? liquid_from_droplets(flags, previous, 0, fill, bubble,
+                                                      bubble_rho, x, y, z)
                                : 0.0f;
+#endif
     if (mark == MARK_TO_FLUID) {
         next = (next & ~CELL_TYPE_MASK) | CELL_FLUID;
         excess[cell] += mass[cell] - rho_field[cell];
@@ -832,12 +971,13 @@ __kernel void convert_cells(__global const uchar* restrict flags,
         float rho_sum = 0.0f, ux = 0.0f, uy = 0.0f, uz = 0.0f;
         int count = 0;
         for (int i = 1; i < LATTICE_Q; ++i) {
-            const int n = neighbour(x, y, z, i);
-            const uchar nt = CELL_TYPE(flags[n]);
+            const int cx = wrap(x + ex[i], NX, PERIODIC_X), cy = wrap(y + ey[i], NY, PERIODIC_Y),
+                      cz = wrap(z + ez[i], NZ, PERIODIC_Z);
+            const uchar nt = CELL_TYPE(flags[storage_index(cx, cy, cz)]);
             if (nt != CELL_FLUID && nt != CELL_INTERFACE) continue;
             float drho = 0.0f, jx = 0.0f, jy = 0.0f, jz = 0.0f;
             for (int j = 0; j < LATTICE_Q; ++j) {
-                const float v = f[j * CELLS + n];
+                const float v = f[post_slot_wrapped(j, cx, cy, cz, streamed)];
                 drho += v;
                 jx += ex[j] * v;
                 jy += ey[j] * v;
@@ -859,8 +999,11 @@ __kernel void convert_cells(__global const uchar* restrict flags,
         const float v2 = vx * vx + vy * vy + vz * vz;
         for (int i = 0; i < LATTICE_Q; ++i) {
             const float eu = ex[i] * vx + ey[i] * vy + ez[i] * vz;
-            f[i * CELLS + cell] =
+            const float value =
                 weight[i] * ((rho - 1.0f) + rho * (3.0f * eu + 4.5f * eu * eu - 1.5f * v2));
+            f[post_slot_wrapped(i, x, y, z, streamed)] = value;
+            // Across a periodic face also the ghost slot, where the interface pass reads it.
+            if (streamed) f[post_slot(i, cell, streamed)] = value;
         }
         mass[cell] = received;
         rho_field[cell] = rho;
@@ -874,7 +1017,7 @@ __kernel void convert_cells(__global const uchar* restrict flags,
         }
         if (next_to_new_gas) {
             float drho = 0.0f;
-            for (int j = 0; j < LATTICE_Q; ++j) drho += f[j * CELLS + cell];
+            for (int j = 0; j < LATTICE_Q; ++j) drho += f[post_slot_wrapped(j, x, y, z, streamed)];
             mass[cell] = drho + 1.0f;
             rho_field[cell] = drho + 1.0f;
             next = (next & ~CELL_TYPE_MASK) | CELL_INTERFACE;
