@@ -18,9 +18,9 @@ struct SimulationOptions {
     /// snapshots are bitwise those of the lean run. The reference honours it; the OpenCL port
     /// runs its lean plan.
     bool full_pipeline = false;
-    /// Without free surface the reference streams one buffer in place; this keeps pull
-    /// streaming's two buffers instead (the same results bit for bit: tests and `bench lbm`
-    /// compare the two). The OpenCL port always has two.
+    /// The reference, and the OpenCL port where its vector kernel runs, stream one buffer in
+    /// place, with or without free surface; this keeps pull streaming's two buffers instead
+    /// (the same results bit for bit: tests and `bench lbm` compare the two).
     bool two_buffers = false;
     std::function<void(const std::string&)> warn;
 };
