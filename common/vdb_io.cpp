@@ -157,6 +157,45 @@ class LayoutReader {
     std::uint64_t size_ = 0, offset_ = 0;
 };
 
+/// Bytes of a metadata value of `type` as OpenVDB 10's TypedMetadata<T>::readValue reads it,
+/// sizeof(T) whatever the entry's size field says; 0 for the types that read their size field
+/// (string, __delayedload) and for types OpenVDB does not know (it skips their size field).
+std::uint64_t fixed_metadata_size(const std::string& type) {
+    for (const auto& [name, size] : {std::pair<const char*, std::uint64_t>{"bool", 1},
+                                     {"int32", 4},
+                                     {"int64", 8},
+                                     {"float", 4},
+                                     {"double", 8},
+                                     {"vec2i", 8},
+                                     {"vec2s", 8},
+                                     {"vec2d", 16},
+                                     {"vec3i", 12},
+                                     {"vec3s", 12},
+                                     {"vec3d", 24},
+                                     {"vec4i", 16},
+                                     {"vec4s", 16},
+                                     {"vec4d", 32},
+                                     {"mat4s", 64},
+                                     {"mat4d", 128}}) {
+        if (type == name) return size;
+    }
+    return 0;
+}
+
+/// A metadata entry whose size field is not its fixed type's size: OpenVDB reads the type's
+/// bytes and goes on out of step with the file. Found by the vdb fuzz target: a grid's
+/// 'file_voxel_count' retyped from int64 to vec3s (12 bytes, its size field 8) made the reader
+/// take the next entry's bytes as a string length, 9.5 GB and 35 s before its error.
+void check_metadata_size(const fs::path& path, const std::string& where, const std::string& entry,
+                         const std::string& type, std::uint64_t size) {
+    const std::uint64_t fixed = fixed_metadata_size(type);
+    if (fixed != 0 && size != fixed) {
+        input_error(path, fmt::format("{} is corrupt: metadata '{}' ({}) has a size of {} bytes, "
+                                      "but a {} value takes {}",
+                                      where, entry, type, size, type, fixed));
+    }
+}
+
 /// Walks grid `name`'s compression flags and metadata (OpenVDB's MetaMap::readMeta: a count,
 /// then per entry a name, a type name, a size and the value), which lie between its start and
 /// its data block. OpenVDB allocates what each size claims, and the delayed-load entry's leaf
@@ -184,6 +223,7 @@ void check_grid_metadata(LayoutReader& in, const fs::path& path, const std::stri
         if (in.offset() > block_start || size > left()) {
             refuse(fmt::format("the size of metadata '{}' ({})", entry, type), size, left());
         }
+        check_metadata_size(path, fmt::format("grid '{}'", name), entry, type, size);
         const std::uint64_t value_end = in.offset() + size;
         if (type == "__delayedload" && size > 0) {
             // count, then per-leaf masks (int8) and compressed sizes (int64), each block either
@@ -308,9 +348,11 @@ void check_layout(const fs::path& path) {
                                       entries, in.size()));
     }
     for (std::int32_t n = 0; n < entries; ++n) {
-        in.text("a file metadata name");
-        in.text("a file metadata type");
-        in.skip(in.value<std::uint32_t>("a file metadata size"), "a file metadata value");
+        const std::string entry = in.text("a file metadata name");
+        const std::string type = in.text("a file metadata type");
+        const auto size = in.value<std::uint32_t>("a file metadata size");
+        check_metadata_size(path, "its file metadata", entry, type, size);
+        in.skip(size, "a file metadata value");
     }
 
     // A descriptor holds three string lengths and three offsets: 36 bytes at least.

@@ -434,6 +434,42 @@ TEST_F(VdbIoTest, DelayedLoadLeafCountPastTheGridsDataIsRefusedBeforeOpenVdbRead
     EXPECT_LT(corrupt_seconds, 3 * valid_seconds);
 }
 
+// Found by a clean-clone CI's vdb fuzz target (2026-12-25, after 71 executions): in this mutated
+// grid_level_set.vdb the type of grid 'surface''s metadata 'file_voxel_count' reads vec3s instead
+// of int64, its size field still 8. OpenVDB 10.0.1 reads the 12 bytes of a vec3s whatever the
+// size says, takes what follows as the next entry's string lengths, and in the normal build
+// took 9.5 GB and 35 s before its error (under ASan: out of memory, a timeout). The layout walk
+// refuses a fixed-size type whose size field disagrees.
+TEST_F(VdbIoTest, MetadataSizeOtherThanItsTypesIsRefusedBeforeOpenVdbReadsIt) {
+    const fs::path corpus = fs::path(LBMTRACE_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / "vdb";
+    const fs::path valid = corpus / "grid_level_set.vdb",
+                   corrupt = corpus / "vdb_timeout_metadata_size.vdb";
+    auto seconds_of = [](const std::function<void()>& f) {
+        const auto start = std::chrono::steady_clock::now();
+        f();
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
+    double valid_seconds = 1e30, corrupt_seconds = 1e30;
+    std::string message;
+    for (int n = 0; n < 3; ++n) {
+        valid_seconds = std::min(
+            valid_seconds, seconds_of([&] { EXPECT_EQ(lbmtrace::list_grids(valid).size(), 1u); }));
+        corrupt_seconds = std::min(corrupt_seconds, seconds_of([&] {
+                                       message = message_of([&] { lbmtrace::list_grids(corrupt); });
+                                   }));
+    }
+    EXPECT_TRUE(contains(message, corrupt.string())) << message;
+    EXPECT_TRUE(contains(message,
+                         "grid 'surface' is corrupt: metadata 'file_voxel_count' (vec3s) has a "
+                         "size of 8 bytes, but a vec3s value takes 12"))
+        << message;
+    // Bound as for the delayed-load count above: three times the valid listing, against 35 s.
+    std::printf("refused in %.4f s; bound: 3 x a valid %ju-byte grid's listing (%.4f s) = %.4f s\n",
+                corrupt_seconds, std::uintmax_t(fs::file_size(valid)), valid_seconds,
+                3 * valid_seconds);
+    EXPECT_LT(corrupt_seconds, 3 * valid_seconds);
+}
+
 // Found with the vdb fuzz target: grid 'fill''s root node in this mutated snapshot claims
 // 4190208 tiles; OpenVDB's RootNode::readTopology read them past the grid's topology and, the
 // stream failing, loaded an uninitialized tile's active flag (byte 255) as a bool (UBSan: "not
