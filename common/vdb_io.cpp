@@ -256,21 +256,15 @@ void check_grid_metadata(LayoutReader& in, const fs::path& path, const std::stri
     }
 }
 
-/// Bytes of a tree's value type, from the grid type ("Tree_float_5_4_3"); 0 for types the
-/// topology walk leaves to OpenVDB.
+/// Bytes of a tree's value type, from the grid type ("Tree_float_5_4_3"), as a metadata value of
+/// that type takes; 0 for types the topology walk leaves to OpenVDB.
 std::uint64_t tree_value_size(const std::string& grid_type) {
     const std::string prefix = "Tree_";
     if (grid_type.rfind(prefix, 0) != 0) return 0;
     const std::string value =
         grid_type.substr(prefix.size(), grid_type.find('_', prefix.size()) - prefix.size());
-    for (const auto& [name, size] : {std::pair<const char*, std::uint64_t>{"float", 4},
-                                     {"double", 8},
-                                     {"int32", 4},
-                                     {"int64", 8},
-                                     {"vec3s", 12},
-                                     {"vec3d", 24},
-                                     {"vec3i", 12}}) {
-        if (value == name) return size;
+    for (const char* known : {"float", "double", "int32", "int64", "vec3s", "vec3d", "vec3i"}) {
+        if (value == known) return fixed_metadata_size(value);
     }
     return 0;
 }

@@ -91,6 +91,37 @@ class VdbIoTest : public ::testing::Test {
         return "";
     }
 
+    /// The error listing the grids of the fuzz corpus's `corrupt` gives, which must come fast:
+    /// best of three against the best of three listings of the valid grid_level_set.vdb, both
+    /// forking a reader child (the valid one also runs OpenVDB's whole read). Bound: three times
+    /// the valid listing (the margin covers a loaded machine's fork), printed beside it.
+    static std::string quick_listing_error(const std::string& corrupt_name) {
+        const fs::path corpus = fs::path(LBMTRACE_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / "vdb";
+        const fs::path valid = corpus / "grid_level_set.vdb", corrupt = corpus / corrupt_name;
+        auto seconds_of = [](const std::function<void()>& f) {
+            const auto start = std::chrono::steady_clock::now();
+            f();
+            return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        };
+        double valid_seconds = 1e30, corrupt_seconds = 1e30;
+        std::string message;
+        for (int n = 0; n < 3; ++n) {
+            valid_seconds =
+                std::min(valid_seconds,
+                         seconds_of([&] { EXPECT_EQ(lbmtrace::list_grids(valid).size(), 1u); }));
+            corrupt_seconds = std::min(
+                corrupt_seconds,
+                seconds_of([&] { message = message_of([&] { lbmtrace::list_grids(corrupt); }); }));
+        }
+        std::printf(
+            "refused in %.4f s; bound: 3 x a valid %ju-byte grid's listing (%.4f s) = %.4f s\n",
+            corrupt_seconds, std::uintmax_t(fs::file_size(valid)), valid_seconds,
+            3 * valid_seconds);
+        EXPECT_LT(corrupt_seconds, 3 * valid_seconds);
+        EXPECT_TRUE(message.find(corrupt.string()) != std::string::npos) << message;
+        return message;
+    }
+
     static bool contains(const std::string& text, const std::string& part) {
         return text.find(part) != std::string::npos;
     }
@@ -399,39 +430,13 @@ TEST_F(VdbIoTest, CellCountsOtherThanTheScenesAreRefusedBeforeReadingGrids) {
 // the reader's child took 14 s and 1.55 GB (over 10 s under ASan) before the InputError. The
 // layout walk refuses it before OpenVDB opens the file.
 TEST_F(VdbIoTest, DelayedLoadLeafCountPastTheGridsDataIsRefusedBeforeOpenVdbReadsIt) {
-    const fs::path corpus = fs::path(LBMTRACE_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / "vdb";
-    const fs::path valid = corpus / "grid_level_set.vdb",
-                   corrupt = corpus / "vdb_timeout_034fcbcd.vdb";
-    auto seconds_of = [](const std::function<void()>& f) {
-        const auto start = std::chrono::steady_clock::now();
-        f();
-        return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    };
-    double valid_seconds = 1e30;
-    for (int n = 0; n < 3; ++n) {
-        valid_seconds = std::min(
-            valid_seconds, seconds_of([&] { EXPECT_EQ(lbmtrace::list_grids(valid).size(), 1u); }));
-    }
-    std::string message;
-    double corrupt_seconds = 1e30;
-    for (int n = 0; n < 3; ++n) {
-        corrupt_seconds = std::min(corrupt_seconds, seconds_of([&] {
-                                       message = message_of([&] { lbmtrace::list_grids(corrupt); });
-                                   }));
-    }
-    EXPECT_TRUE(contains(message, corrupt.string())) << message;
+    // Bound: three valid listings (quick_listing_error), against 14 s.
+    const std::string message = quick_listing_error("vdb_timeout_034fcbcd.vdb");
     EXPECT_TRUE(contains(message, "grid 'surface'")) << message;
     EXPECT_TRUE(contains(message,
                          "metadata 'file_delayed_load' (__delayedload) claims "
                          "1540424961 leaves"))
         << message;
-    // Both fork a reader child; the valid file's child also runs OpenVDB's whole read. Bound:
-    // three times the valid listing (best of three each; the margin covers a loaded machine's
-    // fork), against 14 s.
-    std::printf("refused in %.4f s; bound: 3 x a valid %ju-byte grid's listing (%.4f s) = %.4f s\n",
-                corrupt_seconds, std::uintmax_t(fs::file_size(valid)), valid_seconds,
-                3 * valid_seconds);
-    EXPECT_LT(corrupt_seconds, 3 * valid_seconds);
 }
 
 // Found by a clean-clone CI's vdb fuzz target (2026-12-25, after 71 executions): in this mutated
@@ -441,33 +446,12 @@ TEST_F(VdbIoTest, DelayedLoadLeafCountPastTheGridsDataIsRefusedBeforeOpenVdbRead
 // took 9.5 GB and 35 s before its error (under ASan: out of memory, a timeout). The layout walk
 // refuses a fixed-size type whose size field disagrees.
 TEST_F(VdbIoTest, MetadataSizeOtherThanItsTypesIsRefusedBeforeOpenVdbReadsIt) {
-    const fs::path corpus = fs::path(LBMTRACE_SOURCE_DIR) / "tests" / "fuzz" / "corpus" / "vdb";
-    const fs::path valid = corpus / "grid_level_set.vdb",
-                   corrupt = corpus / "vdb_timeout_metadata_size.vdb";
-    auto seconds_of = [](const std::function<void()>& f) {
-        const auto start = std::chrono::steady_clock::now();
-        f();
-        return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    };
-    double valid_seconds = 1e30, corrupt_seconds = 1e30;
-    std::string message;
-    for (int n = 0; n < 3; ++n) {
-        valid_seconds = std::min(
-            valid_seconds, seconds_of([&] { EXPECT_EQ(lbmtrace::list_grids(valid).size(), 1u); }));
-        corrupt_seconds = std::min(corrupt_seconds, seconds_of([&] {
-                                       message = message_of([&] { lbmtrace::list_grids(corrupt); });
-                                   }));
-    }
-    EXPECT_TRUE(contains(message, corrupt.string())) << message;
+    // Bound: three valid listings (quick_listing_error), against 35 s.
+    const std::string message = quick_listing_error("vdb_timeout_metadata_size.vdb");
     EXPECT_TRUE(contains(message,
                          "grid 'surface' is corrupt: metadata 'file_voxel_count' (vec3s) has a "
                          "size of 8 bytes, but a vec3s value takes 12"))
         << message;
-    // Bound as for the delayed-load count above: three times the valid listing, against 35 s.
-    std::printf("refused in %.4f s; bound: 3 x a valid %ju-byte grid's listing (%.4f s) = %.4f s\n",
-                corrupt_seconds, std::uintmax_t(fs::file_size(valid)), valid_seconds,
-                3 * valid_seconds);
-    EXPECT_LT(corrupt_seconds, 3 * valid_seconds);
 }
 
 // Found with the vdb fuzz target: grid 'fill''s root node in this mutated snapshot claims

@@ -339,23 +339,20 @@ inline intv load_types(__global const uchar* flags, int at) {
 // With two buffers the sweep also exchanges mass and rebuilds what streams in from gas.
 #define SWEEP_EXCHANGES_MASS (FREE_SURFACE && !IN_PLACE)
 
+// The three in arriving_slot and post_slot: leaving is the cell's own post-collision f_opp(i),
+// and the first sweep stores f_i where it lies until the second (post_slot streamed); with two
+// buffers every slot is the first layout's (SECOND folds to 0) and the store goes to dst.
 #if IN_PLACE
 #define F_RESTRICT
-#define ARRIVING_AT(i) \
-    (second ? src + opposite[i] * CELLS + cell : src + (i) * CELLS + cell - direction_offset(i))
-#define ARRIVING(i) VLOAD(ARRIVING_AT(i))
-#define LEAVING(i) \
-    (second ? VLOAD(src + (i) * CELLS + cell - direction_offset(i)) \
-            : VLOAD(src + opposite[i] * CELLS + cell))
-#define STORE_AT(i) \
-    (second ? dst + (i) * CELLS + cell : dst + opposite[i] * CELLS + cell + direction_offset(i))
+#define SECOND second
 #else
 #define F_RESTRICT restrict
-#define ARRIVING_AT(i) (src + (i) * CELLS + cell - direction_offset(i))
-#define ARRIVING(i) VLOAD(ARRIVING_AT(i))
-#define LEAVING(i) VLOAD(src + opposite[i] * CELLS + cell)
-#define STORE_AT(i) (dst + (i) * CELLS + cell)
+#define SECOND 0
 #endif
+#define ARRIVING_AT(i) (src + arriving_slot((i), cell, SECOND))
+#define ARRIVING(i) VLOAD(ARRIVING_AT(i))
+#define LEAVING(i) VLOAD(src + post_slot(opposite[i], cell, SECOND))
+#define STORE_AT(i) (dst + post_slot((i), cell, IN_PLACE && !second))
 
 #if FREE_SURFACE
 // The interface lanes of VW cells from `cell`: the mass exchange and the values streaming in
@@ -938,10 +935,11 @@ __kernel void convert_cells(__global const uchar* restrict flags,
                             __global const float* restrict fill,
                             __global const int* restrict bubble,
                             __global const float* restrict bubble_rho,
-                            __global const uchar* restrict active_rows, const int streamed) {
+                            __global const uchar* restrict active_rows, int streamed) {
     const int x = get_global_id(0), y = get_global_id(1), z = get_global_id(2);
     if (!row_active(active_rows, y, z)) return;
     const int cell = storage_index(x, y, z);
+    streamed = IN_PLACE && streamed;  // with two buffers always 0, known to the compiler
     uchar next = flags[cell];
     const uchar type = CELL_TYPE(next);
     const uchar mark = conversion[cell];
