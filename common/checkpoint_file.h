@@ -14,7 +14,8 @@
 namespace lbmtrace {
 
 /// Bumped whenever the sections or their meaning change.
-inline constexpr int checkpoint_format_version = 1;
+/// 2: the reference's lattice.wall_face section is gone (the scene sets it up).
+inline constexpr int checkpoint_format_version = 2;
 
 /// What a checkpoint belongs to. A resumed run must match every field but `step`.
 struct CheckpointIdentity {

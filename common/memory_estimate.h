@@ -25,10 +25,11 @@ struct MemoryEstimate {
 
 /// Bytes per storage cell (interior and ghost layer) of the reference lattice with scalars of
 /// `scalar_bytes` (4 or 8): one set of 19 distributions (streamed in place; only
-/// SimulationOptions::two_buffers, a benchmark's and the tests' choice, holds two), flags and
-/// wall faces, the free-surface fields and the gas-region labels (counted whether or not the
-/// scene needs them, so the figure is an upper bound).
-std::int64_t lattice_bytes_per_cell(int scalar_bytes);
+/// SimulationOptions::two_buffers, a benchmark's and the tests' choice, holds two), flags, the
+/// wall faces (only where a wall moves), the free-surface fields (the excess mass aside: it is held per row, for the few
+/// cells that hold any) and the gas-region labels (counted whether or not the scene needs them,
+/// so the figure is an upper bound).
+std::int64_t lattice_bytes_per_cell(int scalar_bytes, bool moving_walls);
 
 /// The reference lattice of `scene` in float (4) or double (8).
 void add_lattice(MemoryEstimate& estimate, const Scene& scene, int scalar_bytes);

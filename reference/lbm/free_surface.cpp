@@ -191,11 +191,11 @@ void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p, bool for
             type == cell_gas ? liquid_from_droplets(state, p, forced, x, y, z) : T(0);
         if (mark == convert_to_fluid) {
             set_type(cell_fluid);
-            state.excess[cell] += state.mass[cell] - state.rho[cell];
+            state.excess.add(x, y, z, state.mass[cell] - state.rho[cell]);
             state.mass[cell] = state.rho[cell];
         } else if (mark == convert_to_gas && really_empties(state, x, y, z)) {
             set_type(cell_gas);
-            state.excess[cell] += state.mass[cell];
+            state.excess.add(x, y, z, state.mass[cell]);
             state.mass[cell] = 0;
         } else if (type == cell_gas &&
                    (received > 0 || next_to_mark(state, x, y, z, convert_to_fluid))) {
@@ -277,18 +277,38 @@ T excess_weight(const LatticeState<T>& state, ExcessMassModel model, const T (&n
     return total;
 }
 
+/// Whether `holds(y', z')` is true for row (y, z) or one of its 8 neighbour rows (wrapped
+/// across periodic faces; beyond a wall face there is no row).
+template <class T, class Holds>
+bool any_row_around(const LatticeState<T>& state, int y, int z, Holds&& holds) {
+    const GridShape& s = state.shape;
+    for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy) {
+            int ny = y + dy, nz = z + dz;
+            if (state.periodic[1]) ny = (ny + s.ny) % s.ny;
+            if (state.periodic[2]) nz = (nz + s.nz) % s.nz;
+            if (ny < 0 || nz < 0 || ny >= s.ny || nz >= s.nz) continue;
+            if (holds(ny, nz)) return true;
+        }
+    return false;
+}
+
 /// Sweep 5b: interface cells gather their shares of the neighbours' excess mass.
 template <class T>
 void gather_excess(LatticeState<T>& state, ExcessMassModel model) {
-    for_active_cells(state, [&](int x, int y, int z, std::int64_t cell) {
-        const std::uint8_t type = type_of(state.next_flags[cell]);
-        if (type == cell_interface) {
+    for_active_rows(state, [&](int y, int z, std::int64_t base) {
+        // Most rows have no excess near them: their interface cells gain 0 (still added, so
+        // that every mass is written as in the general case, -0 included).
+        const bool near = any_row_around(
+            state, y, z, [&](int ny, int nz) { return state.excess.row_holds_any(ny, nz); });
+        for (int x = 0; x < state.shape.nx; ++x) {
+            const std::int64_t cell = base + x;
+            if (type_of(state.next_flags[cell]) != cell_interface) continue;
             T gained = 0;
-            for (int i = 1; i < d3q19::q; ++i) {
-                const std::int64_t n = wrapped_neighbour(state, x, y, z, i);
-                const T excess = state.excess[n];
-                if (excess == 0) continue;
+            for (int i = 1; i < d3q19::q && near; ++i) {
                 const auto c = neighbour_coords(state, x, y, z, i);
+                const T excess = state.excess.at_any(c[0], c[1], c[2]);
+                if (excess == 0) continue;
                 T normal[3] = {0, 0, 0};
                 if (model == ExcessMassModel::normal)
                     surface_normal(state, c[0], c[1], c[2], normal);
@@ -326,11 +346,11 @@ ConversionCounts finish_conversion(LatticeState<T>& state) {
                                : after == cell_interface
                                    ? std::clamp(state.mass[cell] / state.rho[cell], T(0), T(1))
                                    : T(0);
-            if (state.excess[cell] != 0 && excess_takers(state, int(cell - base), y, z) > 0)
-                state.excess[cell] = 0;
             state.flags[cell] = state.next_flags[cell];
             state.conversion[cell] = convert_none;
         }
+        // Cells that handed their excess on (excess_takers reads next_flags, untouched above).
+        state.excess.drop_if(y, z, [&](int x, T) { return excess_takers(state, x, y, z) > 0; });
     });
     // Integer counts: the sum is the same in any order.
     ConversionCounts total;
@@ -356,26 +376,15 @@ void mark_active_rows(LatticeState<T>& state, bool after_conversion) {
         const int y = row % s.ny, z = row / s.ny;
         const std::int64_t base = s.index(0, y, z);
         const std::uint8_t* flags = state.flags.data() + base;
-        const T* excess = state.excess.data() + base;
         unsigned any = 0;  // the whole row without a branch: most rows have neither
-        for (int x = 0; x < s.nx; ++x)
-            any |= unsigned(type_of(flags[x]) == cell_interface) | unsigned(excess[x] != 0);
-        busy[row] = std::uint8_t(any);
+        for (int x = 0; x < s.nx; ++x) any |= unsigned(type_of(flags[x]) == cell_interface);
+        busy[row] = std::uint8_t(any | unsigned(state.excess.row_holds_any(y, z)));
     });
     state.active_rows.assign(rows, 0);
     tbb::parallel_for(0, rows, [&](int row) {
         const int y = row % s.ny, z = row / s.ny;
-        for (int dz = -1; dz <= 1; ++dz)
-            for (int dy = -1; dy <= 1; ++dy) {
-                int ny = y + dy, nz = z + dz;
-                if (state.periodic[1]) ny = (ny + s.ny) % s.ny;
-                if (state.periodic[2]) nz = (nz + s.nz) % s.nz;
-                if (ny < 0 || nz < 0 || ny >= s.ny || nz >= s.nz) continue;
-                if (busy[ny + s.ny * nz]) {
-                    state.active_rows[row] = 1;
-                    return;
-                }
-            }
+        state.active_rows[row] = std::uint8_t(
+            any_row_around(state, y, z, [&](int ny, int nz) { return busy[ny + s.ny * nz] != 0; }));
     });
 }
 

@@ -29,9 +29,9 @@ DomainFacts initialise(LatticeState<T>& state, const Scene& scene, bool full_pip
     for (int face = 0; face < 6; ++face)
         for (int a = 0; a < 3; ++a) state.wall_velocity[face][a] = T(init.wall_velocity[face][a]);
     state.flags = init.flags;
-    state.wall_face = init.wall_face;
     state.moving_walls = std::any_of(init.wall_face.begin(), init.wall_face.end(),
                                      [](std::uint8_t face) { return face != 0; });
+    if (state.moving_walls) state.wall_face = init.wall_face;  // 1 B a cell only where read
     state.bubble = init.gas_region;
     const std::int64_t cells = s.storage_cells();
     std::vector<T> density(cells);
@@ -59,7 +59,7 @@ DomainFacts initialise(LatticeState<T>& state, const Scene& scene, bool full_pip
         state.mass.assign(cells, T(0));
         state.rho = density;
         state.fill.assign(cells, T(0));
-        state.excess.assign(cells, T(0));
+        state.excess.reset(s);
         state.conversion.assign(cells, 0);
         state.next_flags = state.flags;
         for (std::int64_t cell = 0; cell < cells; ++cell) {

@@ -1,6 +1,7 @@
 #pragma once
 // Storage of the lattice: structure of arrays with a one-cell ghost layer, the distributions
 // (two buffers for pull streaming, or one streamed in place), flags and the free-surface fields.
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -12,6 +13,110 @@
 #include "common/lattice.h"
 
 namespace lbmtrace::lbm {
+
+/// Excess mass of the free surface (Thuerey 2007): what a cell that converted holds until its
+/// interface neighbours gather it, and what a cell that found no taker keeps. Few cells hold any
+/// at a time (those that converted in this step, until the end of it, and the rare ones with no
+/// taker), so it is kept per (y, z) row as (x, amount) pairs in x order, not as 4 or 8 B on every
+/// cell. A cell that holds none reads 0. A row is written only by the task that sweeps it, and
+/// rows are read while no task writes them (free_surface.cpp), as the dense field was.
+template <class T>
+class RowExcess {
+  public:
+    struct Held {
+        int x;
+        T amount;
+    };
+    using Row = std::vector<Held>;
+
+    /// No cell holds any.
+    void reset(const GridShape& shape) {
+        shape_ = shape;
+        rows_.assign(std::size_t(shape.ny) * std::size_t(shape.nz), Row{});
+    }
+    const Row& row(int y, int z) const { return rows_[row_index(y, z)]; }
+    /// The amount interior cell (x, y, z) holds; 0 where it holds none.
+    T at(int x, int y, int z) const {
+        for (const Held& h : row(y, z))
+            if (h.x == x) return h.amount;
+        return T(0);
+    }
+    /// The same for any coordinates: 0 outside the interior (ghost cells hold none).
+    T at_any(int x, int y, int z) const { return shape_.inside(x, y, z) ? at(x, y, z) : T(0); }
+    /// Adds `amount` to what (x, y, z) holds: at(x, y, z) + amount, as the dense field's +=.
+    void add(int x, int y, int z, T amount) {
+        Row& r = rows_[row_index(y, z)];
+        auto it = std::lower_bound(r.begin(), r.end(), x,
+                                   [](const Held& h, int key) { return h.x < key; });
+        if (it != r.end() && it->x == x)
+            it->amount += amount;
+        else
+            r.insert(it, Held{x, T(0) + amount});
+    }
+    /// Drops what the row's cells hold where `drop(x, amount)` is true, and every 0.
+    template <class Drop>
+    void drop_if(int y, int z, Drop&& drop) {
+        Row& r = rows_[row_index(y, z)];
+        r.erase(
+            std::remove_if(r.begin(), r.end(),
+                           [&](const Held& h) { return h.amount == T(0) || drop(h.x, h.amount); }),
+            r.end());
+    }
+    /// Whether any cell of the row holds a non-zero amount.
+    bool row_holds_any(int y, int z) const {
+        for (const Held& h : row(y, z))
+            if (h.amount != T(0)) return true;
+        return false;
+    }
+    /// Every storage cell's amount (ghost cells 0): the checkpoint's and the tests' view.
+    std::vector<T> dense() const {
+        if (rows_.empty()) return {};  // the plain path holds no excess field at all
+        std::vector<T> out(std::size_t(shape_.storage_cells()), T(0));
+        for (int z = 0; z < shape_.nz; ++z)
+            for (int y = 0; y < shape_.ny; ++y)
+                for (const Held& h : row(y, z))
+                    out[std::size_t(shape_.index(h.x, y, z))] = h.amount;
+        return out;
+    }
+    /// The reverse of dense(); false (and nothing held) if a ghost cell holds any.
+    bool assign_dense(const std::vector<T>& values) {
+        reset(shape_);
+        for (int z = 0; z < shape_.nz; ++z)
+            for (int y = 0; y < shape_.ny; ++y)
+                for (int x = 0; x < shape_.nx; ++x) {
+                    const T v = values[std::size_t(shape_.index(x, y, z))];
+                    if (v != T(0)) rows_[row_index(y, z)].push_back(Held{x, v});
+                }
+        std::size_t held = 0;
+        for (const Row& r : rows_) held += r.size();
+        std::size_t nonzero = 0;
+        for (const T v : values) nonzero += v != T(0);
+        if (nonzero != held) {
+            reset(shape_);
+            return false;
+        }
+        return true;
+    }
+    /// Cells that hold an entry (a non-zero amount, or 0 until the row's next drop_if).
+    std::size_t entries() const {
+        std::size_t n = 0;
+        for (const Row& r : rows_) n += r.size();
+        return n;
+    }
+    /// Bytes held: the row headers and their entries' capacity.
+    std::size_t bytes() const {
+        std::size_t b = rows_.capacity() * sizeof(Row);
+        for (const Row& r : rows_) b += r.capacity() * sizeof(Held);
+        return b;
+    }
+
+  private:
+    std::size_t row_index(int y, int z) const {
+        return std::size_t(y) + std::size_t(shape_.ny) * std::size_t(z);
+    }
+    GridShape shape_;
+    std::vector<Row> rows_;
+};
 
 template <class T>
 struct LatticeState {
@@ -29,15 +134,17 @@ struct LatticeState {
     /// (slot opp(i) of cell x + e_i holds the post-collision f_i of x), not the canonical
     /// post-collision state that f() describes. settle_in_place() turns it back.
     bool streamed = false;
-    std::vector<std::uint8_t> flags;      ///< CellType | near_wall
-    std::vector<std::uint8_t> wall_face;  ///< ghost cells: face index + 1 of a moving wall, else 0
-    bool moving_walls = false;            ///< some wall_face is set (from the scene)
+    std::vector<std::uint8_t> flags;  ///< CellType | near_wall
+    /// Ghost cells: face index + 1 of a moving wall, else 0; empty where no wall moves (only the
+    /// moving-wall term of the per-cell stream path reads it).
+    std::vector<std::uint8_t> wall_face;
+    bool moving_walls = false;  ///< some face is a moving wall (from the scene)
 
     // Free-surface fields (empty on the plain path).
-    std::vector<T> mass;    ///< interface cells: liquid mass; fluid cells carry rho instead
-    std::vector<T> rho;     ///< density from the last collision (interface cells)
-    std::vector<T> fill;    ///< fill level eps in [0, 1]
-    std::vector<T> excess;  ///< excess mass held by a cell that found no taker yet
+    std::vector<T> mass;  ///< interface cells: liquid mass; fluid cells carry rho instead
+    std::vector<T> rho;   ///< density from the last collision (interface cells)
+    std::vector<T> fill;  ///< fill level eps in [0, 1]
+    RowExcess<T> excess;  ///< excess mass held by converted cells and cells with no taker
     std::vector<std::uint8_t> conversion;  ///< marks of the conversion sweeps
     std::vector<std::uint8_t> next_flags;
     /// Per (y, z) row, index y + ny z: rows that hold interface cells or held excess mass, and
@@ -63,6 +170,7 @@ struct LatticeState {
     std::int64_t cells() const { return shape.storage_cells(); }
     /// Bytes the state holds in its per-cell arrays (both distribution buffers, flags and the
     /// free-surface fields), ghost layer included; per-region bubble data left out.
+    /// The excess mass counts what it holds at the time (its row headers and entries).
     std::size_t cell_bytes() const {
         std::size_t bytes = 0;
         const auto add = [&](const auto& v) { bytes += v.size() * sizeof(v[0]); };
@@ -73,7 +181,7 @@ struct LatticeState {
         add(mass);
         add(rho);
         add(fill);
-        add(excess);
+        bytes += excess.bytes();
         add(conversion);
         add(next_flags);
         add(bubble);

@@ -180,7 +180,7 @@ SimulationStats Simulation<T>::stats() const {
         for (int x = 0; x < s.nx; ++x) {
             const std::int64_t cell = s.index(x, y, z);
             const std::uint8_t type = state_.flags[cell] & cell_type_mask;
-            if (free_surface_) r.mass += double(state_.excess[cell]);
+            if (free_surface_) r.mass += double(state_.excess.at(x, y, z));
             if (type == cell_gas) ++r.gas;
             if (!is_liquid(type)) continue;
             const CellMoments<T> m = cell_moments(state_, params_, cell);

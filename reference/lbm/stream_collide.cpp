@@ -235,7 +235,7 @@ inline void stream_collide_cell(LatticeState<T>& state, const CollisionParams<T>
             continue;
         }
         T back = rows.out[i][x];
-        if (const int face = state.wall_face[n]) {
+        if (const int face = state.moving_walls ? state.wall_face[n] : 0) {
             const auto& u = state.wall_velocity[face - 1];
             const auto& e = d3q19::e[i];
             back += T(6 * d3q19::w[i]) * (T(e[0]) * u[0] + T(e[1]) * u[1] + T(e[2]) * u[2]);

@@ -26,7 +26,7 @@ std::int64_t lattice_state_bytes(const Scene& scene) {
     const lbm::LatticeState<T>& s = sim.state();
     return bytes_of(s.distributions[0]) + bytes_of(s.distributions[1]) + bytes_of(s.flags) +
            bytes_of(s.wall_face) + bytes_of(s.mass) + bytes_of(s.rho) + bytes_of(s.fill) +
-           bytes_of(s.excess) + bytes_of(s.conversion) + bytes_of(s.next_flags) +
+           std::int64_t(s.excess.bytes()) + bytes_of(s.conversion) + bytes_of(s.next_flags) +
            bytes_of(s.active_rows) + bytes_of(s.bubble);
 }
 
@@ -63,11 +63,14 @@ TEST(MemoryEstimate, A1200CubeIsHundredsOfGigabytes) {
     add_lattice(estimate, scene, 8);
     add_snapshot(estimate, scene);
     std::printf("  %s = %s\n", estimate.describe().c_str(), memory_text(estimate.total()).c_str());
-    EXPECT_EQ(lattice_bytes_per_cell(8), 196);
-    EXPECT_EQ(lattice_bytes_per_cell(4), 104);
-    EXPECT_EQ(estimate.lattice, std::int64_t(1202) * 1202 * 1202 * 196);
-    EXPECT_EQ(memory_text(estimate.lattice), "317.0 GiB");
-    EXPECT_NE(estimate.describe().find("1202 x 1202 x 1202 storage cells x 196 bytes, double"),
+    EXPECT_EQ(lattice_bytes_per_cell(8, false), 187);
+    EXPECT_EQ(lattice_bytes_per_cell(8, true), 188);
+    EXPECT_EQ(lattice_bytes_per_cell(4, false), 99);
+    EXPECT_EQ(estimate.lattice,
+              std::int64_t(1202) * 1202 * 1202 * 187 + std::int64_t(1200) * 1200 * 24);
+    EXPECT_EQ(memory_text(estimate.lattice), "302.5 GiB");
+    EXPECT_NE(estimate.describe().find(
+                  "1202 x 1202 x 1202 storage cells x 187 bytes + 1440000 rows x 24 bytes, double"),
               std::string::npos)
         << estimate.describe();
 }
@@ -104,7 +107,7 @@ TEST(MemoryEstimate, RefusalNamesFileCellsAndBothFigures) {
     } catch (const InputError& e) {
         const std::string message = e.what();
         std::printf("  %s\n", message.c_str());
-        EXPECT_EQ(message.rfind("bubble.json: /domain/cells: [20,12,9] needs about 775.0 KiB", 0),
+        EXPECT_EQ(message.rfind("bubble.json: /domain/cells: [20,12,9] needs about 747.8 KiB", 0),
                   0u)
             << message;
         EXPECT_NE(message.find("more than the 512.0 KiB --max-memory"), std::string::npos)

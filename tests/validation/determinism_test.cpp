@@ -81,7 +81,7 @@ Run<T> run(const Scene& scene, int threads) {
         r.distributions = s.distributions[s.current];
         r.mass = s.mass;
         r.fill = s.fill;
-        r.excess = s.excess;
+        r.excess = s.excess.dense();
         r.flags = s.flags;
     });
     r.threads = counter.count();
