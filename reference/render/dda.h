@@ -152,7 +152,7 @@ class LatticeWalk {
             done_ = true;
             return;
         }
-        step_from(cell_, t_next_, t_after_, t_out_);
+        step_from(cell_, after_plane_, t_next_, t_after_, Reals{} + t_out_);
         t_in_ = t_out_;
         t_out_ = t_out_of(t_next_);
     }
@@ -165,8 +165,12 @@ class LatticeWalk {
     std::int64_t advance_while(Pass&& pass, T t_limit) {
         if (done_) return 0;
         Lanes cell = cell_;
-        Reals t_next = t_next_, t_after = t_after_;
+        Reals after_plane = after_plane_, t_next = t_next_, t_after = t_after_;
+        // t_out here is the nearest plane's t, not yet clipped to t_stop (the clip matters only
+        // once t_out >= t_stop, which ends the walk), and t_exit holds it in every lane: the
+        // step's critical path (compare, select, minimum) never leaves the vector registers.
         T t_in = t_in_, t_out = t_out_;
+        Reals t_exit = Reals{} + t_out;
         std::int64_t passed = 0;
         bool done = false;
         while (t_in < t_limit && pass(glm::ivec3(int(cell[0]), int(cell[1]), int(cell[2])))) {
@@ -175,15 +179,17 @@ class LatticeWalk {
                 done = true;
                 break;
             }
-            step_from(cell, t_next, t_after, t_out);
+            step_from(cell, after_plane, t_next, t_after, t_exit);
             t_in = t_out;
-            t_out = t_out_of(t_next);
+            t_exit = lane_min(t_next);
+            t_out = t_exit[0];
         }
         cell_ = cell;
+        after_plane_ = after_plane;
         t_next_ = t_next;
         t_after_ = t_after;
         t_in_ = t_in;
-        t_out_ = t_out;
+        t_out_ = std::min(t_out, t_stop_);
         done_ = done;
         return passed;
     }
@@ -201,30 +207,46 @@ class LatticeWalk {
         const Reals coordinate = __builtin_convertvector(offset_ + plane * size_, Reals) + T(0.5);
         return (coordinate - origin_) / direction_;
     }
-    T t_out_of(const Reals& t_next) const {
-        return std::min(std::min(t_next[0], t_next[1]), std::min(t_next[2], t_stop_));
+    /// The smallest lane, in every lane: two shuffles and two minimums, no lane taken out of
+    /// the vector. The same value as a scalar chain of std::min, the lanes being plane t's after
+    /// t_in or inf (the padding lane and still axes), never NaN; only a tie of -0 and +0 could
+    /// pick another zero, and that needs two planes at t = 0 after t_in, so t_in < 0, which the
+    /// tracer never passes.
+    static Reals lane_min(const Reals& v) {
+        const Reals halves = __builtin_shufflevector(v, v, 2, 3, 0, 1);
+        const Reals m = halves < v ? halves : v;
+        const Reals pairs = __builtin_shufflevector(m, m, 1, 0, 3, 2);
+        return pairs < m ? pairs : m;
     }
+    T t_out_of(const Reals& t_next) const { return std::min(lane_min(t_next)[0], t_stop_); }
     /// One step out of the box `cell` at t = its t_out (the smallest of `t_next`): every axis
     /// whose next plane is at t steps (ties step together), its next plane becomes the one after
     /// (`t_after`, computed a step ahead) and the plane after that is computed, lane by lane as
-    /// lattice_plane_t does (so bitwise the same t's). Without branches on the axis (which axis
-    /// steps is what a branch predictor cannot guess), and with the division a step ahead, so
-    /// the step's critical path is a compare, a select and a min. An axis that does not move
+    /// lattice_plane_t does (so bitwise the same t's: the plane's coordinate moves by the box
+    /// size, an exact sum of integers and a half, where lattice_plane_t forms it from the plane's
+    /// number; the multiply and conversion left the path to the division). Without branches on
+    /// the axis (which axis steps is what a branch predictor cannot guess), and with the
+    /// division a step ahead, so the step's critical path is a compare, a select and a min (of
+    /// the lanes, in the lanes: lane_min). An axis that does not move
     /// (direction 0, and the padding lane) has t_next = inf, never equal to the finite t.
     /// The walk never steps out of the lattice's box: its range ends at or before the ray's
     /// exit (clip_to_lattice, or start_inside's contract), and the exit plane's t is the clip's
     /// own, so the walk is done (t_out >= t_stop) before that step.
-    void step_from(Lanes& cell, Reals& t_next, Reals& t_after, T t) const {
+    void step_from(Lanes& cell, Reals& after_plane, Reals& t_next, Reals& t_after,
+                   const Reals& t) const {
         const Lanes moves = t_next == t;
         cell += moves & step_;
-        const Reals after = plane_ts(cell + ahead_);
+        after_plane += moves ? plane_step_ : Reals{};
+        const Reals after = (after_plane - origin_) / direction_;
         t_next = moves ? t_after : t_next;
         t_after = moves ? after : t_after;
     }
 
     Reals origin_{}, direction_{};
     Lanes cell_{}, step_{};
-    Lanes ahead_{};  ///< plane of t_after relative to the cell: 2 up, -1 down, 0 still
+    /// Coordinate of the plane of t_after, and what it moves by in a step (the box size, up or
+    /// down; 0 on a still axis and the padding lane).
+    Reals after_plane_{}, plane_step_{};
     Lanes offset_{}, size_{};
     Reals t_next_{}, t_after_{};  ///< the next plane's t and the one after it, per axis
     T t_in_ = 0, t_out_ = 0, t_stop_ = 0;
