@@ -86,10 +86,7 @@ void add_lattice(MemoryEstimate& estimate, const Scene& scene, int scalar_bytes)
     // The reference stores a one-cell ghost layer around the interior.
     const std::int64_t storage =
         std::int64_t(scene.cells.x + 2) * (scene.cells.y + 2) * (scene.cells.z + 2);
-    const bool moving_walls =
-        std::any_of(scene.faces.begin(), scene.faces.end(),
-                    [](const auto& f) { return f.type == BoundaryType::moving_wall; });
-    const std::int64_t per_cell = lattice_bytes_per_cell(scalar_bytes, moving_walls);
+    const std::int64_t per_cell = lattice_bytes_per_cell(scalar_bytes, scene.moving_walls());
     // The excess mass's row headers (one std::vector per (y, z) row, lbm::RowExcess).
     const std::int64_t rows = std::int64_t(scene.cells.y) * scene.cells.z;
     estimate.lattice = product(storage, per_cell) + product(rows, excess_row_bytes);

@@ -120,6 +120,12 @@ struct Scene {
 
     bool has_gravity() const { return physics.gravity != glm::dvec3(0.0); }
     bool periodic(int axis) const { return faces[2 * axis].type == BoundaryType::periodic; }
+    /// Some face is a moving wall (the lattice then holds each ghost cell's wall face).
+    bool moving_walls() const {
+        for (const FaceBoundary& f : faces)
+            if (f.type == BoundaryType::moving_wall) return true;
+        return false;
+    }
 };
 
 /// Loads and validates a scene file; throws InputError naming file, JSON pointer and value.

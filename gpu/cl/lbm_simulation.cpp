@@ -295,15 +295,13 @@ std::string ClSimulation::Impl::defines() const {
     const bool clamp = options.clamp_velocity > 0;
     define("WITH_CLAMP", std::to_string(int(clamp)));
     define("CLAMP_U2", float_literal(clamp ? params.clamp_u2 : 0.0f));
-    bool moving = false;
     std::array<float, 6> ux{}, uy{}, uz{};
     for (int face = 0; face < 6; ++face) {
         ux[face] = float(host.wall_velocity[face].x);
         uy[face] = float(host.wall_velocity[face].y);
         uz[face] = float(host.wall_velocity[face].z);
-        moving |= scene.faces[face].type == BoundaryType::moving_wall;
     }
-    define("MOVING_WALLS", std::to_string(int(moving)));
+    define("MOVING_WALLS", std::to_string(int(scene.moving_walls())));
     define("WALL_UX", float_list(ux));
     define("WALL_UY", float_list(uy));
     define("WALL_UZ", float_list(uz));
@@ -331,8 +329,10 @@ void ClSimulation::Impl::upload() {
     streamed = false;
     flags = context.allocate(n, "flags");
     context.write(flags, host.flags.data(), n);
-    wall_face = context.allocate(n, "wall faces");
-    context.write(wall_face, host.wall_face.data(), n);
+    // The kernels read the wall faces only with MOVING_WALLS (some face is a moving wall, as
+    // defines() decides): elsewhere one byte stands in.
+    wall_face = context.allocate(scene.moving_walls() ? n : 1, "wall faces");
+    if (scene.moving_walls()) context.write(wall_face, host.wall_face.data(), n);
     const std::size_t small = sizeof(float);
     const auto field = [&](const std::vector<float>& values, const char* what) {
         ClBuffer b = context.allocate(plan.free_surface ? n * sizeof(float) : small, what);
