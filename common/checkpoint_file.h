@@ -14,8 +14,9 @@
 namespace lbmtrace {
 
 /// Bumped whenever the sections or their meaning change.
-/// 2: the reference's lattice.wall_face section is gone (the scene sets it up).
-inline constexpr int checkpoint_format_version = 2;
+/// 2: the reference's lattice.wall_face section is gone (the scene sets it up); 3: so is its
+/// lattice.conversion (the marks live in lattice.next_flags within a step, cleared between).
+inline constexpr int checkpoint_format_version = 3;
 
 /// What a checkpoint belongs to. A resumed run must match every field but `step`.
 struct CheckpointIdentity {

@@ -54,9 +54,9 @@ std::int64_t interior_cells(const Scene& scene) {
 std::int64_t lattice_bytes_per_cell(int scalar_bytes, bool moving_walls) {
     const std::int64_t distributions = 19 * scalar_bytes;   // one buffer, streamed in place
     const std::int64_t flags = 1 + (moving_walls ? 1 : 0);  // cell type, moving-wall face
-    // mass, rho, fill; the conversion marks and the next flags. (The excess mass is held
-    // sparsely: a header per row, in add_lattice, and an entry per cell that holds any.)
-    const std::int64_t free_surface = 3 * scalar_bytes + 1 + 1;
+    // mass, rho, fill; the next flags, which hold the conversion marks too. (The excess mass
+    // is held sparsely: a header per row, in add_lattice, and an entry per cell that holds any.)
+    const std::int64_t free_surface = 3 * scalar_bytes + 1;
     const std::int64_t gas_regions = 4 + 4;  // region index, and the labels of a relabelling
     return distributions + flags + free_surface + gas_regions;
 }

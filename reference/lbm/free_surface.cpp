@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <vector>
 
@@ -25,6 +26,30 @@ enum Conversion : std::uint8_t {
 
 std::uint8_t type_of(std::uint8_t flags) {
     return flags & cell_type_mask;
+}
+
+/// A cell's conversion mark lives in bits 5 and 6 of its next flags (free of the type and
+/// near_wall bits) from mark_conversions to finish_conversion, which clears it; a byte a cell
+/// less than a field of its own.
+constexpr int mark_shift = 5;
+constexpr std::uint8_t mark_bits = std::uint8_t(3u << mark_shift);
+
+/// The next flags of `cell`, read while other tasks may write theirs: in convert_cells each task
+/// rewrites its own cells' next flags (their type) while its neighbours read their marks from
+/// the same bytes, and in finish_conversion it clears its cells' marks while the neighbours
+/// count takers by their type. Relaxed atomics: plain byte loads and stores on x86, and no race.
+template <class T>
+std::uint8_t next_flags_of(const LatticeState<T>& state, std::int64_t cell) {
+    return std::atomic_ref<std::uint8_t>(const_cast<std::uint8_t&>(state.next_flags[cell]))
+        .load(std::memory_order_relaxed);
+}
+template <class T>
+void set_next_flags(LatticeState<T>& state, std::int64_t cell, std::uint8_t flags) {
+    std::atomic_ref<std::uint8_t>(state.next_flags[cell]).store(flags, std::memory_order_relaxed);
+}
+template <class T>
+std::uint8_t mark_of(const LatticeState<T>& state, std::int64_t cell) {
+    return std::uint8_t((next_flags_of(state, cell) & mark_bits) >> mark_shift);
 }
 
 /// Runs body(y, z, base) over the active rows (base: the storage index of x = 0), in parallel.
@@ -115,21 +140,23 @@ void mark_conversions(LatticeState<T>& state, T kappa) {
             else if (m < -kappa * rho || (!attached && m < T(spray_fill) * rho))
                 mark = convert_to_gas;
         }
-        state.conversion[cell] = mark;
+        // Every cell of the row: its marks were cleared by the last finish_conversion, its
+        // next flags equal its flags since (no other pass reads them in this one).
+        state.next_flags[cell] = std::uint8_t(state.flags[cell] | (mark << mark_shift));
     });
 }
 
 template <class T>
 bool next_to_mark(const LatticeState<T>& state, int x, int y, int z, std::uint8_t mark) {
     for (int i = 1; i < d3q19::q; ++i)
-        if (state.conversion[wrapped_neighbour(state, x, y, z, i)] == mark) return true;
+        if (mark_of(state, wrapped_neighbour(state, x, y, z, i)) == mark) return true;
     return false;
 }
 
 /// An emptied cell really becomes gas unless a neighbour fills: filling wins the conflict.
 template <class T>
 bool really_empties(const LatticeState<T>& state, int x, int y, int z) {
-    return state.conversion[state.shape.index(x, y, z)] == convert_to_gas &&
+    return mark_of(state, state.shape.index(x, y, z)) == convert_to_gas &&
            !next_to_mark(state, x, y, z, convert_to_fluid);
 }
 
@@ -176,17 +203,15 @@ void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p, bool for
     };
     const std::array<std::int64_t, 19> offsets = state.offsets();
     const auto convert = [&](int x, int y, int z, std::int64_t cell, bool near_interface) {
-        std::uint8_t next = state.flags[cell];
+        // The flags with the mark, which the neighbours read until finish_conversion.
+        std::uint8_t next = next_flags_of(state, cell);
         const std::uint8_t type = type_of(next);
         const auto set_type = [&](std::uint8_t t) { next = (next & ~cell_type_mask) | t; };
-        const std::uint8_t mark = state.conversion[cell];
+        const std::uint8_t mark = std::uint8_t((next & mark_bits) >> mark_shift);
         // Gas or fluid with no interface neighbour is next to no mark (only interface cells
         // are marked), and gas then receives nothing: it stays as it is, without the scans
         // below.
-        if ((type == cell_gas || type == cell_fluid) && !near_interface) {
-            state.next_flags[cell] = next;
-            return;
-        }
+        if ((type == cell_gas || type == cell_fluid) && !near_interface) return;
         const T received =
             type == cell_gas ? liquid_from_droplets(state, p, forced, x, y, z) : T(0);
         if (mark == convert_to_fluid) {
@@ -238,7 +263,7 @@ void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p, bool for
                 set_type(cell_interface);
             }
         }
-        state.next_flags[cell] = next;
+        set_next_flags(state, cell, next);
     };
     for_active_rows(state, [&](int y, int z, std::int64_t base) {
         thread_local std::vector<std::uint8_t> near;
@@ -254,7 +279,8 @@ template <class T>
 int excess_takers(const LatticeState<T>& state, int x, int y, int z) {
     int takers = 0;
     for (int i = 1; i < d3q19::q; ++i)
-        takers += type_of(state.next_flags[wrapped_neighbour(state, x, y, z, i)]) == cell_interface;
+        takers +=
+            type_of(next_flags_of(state, wrapped_neighbour(state, x, y, z, i))) == cell_interface;
     return takers;
 }
 
@@ -346,8 +372,9 @@ ConversionCounts finish_conversion(LatticeState<T>& state) {
                                : after == cell_interface
                                    ? std::clamp(state.mass[cell] / state.rho[cell], T(0), T(1))
                                    : T(0);
-            state.flags[cell] = state.next_flags[cell];
-            state.conversion[cell] = convert_none;
+            const std::uint8_t flags = std::uint8_t(state.next_flags[cell] & ~mark_bits);
+            state.flags[cell] = flags;
+            set_next_flags(state, cell, flags);  // the mark cleared
         }
         // Cells that handed their excess on (excess_takers reads next_flags, untouched above).
         state.excess.drop_if(y, z, [&](int x, T) { return excess_takers(state, x, y, z) > 0; });

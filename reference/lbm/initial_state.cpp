@@ -60,7 +60,6 @@ DomainFacts initialise(LatticeState<T>& state, const Scene& scene, bool full_pip
         state.rho = density;
         state.fill.assign(cells, T(0));
         state.excess.reset(s);
-        state.conversion.assign(cells, 0);
         state.next_flags = state.flags;
         for (std::int64_t cell = 0; cell < cells; ++cell) {
             const std::uint8_t type = state.flags[cell] & cell_type_mask;

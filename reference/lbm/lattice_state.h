@@ -145,7 +145,8 @@ struct LatticeState {
     std::vector<T> rho;   ///< density from the last collision (interface cells)
     std::vector<T> fill;  ///< fill level eps in [0, 1]
     RowExcess<T> excess;  ///< excess mass held by converted cells and cells with no taker
-    std::vector<std::uint8_t> conversion;  ///< marks of the conversion sweeps
+    /// The flags after this step's conversions; from the marking sweep to the end of the
+    /// conversion, the cell's conversion mark in bits 5-6 too (free_surface.cpp).
     std::vector<std::uint8_t> next_flags;
     /// Per (y, z) row, index y + ny z: rows that hold interface cells or held excess mass, and
     /// their neighbour rows; the conversion sweeps visit only these.
@@ -182,7 +183,6 @@ struct LatticeState {
         add(rho);
         add(fill);
         bytes += excess.bytes();
-        add(conversion);
         add(next_flags);
         add(bubble);
         return bytes;

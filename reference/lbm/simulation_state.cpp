@@ -26,7 +26,6 @@ void for_each_field(State& s, Visit&& visit) {
     visit("mass", s.mass, true);
     visit("rho", s.rho, true);
     visit("fill", s.fill, true);
-    visit("conversion", s.conversion, true);
     visit("next_flags", s.next_flags, true);
     visit("active_rows", s.active_rows, true);
     visit("bubble", s.bubble, true);

@@ -1,0 +1,48 @@
+// What the reference's free-surface state holds between two steps: the next flags equal the
+// flags (the conversion marks they carry within a step are cleared), and only interior cells
+// hold excess mass. A mark left behind would be read as a neighbour's by a later step's
+// conversion, in a row that was not marked again.
+#include <cstdint>
+#include <cstdio>
+
+#include <gtest/gtest.h>
+
+#include "common/scene.h"
+#include "reference/lbm/simulation.h"
+
+namespace lbmtrace {
+namespace {
+
+TEST(FreeSurfaceState, NextFlagsEqualFlagsBetweenSteps) {
+    const Scene scene =
+        rescale(load_scene(LBMTRACE_SOURCE_DIR "/golden/drop_splash/scene.json"), 24);
+    lbm::Simulation<float> sim(scene);
+    ASSERT_TRUE(sim.free_surface());
+    std::int64_t worst = 0, interface = 0, held = 0;
+    int worst_step = -1;
+    for (int step = 1; step <= 200; ++step) {
+        sim.step();
+        const lbm::LatticeState<float>& s = sim.state();
+        ASSERT_EQ(s.next_flags.size(), s.flags.size());
+        std::int64_t differing = 0;
+        for (std::size_t c = 0; c < s.flags.size(); ++c) differing += s.next_flags[c] != s.flags[c];
+        if (differing > worst) {
+            worst = differing;
+            worst_step = step;
+        }
+        const lbm::SimulationStats stats = sim.stats();
+        interface += stats.interface;  // the run must have a surface
+        held += std::int64_t(s.excess.entries());
+    }
+    std::printf(
+        "  200 steps of drop_splash 24^3: cells whose next flags differ from their flags "
+        "between steps: worst %lld (step %d; bound 0); interface cells summed %lld, excess "
+        "entries summed %lld\n",
+        static_cast<long long>(worst), worst_step, static_cast<long long>(interface),
+        static_cast<long long>(held));
+    EXPECT_EQ(worst, 0);
+    EXPECT_GT(interface, 0);
+}
+
+}  // namespace
+}  // namespace lbmtrace
