@@ -33,6 +33,12 @@ std::uint8_t type_of(std::uint8_t flags) {
 /// less than a field of its own.
 constexpr int mark_shift = 5;
 constexpr std::uint8_t mark_bits = std::uint8_t(3u << mark_shift);
+std::uint8_t mark_in(std::uint8_t next_flags) {
+    return std::uint8_t((next_flags & mark_bits) >> mark_shift);
+}
+std::uint8_t with_mark(std::uint8_t flags, std::uint8_t mark) {
+    return std::uint8_t((flags & ~mark_bits) | (mark << mark_shift));
+}
 
 /// The next flags of `cell`, read while other tasks may write theirs: in convert_cells each task
 /// rewrites its own cells' next flags (their type) while its neighbours read their marks from
@@ -49,7 +55,7 @@ void set_next_flags(LatticeState<T>& state, std::int64_t cell, std::uint8_t flag
 }
 template <class T>
 std::uint8_t mark_of(const LatticeState<T>& state, std::int64_t cell) {
-    return std::uint8_t((next_flags_of(state, cell) & mark_bits) >> mark_shift);
+    return mark_in(next_flags_of(state, cell));
 }
 
 /// Runs body(y, z, base) over the active rows (base: the storage index of x = 0), in parallel.
@@ -142,7 +148,7 @@ void mark_conversions(LatticeState<T>& state, T kappa) {
         }
         // Every cell of the row: its marks were cleared by the last finish_conversion, its
         // next flags equal its flags since (no other pass reads them in this one).
-        state.next_flags[cell] = std::uint8_t(state.flags[cell] | (mark << mark_shift));
+        state.next_flags[cell] = with_mark(state.flags[cell], mark);
     });
 }
 
@@ -207,7 +213,7 @@ void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p, bool for
         std::uint8_t next = next_flags_of(state, cell);
         const std::uint8_t type = type_of(next);
         const auto set_type = [&](std::uint8_t t) { next = (next & ~cell_type_mask) | t; };
-        const std::uint8_t mark = std::uint8_t((next & mark_bits) >> mark_shift);
+        const std::uint8_t mark = mark_in(next);
         // Gas or fluid with no interface neighbour is next to no mark (only interface cells
         // are marked), and gas then receives nothing: it stays as it is, without the scans
         // below.
@@ -372,7 +378,7 @@ ConversionCounts finish_conversion(LatticeState<T>& state) {
                                : after == cell_interface
                                    ? std::clamp(state.mass[cell] / state.rho[cell], T(0), T(1))
                                    : T(0);
-            const std::uint8_t flags = std::uint8_t(state.next_flags[cell] & ~mark_bits);
+            const std::uint8_t flags = with_mark(state.next_flags[cell], convert_none);
             state.flags[cell] = flags;
             set_next_flags(state, cell, flags);  // the mark cleared
         }

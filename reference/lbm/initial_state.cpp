@@ -1,6 +1,5 @@
 #include "reference/lbm/initial_state.h"
 
-#include <algorithm>
 #include <cmath>
 
 #include <tbb/parallel_for.h>
@@ -29,8 +28,7 @@ DomainFacts initialise(LatticeState<T>& state, const Scene& scene, bool full_pip
     for (int face = 0; face < 6; ++face)
         for (int a = 0; a < 3; ++a) state.wall_velocity[face][a] = T(init.wall_velocity[face][a]);
     state.flags = init.flags;
-    state.moving_walls = std::any_of(init.wall_face.begin(), init.wall_face.end(),
-                                     [](std::uint8_t face) { return face != 0; });
+    state.moving_walls = scene.moving_walls();
     if (state.moving_walls) state.wall_face = init.wall_face;  // 1 B a cell only where read
     state.bubble = init.gas_region;
     const std::int64_t cells = s.storage_cells();

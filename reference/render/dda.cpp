@@ -103,11 +103,11 @@ void LatticeWalk<T>::start_inside(const WalkLattice& lattice, const Vec3& origin
     // The plane after the next, relative to the cell: 2 up, -1 down (the cell spans planes
     // cell and cell + 1), 0 on a still axis.
     const Lanes ahead = moving & (rising ? Lanes{} + 2 : Lanes{} - 1);
-    after_plane_ = __builtin_convertvector(offset_ + (cell + ahead) * size_, Reals) + T(0.5);
+    after_plane_ = plane_coordinates(cell + ahead);
     plane_step_ = __builtin_convertvector(step_ * size_, Reals);
     const Reals none = zero + std::numeric_limits<T>::infinity();
     t_next_ = moving ? t_exit : none;
-    t_after_ = moving ? (after_plane_ - origin_) / direction_ : none;  // plane_ts(cell + ahead)
+    t_after_ = moving ? coordinate_ts(after_plane_) : none;
     t_out_ = t_out_of(t_next_);
     done_ = false;
 }

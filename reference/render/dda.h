@@ -203,8 +203,14 @@ class LatticeWalk {
 
     /// lattice_plane_t of each lane's plane, in one division (inf or NaN where the direction
     /// is 0; callers mask those lanes).
-    Reals plane_ts(const Lanes& plane) const {
-        const Reals coordinate = __builtin_convertvector(offset_ + plane * size_, Reals) + T(0.5);
+    Reals plane_ts(const Lanes& plane) const { return coordinate_ts(plane_coordinates(plane)); }
+    /// Each lane's plane coordinate, offset + plane * size + 0.5 (exact), as lattice_plane_t
+    /// forms it.
+    Reals plane_coordinates(const Lanes& plane) const {
+        return __builtin_convertvector(offset_ + plane * size_, Reals) + T(0.5);
+    }
+    /// The t at which the ray meets each lane's plane coordinate.
+    Reals coordinate_ts(const Reals& coordinate) const {
         return (coordinate - origin_) / direction_;
     }
     /// The smallest lane, in every lane: two shuffles and two minimums, no lane taken out of
@@ -237,7 +243,7 @@ class LatticeWalk {
         const Lanes moves = t_next == t;
         cell += moves & step_;
         after_plane += moves ? plane_step_ : Reals{};
-        const Reals after = (after_plane - origin_) / direction_;
+        const Reals after = coordinate_ts(after_plane);
         t_next = moves ? t_after : t_next;
         t_after = moves ? after : t_after;
     }
