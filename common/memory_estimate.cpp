@@ -34,8 +34,15 @@ constexpr std::int64_t caustic_bytes_per_texel = 48;
 // at once: memory does not grow with caustics.photons, only time does.
 constexpr std::int64_t photons_in_flight = std::int64_t{1} << 20;
 constexpr std::int64_t photon_deposit_bytes = 40;
-// A std::vector header: the reference's excess mass per row of the lattice.
-constexpr std::int64_t excess_row_bytes = 3 * sizeof(void*);
+// Per (y, z) row of the lattice, the reference's sparse fields (lbm::RowValues: a std::vector
+// header each for the density and the excess mass) and the interface cells' density entries
+// (x and the value, aligned), taken as 4 a row: a surface crosses a row about twice (drop_splash
+// at 128^3 holds 1.3 a row, a flat surface nx / ny); the excess mass's few entries are left out.
+constexpr std::int64_t row_bytes(int scalar_bytes) {
+    const std::int64_t header = 3 * sizeof(void*);
+    const std::int64_t entry = 2 * std::int64_t(scalar_bytes);  // int x padded to the value's size
+    return 2 * header + 4 * entry;
+}
 
 /// a * b, saturating at the largest int64 (a, b >= 0).
 std::int64_t product(std::int64_t a, std::int64_t b) {
@@ -54,9 +61,9 @@ std::int64_t interior_cells(const Scene& scene) {
 std::int64_t lattice_bytes_per_cell(int scalar_bytes, bool moving_walls) {
     const std::int64_t distributions = 19 * scalar_bytes;   // one buffer, streamed in place
     const std::int64_t flags = 1 + (moving_walls ? 1 : 0);  // cell type, moving-wall face
-    // mass, rho, fill; the next flags, which hold the conversion marks too. (The excess mass
-    // is held sparsely: a header per row, in add_lattice, and an entry per cell that holds any.)
-    const std::int64_t free_surface = 3 * scalar_bytes + 1;
+    // mass and fill; the next flags, which hold the conversion marks too. (The interface cells'
+    // density and the excess mass are held sparsely, per row: add_lattice.)
+    const std::int64_t free_surface = 2 * scalar_bytes + 1;
     const std::int64_t gas_regions = 4 + 4;  // region index, and the labels of a relabelling
     return distributions + flags + free_surface + gas_regions;
 }
@@ -87,13 +94,12 @@ void add_lattice(MemoryEstimate& estimate, const Scene& scene, int scalar_bytes)
     const std::int64_t storage =
         std::int64_t(scene.cells.x + 2) * (scene.cells.y + 2) * (scene.cells.z + 2);
     const std::int64_t per_cell = lattice_bytes_per_cell(scalar_bytes, scene.moving_walls());
-    // The excess mass's row headers (one std::vector per (y, z) row, lbm::RowExcess).
     const std::int64_t rows = std::int64_t(scene.cells.y) * scene.cells.z;
-    estimate.lattice = product(storage, per_cell) + product(rows, excess_row_bytes);
+    estimate.lattice = product(storage, per_cell) + product(rows, row_bytes(scalar_bytes));
     estimate.lattice_text =
         fmt::format("{} x {} x {} storage cells x {} bytes + {} rows x {} bytes, {}",
                     scene.cells.x + 2, scene.cells.y + 2, scene.cells.z + 2, per_cell, rows,
-                    excess_row_bytes, scalar_bytes == 8 ? "double" : "float");
+                    row_bytes(scalar_bytes), scalar_bytes == 8 ? "double" : "float");
 }
 
 void add_snapshot(MemoryEstimate& estimate, const Scene& scene) {

@@ -82,7 +82,7 @@ void initialise_bubbles(LatticeState<T>& state) {
                 for (int i = 1; i < d3q19::q; ++i) {
                     const std::int32_t label = state.bubble[wrapped_neighbour(state, x, y, z, i)];
                     if (label < 0) continue;
-                    rho_sum[label] += double(state.rho[cell]);
+                    rho_sum[label] += double(state.rho.at(x, y, z));
                     touching[label] += 1.0;
                 }
             }

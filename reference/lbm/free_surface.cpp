@@ -128,10 +128,10 @@ T excess_share(ExcessMassModel model, const T (&normal)[3], T excess, int i) {
 template <class T>
 void mark_conversions(LatticeState<T>& state, T kappa) {
     const std::array<std::int64_t, 19> offsets = state.offsets();
-    for_active_cells(state, [&](int, int, int, std::int64_t cell) {
+    for_active_cells(state, [&](int x, int y, int z, std::int64_t cell) {
         std::uint8_t mark = convert_none;
         if (type_of(state.flags[cell]) == cell_interface) {
-            const T m = state.mass[cell], rho = state.rho[cell];
+            const T m = state.mass[cell], rho = state.rho.at(x, y, z);
             bool gas_neighbour = false, attached = false;
             // Flags and fill through the ghost layer (interface_neighbours).
             for (int i = 1; i < d3q19::q; ++i) {
@@ -222,8 +222,9 @@ void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p, bool for
             type == cell_gas ? liquid_from_droplets(state, p, forced, x, y, z) : T(0);
         if (mark == convert_to_fluid) {
             set_type(cell_fluid);
-            state.excess.add(x, y, z, state.mass[cell] - state.rho[cell]);
-            state.mass[cell] = state.rho[cell];
+            const T rho = state.rho.at(x, y, z);
+            state.excess.add(x, y, z, state.mass[cell] - rho);
+            state.mass[cell] = rho;
         } else if (mark == convert_to_gas && really_empties(state, x, y, z)) {
             set_type(cell_gas);
             state.excess.add(x, y, z, state.mass[cell]);
@@ -252,7 +253,7 @@ void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p, bool for
                 set_post_collision_f(state, j, x, y, z,
                                      equilibrium_deviation(j, rho, eq_ux, eq_uy, eq_uz));
             state.mass[cell] = received;
-            state.rho[cell] = rho;
+            state.rho.set(x, y, z, rho);
             set_type(cell_interface);
         } else if (type == cell_fluid) {
             bool next_to_new_gas = false;
@@ -265,7 +266,7 @@ void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p, bool for
                 T rho, jx, jy, jz;
                 cell_moments({x, y, z}, rho, jx, jy, jz);
                 state.mass[cell] = rho;
-                state.rho[cell] = rho;
+                state.rho.set(x, y, z, rho);
                 set_type(cell_interface);
             }
         }
@@ -374,16 +375,23 @@ ConversionCounts finish_conversion(LatticeState<T>& state) {
                 counts.to_gas += after == cell_gas;
                 counts.new_interface += after == cell_interface;
             }
-            state.fill[cell] = after == cell_fluid ? T(1)
-                               : after == cell_interface
-                                   ? std::clamp(state.mass[cell] / state.rho[cell], T(0), T(1))
-                                   : T(0);
+            state.fill[cell] =
+                after == cell_fluid ? T(1)
+                : after == cell_interface
+                    ? std::clamp(state.mass[cell] / state.rho.at(int(cell - base), y, z), T(0),
+                                 T(1))
+                    : T(0);
             const std::uint8_t flags = with_mark(state.next_flags[cell], convert_none);
             state.flags[cell] = flags;
             set_next_flags(state, cell, flags);  // the mark cleared
         }
-        // Cells that handed their excess on (excess_takers reads next_flags, untouched above).
-        state.excess.drop_if(y, z, [&](int x, T) { return excess_takers(state, x, y, z) > 0; });
+        // Cells that handed their excess on (excess_takers reads next_flags, untouched above),
+        // and every 0; the density stays with the interface cells alone.
+        state.excess.drop_if(y, z, [&](int x, T amount) {
+            return amount == T(0) || excess_takers(state, x, y, z) > 0;
+        });
+        state.rho.drop_if(
+            y, z, [&](int x, T) { return type_of(state.flags[base + x]) != cell_interface; });
     });
     // Integer counts: the sum is the same in any order.
     ConversionCounts total;

@@ -55,7 +55,10 @@ DomainFacts initialise(LatticeState<T>& state, const Scene& scene, bool full_pip
 
     if (init.free_surface()) {
         state.mass.assign(cells, T(0));
-        state.rho = density;
+        state.rho.reset(s);
+        state.rho.assign_where(density, [&](std::int64_t cell) {
+            return (state.flags[cell] & cell_type_mask) == cell_interface;
+        });
         state.fill.assign(cells, T(0));
         state.excess.reset(s);
         state.next_flags = state.flags;

@@ -14,18 +14,19 @@
 
 namespace lbmtrace::lbm {
 
-/// Excess mass of the free surface (Thuerey 2007): what a cell that converted holds until its
-/// interface neighbours gather it, and what a cell that found no taker keeps. Few cells hold any
-/// at a time (those that converted in this step, until the end of it, and the rare ones with no
-/// taker), so it is kept per (y, z) row as (x, amount) pairs in x order, not as 4 or 8 B on every
-/// cell. A cell that holds none reads 0. A row is written only by the task that sweeps it, and
-/// rows are read while no task writes them (free_surface.cpp), as the dense field was.
+/// A per-cell value that few cells hold, kept per (y, z) row as (x, value) pairs in x order
+/// instead of 4 or 8 B on every cell; a cell that holds none reads 0. Ghost cells hold none. A
+/// row is written only by the task that sweeps it, and rows are read while no task writes them
+/// (free_surface.cpp, stream_collide.cpp), as the dense fields they replaced were. The free
+/// surface holds two: the excess mass (Thuerey 2007) of the cells that converted in the step,
+/// until its end, and of the rare ones with no taker; and the density of the interface cells
+/// from the step's collision, which the conversion reads.
 template <class T>
-class RowExcess {
+class RowValues {
   public:
     struct Held {
         int x;
-        T amount;
+        T value;
     };
     using Row = std::vector<Held>;
 
@@ -35,69 +36,82 @@ class RowExcess {
         rows_.assign(std::size_t(shape.ny) * std::size_t(shape.nz), Row{});
     }
     const Row& row(int y, int z) const { return rows_[row_index(y, z)]; }
-    /// The amount interior cell (x, y, z) holds; 0 where it holds none.
+    /// The row for its sweep to rewrite (kept in x order, one entry per x).
+    Row& row(int y, int z) { return rows_[row_index(y, z)]; }
+    /// The value interior cell (x, y, z) holds; 0 where it holds none.
     T at(int x, int y, int z) const {
-        for (const Held& h : row(y, z))
-            if (h.x == x) return h.amount;
-        return T(0);
+        const Row& r = row(y, z);
+        const auto it = find(r, x);
+        return it != r.end() && it->x == x ? it->value : T(0);
     }
-    /// The same for any coordinates: 0 outside the interior (ghost cells hold none).
+    /// The same for any coordinates: 0 outside the interior.
     T at_any(int x, int y, int z) const { return shape_.inside(x, y, z) ? at(x, y, z) : T(0); }
-    /// Adds `amount` to what (x, y, z) holds: at(x, y, z) + amount, as the dense field's +=.
+    /// Adds `amount` to what (x, y, z) holds: at(x, y, z) + amount, as a dense field's +=.
     void add(int x, int y, int z, T amount) {
-        Row& r = rows_[row_index(y, z)];
-        auto it = std::lower_bound(r.begin(), r.end(), x,
-                                   [](const Held& h, int key) { return h.x < key; });
+        Row& r = row(y, z);
+        const auto it = find(r, x);
         if (it != r.end() && it->x == x)
-            it->amount += amount;
+            it->value += amount;
         else
             r.insert(it, Held{x, T(0) + amount});
     }
-    /// Drops what the row's cells hold where `drop(x, amount)` is true, and every 0.
+    /// (x, y, z) holds `value` from now on, as a dense field's =.
+    void set(int x, int y, int z, T value) {
+        Row& r = row(y, z);
+        const auto it = find(r, x);
+        if (it != r.end() && it->x == x)
+            it->value = value;
+        else
+            r.insert(it, Held{x, value});
+    }
+    /// Drops the row's entries where `drop(x, value)` is true.
     template <class Drop>
     void drop_if(int y, int z, Drop&& drop) {
-        Row& r = rows_[row_index(y, z)];
+        Row& r = row(y, z);
         r.erase(
-            std::remove_if(r.begin(), r.end(),
-                           [&](const Held& h) { return h.amount == T(0) || drop(h.x, h.amount); }),
+            std::remove_if(r.begin(), r.end(), [&](const Held& h) { return drop(h.x, h.value); }),
             r.end());
     }
-    /// Whether any cell of the row holds a non-zero amount.
+    /// Whether any cell of the row holds a non-zero value.
     bool row_holds_any(int y, int z) const {
         for (const Held& h : row(y, z))
-            if (h.amount != T(0)) return true;
+            if (h.value != T(0)) return true;
         return false;
     }
-    /// Every storage cell's amount (ghost cells 0): the checkpoint's and the tests' view.
+    /// Every storage cell's value (ghost cells 0): the checkpoint's and the tests' view.
     std::vector<T> dense() const {
-        if (rows_.empty()) return {};  // the plain path holds no excess field at all
+        if (rows_.empty()) return {};  // the plain path holds no such field at all
         std::vector<T> out(std::size_t(shape_.storage_cells()), T(0));
         for (int z = 0; z < shape_.nz; ++z)
             for (int y = 0; y < shape_.ny; ++y)
-                for (const Held& h : row(y, z))
-                    out[std::size_t(shape_.index(h.x, y, z))] = h.amount;
+                for (const Held& h : row(y, z)) out[std::size_t(shape_.index(h.x, y, z))] = h.value;
         return out;
     }
-    /// The reverse of dense(); false (and nothing held) if a ghost cell holds any.
-    bool assign_dense(const std::vector<T>& values) {
+    /// The interior cells that `keep(cell index)` names take their values (0 included);
+    /// every other cell holds none.
+    template <class Keep>
+    void assign_where(const std::vector<T>& values, Keep&& keep) {
         reset(shape_);
         for (int z = 0; z < shape_.nz; ++z)
             for (int y = 0; y < shape_.ny; ++y)
                 for (int x = 0; x < shape_.nx; ++x) {
-                    const T v = values[std::size_t(shape_.index(x, y, z))];
-                    if (v != T(0)) rows_[row_index(y, z)].push_back(Held{x, v});
+                    const std::int64_t cell = shape_.index(x, y, z);
+                    if (keep(cell)) row(y, z).push_back(Held{x, values[std::size_t(cell)]});
                 }
-        std::size_t held = 0;
-        for (const Row& r : rows_) held += r.size();
+    }
+    /// The reverse of dense(), each non-zero value held; false (and nothing held) if a ghost
+    /// cell holds any.
+    bool assign_dense(const std::vector<T>& values) {
+        assign_where(values, [&](std::int64_t cell) { return values[cell] != T(0); });
         std::size_t nonzero = 0;
         for (const T v : values) nonzero += v != T(0);
-        if (nonzero != held) {
+        if (nonzero != entries()) {
             reset(shape_);
             return false;
         }
         return true;
     }
-    /// Cells that hold an entry (a non-zero amount, or 0 until the row's next drop_if).
+    /// Cells that hold an entry (0 included).
     std::size_t entries() const {
         std::size_t n = 0;
         for (const Row& r : rows_) n += r.size();
@@ -113,6 +127,11 @@ class RowExcess {
   private:
     std::size_t row_index(int y, int z) const {
         return std::size_t(y) + std::size_t(shape_.ny) * std::size_t(z);
+    }
+    template <class R>
+    static auto find(R& r, int x) {
+        return std::lower_bound(r.begin(), r.end(), x,
+                                [](const Held& h, int key) { return h.x < key; });
     }
     GridShape shape_;
     std::vector<Row> rows_;
@@ -142,9 +161,11 @@ struct LatticeState {
 
     // Free-surface fields (empty on the plain path).
     std::vector<T> mass;  ///< interface cells: liquid mass; fluid cells carry rho instead
-    std::vector<T> rho;   ///< density from the last collision (interface cells)
     std::vector<T> fill;  ///< fill level eps in [0, 1]
-    RowExcess<T> excess;  ///< excess mass held by converted cells and cells with no taker
+    /// Interface cells (exactly those, between steps and through the sweep): the density from
+    /// their last collision, or their conversion's start. Read by the conversion, in the step.
+    RowValues<T> rho;
+    RowValues<T> excess;  ///< excess mass held by converted cells and cells with no taker
     /// The flags after this step's conversions; from the marking sweep to the end of the
     /// conversion, the cell's conversion mark in bits 5-6 too (free_surface.cpp).
     std::vector<std::uint8_t> next_flags;
@@ -171,7 +192,8 @@ struct LatticeState {
     std::int64_t cells() const { return shape.storage_cells(); }
     /// Bytes the state holds in its per-cell arrays (both distribution buffers, flags and the
     /// free-surface fields), ghost layer included; per-region bubble data left out.
-    /// The excess mass counts what it holds at the time (its row headers and entries).
+    /// The sparse density and excess mass count what they hold at the time (row headers and
+    /// entries).
     std::size_t cell_bytes() const {
         std::size_t bytes = 0;
         const auto add = [&](const auto& v) { bytes += v.size() * sizeof(v[0]); };
@@ -180,9 +202,8 @@ struct LatticeState {
         add(flags);
         add(wall_face);
         add(mass);
-        add(rho);
         add(fill);
-        bytes += excess.bytes();
+        bytes += rho.bytes() + excess.bytes();
         add(next_flags);
         add(bubble);
         return bytes;

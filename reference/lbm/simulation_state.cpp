@@ -17,14 +17,14 @@ namespace {
 /// Calls visit(name, vector, grid_sized) for every evolving field of the lattice held as a
 /// vector. Fields set up from the scene alone (periodic axes, wall velocities and faces, the
 /// atmosphere face) are rebuilt by the constructor; the per-region bubble vectors change size as
-/// regions split and merge. The excess mass (held sparsely) is saved by the callers, dense.
+/// regions split and merge. The density and the excess mass (held sparsely) are saved by the
+/// callers, dense.
 template <class State, class Visit>
 void for_each_field(State& s, Visit&& visit) {
     visit("distributions_0", s.distributions[0], true);
     visit("distributions_1", s.distributions[1], true);
     visit("flags", s.flags, true);
     visit("mass", s.mass, true);
-    visit("rho", s.rho, true);
     visit("fill", s.fill, true);
     visit("next_flags", s.next_flags, true);
     visit("active_rows", s.active_rows, true);
@@ -42,6 +42,7 @@ void Simulation<T>::save_state(CheckpointSections& out) const {
     for_each_field(state_, [&](const char* name, const auto& field, bool) {
         out.put_vector(std::string("lattice.") + name, field);
     });
+    out.put_vector("lattice.rho", state_.rho.dense());
     out.put_vector("lattice.excess", state_.excess.dense());
     out.put_value<std::int32_t>("lattice.current", state_.current);
     out.put_value<std::int64_t>("simulation.step", step_);
@@ -57,8 +58,15 @@ void Simulation<T>::restore_state(const CheckpointSections& in) {
         field = in.get_vector<Value>(std::string("lattice.") + name,
                                      grid_sized ? std::int64_t(field.size()) : -1);
     });
-    const std::vector<T> excess = in.get_vector<T>(
-        "lattice.excess", free_surface_ ? state_.shape.storage_cells() : std::int64_t(0));
+    const std::int64_t sparse_size = free_surface_ ? state_.shape.storage_cells() : 0;
+    // The interface cells' density: what other cells hold was never read (older checkpoints
+    // kept the last value of cells that converted), so it is not checked.
+    const std::vector<T> rho = in.get_vector<T>("lattice.rho", sparse_size);
+    if (free_surface_)
+        state_.rho.assign_where(rho, [&](std::int64_t cell) {
+            return (state_.flags[cell] & cell_type_mask) == cell_interface;
+        });
+    const std::vector<T> excess = in.get_vector<T>("lattice.excess", sparse_size);
     if (!state_.excess.assign_dense(excess))
         throw InputError(fmt::format(
             "checkpoint {}: lattice.excess holds excess mass in ghost cells (only interior cells "

@@ -219,11 +219,13 @@ void exchange_interface_mass(LatticeState<T>& state, const CollisionParams<T>& p
 /// Any cell next to a wall, and interface cells: pull what streams in (interface cells find the
 /// values from gas already rebuilt in their slots, exchange_interface_mass); walls bounce back
 /// (halfway, with the moving-wall term 6 w_i rho_0 e_i.u_w); collide (every liquid cell feels
-/// the body force, droplets and films included). Interface cells keep their density.
+/// the body force, droplets and films included). With a free surface the density goes to
+/// rho[x], the row's scratch (interface cells keep theirs: keep_interface_density).
 template <class T, CollisionModel model, bool with_force, bool free_surface>
 inline void stream_collide_cell(LatticeState<T>& state, const CollisionParams<T>& p,
                                 const Rows<T>& rows, const std::array<std::int64_t, 19>& offsets,
-                                int x, std::int64_t cell, unsigned& bad, std::int64_t& clamped) {
+                                int x, std::int64_t cell, T* rho, unsigned& bad,
+                                std::int64_t& clamped) {
     const std::uint8_t type = state.flags[cell] & cell_type_mask;
     if (type != cell_fluid && (!free_surface || type != cell_interface)) return;
     T f[19];
@@ -245,8 +247,7 @@ inline void stream_collide_cell(LatticeState<T>& state, const CollisionParams<T>
     CollisionResult<T> r;
     collide<T, model, with_force>(f, p, r);
     for (int i = 0; i < d3q19::q; ++i) rows.dst[i][x] = f[i];
-    if constexpr (free_surface)
-        if (type == cell_interface) state.rho[cell] = r.rho;
+    if constexpr (free_surface) rho[x] = r.rho;
     bad |= update_bits(r, p);
     clamped += r.clamped;
 }
@@ -254,16 +255,15 @@ inline void stream_collide_cell(LatticeState<T>& state, const CollisionParams<T>
 /// A run of liquid cells next to walls or interface, with no gas or wall cell among them and no
 /// moving wall in the scene: stream_collide_cell's update, branch-free so that it vectorises
 /// along x. Each direction takes the wall's bounce-back or what streams in by a select on the
-/// neighbour's flags (all contiguous along x), interface cells keep their density by a select
-/// on their own. The same arithmetic in the same order as the per-cell path, so the same bits.
-/// The bounce-back slot out[i][x] may be one that cell x - e_i of this run writes; it is read
-/// only where x - e_i is a wall, which is not in the run.
+/// neighbour's flags (all contiguous along x); with a free surface each cell's density goes to
+/// rho[x], the row's scratch. The same arithmetic in the same order as the per-cell path, so the
+/// same bits. The bounce-back slot out[i][x] may be one that cell x - e_i of this run writes; it is
+/// read only where x - e_i is a wall, which is not in the run.
 template <class T, CollisionModel model, bool with_force, bool free_surface>
 [[gnu::noinline]] void stream_collide_liquid_run(const Rows<T>& rows,
-                                                 const std::uint8_t* const (&from)[19],
-                                                 const std::uint8_t* flags, T* rho, int x0, int x1,
-                                                 const CollisionParams<T>& p, unsigned& bad,
-                                                 std::int64_t& clamped) {
+                                                 const std::uint8_t* const (&from)[19], T* rho,
+                                                 int x0, int x1, const CollisionParams<T>& p,
+                                                 unsigned& bad, std::int64_t& clamped) {
     collide_cells<T, model, with_force>(
         x0, x1, p, bad, clamped,
         [&](int x, T(&f)[19]) LBMTRACE_UNROLLED {
@@ -277,11 +277,19 @@ template <class T, CollisionModel model, bool with_force, bool free_surface>
         },
         [&](int x, const T(&f)[19], const CollisionResult<T>& r) LBMTRACE_UNROLLED {
             static_for<19>([&](auto i) LBMTRACE_UNROLLED { rows.dst[i][x] = f[i]; });
-            if constexpr (free_surface) {
-                const T kept = rho[x];
-                rho[x] = (flags[x] & cell_type_mask) == cell_interface ? r.rho : kept;
-            }
+            if constexpr (free_surface) rho[x] = r.rho;
         });
+}
+
+/// The row's interface cells keep the density of this collision: LatticeState::rho holds
+/// exactly them, rebuilt in x order from the sweep's scratch row.
+template <class T>
+void keep_interface_density(LatticeState<T>& state, const std::uint8_t* flags, int y, int z,
+                            const T* rho) {
+    auto& held = state.rho.row(y, z);
+    held.clear();
+    for (int x = 0; x < state.shape.nx; ++x)
+        if ((flags[x] & cell_type_mask) == cell_interface) held.push_back({x, rho[x]});
 }
 
 template <class T, CollisionModel model, bool with_force, bool free_surface, Layout layout>
@@ -296,8 +304,16 @@ SweepReport sweep(LatticeState<T>& state, const CollisionParams<T>& p) {
         for (int row = r.begin(); row != r.end(); ++row) {
             const int y = row % s.ny, z = row / s.ny;
             const std::int64_t base = s.index(0, y, z);
-            // A row of gas and walls only has nothing to stream: its lines are not touched.
-            if (!liquid_in_row(state, base)) continue;
+            // A row of gas and walls only has nothing to stream: its lines are not touched (and
+            // it holds no interface cell).
+            if (!liquid_in_row(state, base)) {
+                if constexpr (free_surface) state.rho.row(y, z).clear();
+                continue;
+            }
+            // The density of each cell this row's sweep collides (free surface only).
+            thread_local std::vector<T> rho_row;
+            if constexpr (free_surface) rho_row.resize(std::size_t(s.nx));
+            T* const rho = free_surface ? rho_row.data() : nullptr;
             const Rows<T> addresses = row_addresses(state, layout, base);
             const auto& src_row = addresses.in;
             const auto& dst_row = addresses.dst;
@@ -337,9 +353,8 @@ SweepReport sweep(LatticeState<T>& state, const CollisionParams<T>& p) {
                     if (plain == plain_stretch) end -= plain_stretch;
                     const std::uint8_t* from[19];
                     for (int i = 0; i < d3q19::q; ++i) from[i] = flags - offsets[i];
-                    T* const rho = free_surface ? state.rho.data() + base : nullptr;
                     stream_collide_liquid_run<T, model, with_force, free_surface>(
-                        addresses, from, flags, rho, x, end, p, bad, clamped);
+                        addresses, from, rho, x, end, p, bad, clamped);
                     x = end;
                     continue;
                 }
@@ -347,9 +362,10 @@ SweepReport sweep(LatticeState<T>& state, const CollisionParams<T>& p) {
                 while (x < s.nx && !is_liquid(flags[x])) ++x;
                 if (x == s.nx || flags[x] == cell_fluid) continue;
                 stream_collide_cell<T, model, with_force, free_surface>(
-                    state, p, addresses, offsets, x, base + x, bad, clamped);
+                    state, p, addresses, offsets, x, base + x, rho, bad, clamped);
                 ++x;
             }
+            if constexpr (free_surface) keep_interface_density(state, flags, y, z, rho);
             row_bad[row] = bad;
             row_clamped[row] = clamped;
         }

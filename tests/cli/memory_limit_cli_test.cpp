@@ -87,7 +87,7 @@ TEST_F(MemoryLimit, A1200CubeIsRefusedAtOnceByEveryCommand) {
     expect_refused("simulate " + quoted(huge) + " --steps 1 --out " + quoted(out), parts);
     expect_refused(
         "simulate " + quoted(huge) + " --precision double --out " + quoted(out),
-        {"1202 x 1202 x 1202 storage cells x 186 bytes + 1440000 rows x 24 bytes, double"});
+        {"1202 x 1202 x 1202 storage cells x 178 bytes + 1440000 rows x 112 bytes, double"});
     expect_refused("run " + quoted(huge) + " --steps 1 --out " + quoted(out), parts);
     expect_refused("render " + quoted(huge) + " --step 0 --out " + quoted(dir / "frame.png"),
                    parts);
@@ -125,8 +125,8 @@ TEST_F(MemoryLimit, RayLogPastWhatIsLeftIsRefused) {
 }
 
 TEST_F(MemoryLimit, MaxMemoryIsALowerLimit) {
-    // 16^3 cells: 18^3 storage cells x 186 bytes in double is 1.0 MiB, plus the snapshot (in
-    // float, 98 bytes a cell, the whole is under the 1 MiB that --max-memory allows at least).
+    // 16^3 cells: 18^3 storage cells x 178 bytes in double is 1.0 MiB, plus the snapshot (in
+    // float, 94 bytes a cell, the whole is under the 1 MiB that --max-memory allows at least).
     const std::vector<std::string> parts = {small.string() +
                                                 ": /domain/cells: [16,16,16] needs "
                                                 "about 1.",
@@ -140,7 +140,7 @@ TEST_F(MemoryLimit, MaxMemoryIsALowerLimit) {
     expect_refused(
         "render " + quoted(small) + " --step 0 --max-memory 1M --out " + quoted(dir / "frame.png"),
         {small.string() + ": /domain/cells: [16,16,16] needs about 1.",
-         "lattice 1.0 MiB for 18 x 18 x 18 storage cells x 186 bytes + 256 rows x 24 bytes, "
+         "lattice 1.0 MiB for 18 x 18 x 18 storage cells x 178 bytes + 256 rows x 112 bytes, "
          "double"});
 
     const lbmtrace::test::CommandResult fits =

@@ -16,11 +16,11 @@
 
 #include <gtest/gtest.h>
 
-#include "common/grid.h"
-#include "gpu/cl/cl_gas_regions.h"
-#include "common/periodic_ghosts.h"
-#include "reference/lbm/bubbles.h"
 #include "common/cell_flags.h"
+#include "common/grid.h"
+#include "common/periodic_ghosts.h"
+#include "gpu/cl/cl_gas_regions.h"
+#include "reference/lbm/bubbles.h"
 #include "reference/lbm/lattice_state.h"
 
 namespace lbmtrace {
@@ -197,19 +197,28 @@ void run_case(unsigned seed, Coverage& coverage) {
     reference.shape = shape;
     reference.periodic = periodic;
     reference.atmosphere_face = atmosphere_face;
-    field.next(reference.flags, reference.fill, reference.rho);
+    // The reference holds the interface cells' density alone (lbm::RowValues).
+    std::vector<float> rho;
+    const auto next_field = [&] {
+        field.next(reference.flags, reference.fill, rho);
+        reference.rho.reset(shape);
+        reference.rho.assign_where(rho, [&](std::int64_t cell) {
+            return (reference.flags[cell] & lbm::cell_type_mask) == lbm::cell_interface;
+        });
+    };
+    next_field();
 
     lbm::label_gas_regions(reference, reference.bubble);
     lbm::initialise_bubbles(reference);
     gpu::ClGasRegions port = gpu::start_gas_regions(shape, reference.flags, reference.fill,
-                                                    periodic, atmosphere_face, reference.rho);
+                                                    periodic, atmosphere_face, rho);
     ASSERT_EQ(compare(port, reference), "") << "at the start";
     ++coverage.cases;
     coverage.regions += port.regions();
 
     constexpr int updates = 8;
     for (int call = 1; call <= updates; ++call) {
-        field.next(reference.flags, reference.fill, reference.rho);
+        next_field();
         const gpu::ClGasRegions before = port;
         lbm::update_bubbles(reference);
         gpu::update_gas_regions(port, shape, reference.flags, reference.fill, periodic,

@@ -25,9 +25,9 @@ std::int64_t lattice_state_bytes(const Scene& scene) {
     EXPECT_TRUE(sim.free_surface());
     const lbm::LatticeState<T>& s = sim.state();
     return bytes_of(s.distributions[0]) + bytes_of(s.distributions[1]) + bytes_of(s.flags) +
-           bytes_of(s.wall_face) + bytes_of(s.mass) + bytes_of(s.rho) + bytes_of(s.fill) +
-           std::int64_t(s.excess.bytes()) + bytes_of(s.next_flags) + bytes_of(s.active_rows) +
-           bytes_of(s.bubble);
+           bytes_of(s.wall_face) + bytes_of(s.mass) + std::int64_t(s.rho.bytes()) +
+           bytes_of(s.fill) + std::int64_t(s.excess.bytes()) + bytes_of(s.next_flags) +
+           bytes_of(s.active_rows) + bytes_of(s.bubble);
 }
 
 Scene bubble_scene() {
@@ -63,15 +63,16 @@ TEST(MemoryEstimate, A1200CubeIsHundredsOfGigabytes) {
     add_lattice(estimate, scene, 8);
     add_snapshot(estimate, scene);
     std::printf("  %s = %s\n", estimate.describe().c_str(), memory_text(estimate.total()).c_str());
-    EXPECT_EQ(lattice_bytes_per_cell(8, false), 186);
-    EXPECT_EQ(lattice_bytes_per_cell(8, true), 187);
-    EXPECT_EQ(lattice_bytes_per_cell(4, false), 98);
+    EXPECT_EQ(lattice_bytes_per_cell(8, false), 178);
+    EXPECT_EQ(lattice_bytes_per_cell(8, true), 179);
+    EXPECT_EQ(lattice_bytes_per_cell(4, false), 94);
     EXPECT_EQ(estimate.lattice,
-              std::int64_t(1202) * 1202 * 1202 * 186 + std::int64_t(1200) * 1200 * 24);
-    EXPECT_EQ(memory_text(estimate.lattice), "300.9 GiB");
-    EXPECT_NE(estimate.describe().find(
-                  "1202 x 1202 x 1202 storage cells x 186 bytes + 1440000 rows x 24 bytes, double"),
-              std::string::npos)
+              std::int64_t(1202) * 1202 * 1202 * 178 + std::int64_t(1200) * 1200 * 112);
+    EXPECT_EQ(memory_text(estimate.lattice), "288.0 GiB");
+    EXPECT_NE(
+        estimate.describe().find(
+            "1202 x 1202 x 1202 storage cells x 178 bytes + 1440000 rows x 112 bytes, double"),
+        std::string::npos)
         << estimate.describe();
 }
 
@@ -107,7 +108,7 @@ TEST(MemoryEstimate, RefusalNamesFileCellsAndBothFigures) {
     } catch (const InputError& e) {
         const std::string message = e.what();
         std::printf("  %s\n", message.c_str());
-        EXPECT_EQ(message.rfind("bubble.json: /domain/cells: [20,12,9] needs about 744.5 KiB", 0),
+        EXPECT_EQ(message.rfind("bubble.json: /domain/cells: [20,12,9] needs about 727.3 KiB", 0),
                   0u)
             << message;
         EXPECT_NE(message.find("more than the 512.0 KiB --max-memory"), std::string::npos)
