@@ -146,38 +146,54 @@ bool trace_cells(vec3 o, vec3 d, float t_min, float t_max, out float t_root,
     // first entered block after a skipped one (dda.h).
     Walk block, walk;
     bool restart = true;
-    for (walk_init(block, blocks, of, df, seg_in, seg_out); block.done == 0 && !found;
-         walk_advance(block)) {
+    // The blocks the iso value cannot be in are skipped by a loop of their own, so the cell
+    // walk below (its restart included) runs once for each block that is entered, not for
+    // every block the ray crosses (llvmpipe: the cell walk's comment).
+    walk_init(block, blocks, of, df, seg_in, seg_out);
+    while (block.done == 0 && !found) {
         LOOP_TICK;
-        vec2 range = RANGE_AT(block.cell[0], block.cell[1], block.cell[2]);
-        if (!(range.x <= ISO && ISO <= range.y)) {
+        for (; block.done == 0; walk_advance(block)) {
+            LOOP_TICK;
+            vec2 range = RANGE_AT(block.cell[0], block.cell[1], block.cell[2]);
+            if (range.x <= ISO && ISO <= range.y) break;
             restart = true;
-            continue;
         }
+        if (block.done != 0) break;
         if (restart) {
             walk_init(walk, grid, of, df, block.t_in, seg_out);
             restart = false;
         }
-        for (; walk.done == 0 && walk.t_in < block.t_out; walk_advance(walk)) {
+        // Two loops, not one: llvmpipe (Mesa 22.3) runs the body of an `if` or after a
+        // `continue` for every SIMD vector of invocations, masked, whether or not any lane takes
+        // it, and skips nothing but whole loops. So the cheap loop walks the cells until every
+        // lane has found a candidate or left the block, and the candidate's cubic and root run
+        // once for them all after it, not at every cell.
+        while (walk.done == 0 && walk.t_in < block.t_out) {
             LOOP_TICK;
-            ivec3 c = ivec3(walk.cell[0], walk.cell[1], walk.cell[2]);
+            ivec3 c;
             float corners[8];
-            dual_corners(c, corners);
-            float lo = corners[0], hi = corners[0];
-            // Unrolled (base.glsl, "the loop guard").
+            bool candidate = false;
+            for (; walk.done == 0 && walk.t_in < block.t_out; walk_advance(walk)) {
+                LOOP_TICK;
+                c = ivec3(walk.cell[0], walk.cell[1], walk.cell[2]);
+                dual_corners(c, corners);
+                float lo = corners[0], hi = corners[0];
+                // Unrolled (base.glsl, "the loop guard").
 #define CORNER_RANGE(n)               \
     lo = cl_fmin(lo, corners[n]);     \
     hi = cl_fmax(hi, corners[n])
-            CORNER_RANGE(1);
-            CORNER_RANGE(2);
-            CORNER_RANGE(3);
-            CORNER_RANGE(4);
-            CORNER_RANGE(5);
-            CORNER_RANGE(6);
-            CORNER_RANGE(7);
-            bool candidate = lo <= ISO && ISO <= hi;
-            on_dual_cell(sink, level, c, walk.t_in, walk.t_out, corners, candidate);
-            if (!candidate) continue;
+                CORNER_RANGE(1);
+                CORNER_RANGE(2);
+                CORNER_RANGE(3);
+                CORNER_RANGE(4);
+                CORNER_RANGE(5);
+                CORNER_RANGE(6);
+                CORNER_RANGE(7);
+                candidate = lo <= ISO && ISO <= hi;
+                on_dual_cell(sink, level, c, walk.t_in, walk.t_out, corners, candidate);
+                if (candidate) break;
+            }
+            if (!candidate) break;
             precise vec3 entry_local = (o + walk.t_in * d) - dual_origin(c);
             float f[4];
             ray_cubic(corners, entry_local, d, f);
@@ -193,15 +209,19 @@ bool trace_cells(vec3 o, vec3 d, float t_min, float t_max, out float t_root,
             CORNER_SCALE(7);
             float s;
             precise float s_end = walk.t_out - walk.t_in;
-            if (clear_of_zero(f, s_end, scale)) continue;  // most candidates: no root
-            int kind = first_root(f, s_end, tolerance, scale, s);
-            if (kind == ROOT_NONE) continue;
-            t = walk.t_in + cl_fmin(s, s_end);
-            found = true;
-            found_cell = c;
-            on_root(sink, level, c, t, kind);
-            break;
+            int kind = clear_of_zero(f, s_end, scale)  // most candidates: no root
+                           ? ROOT_NONE
+                           : first_root(f, s_end, tolerance, scale, s);
+            if (kind != ROOT_NONE) {
+                t = walk.t_in + cl_fmin(s, s_end);
+                found = true;
+                found_cell = c;
+                on_root(sink, level, c, t, kind);
+                break;
+            }
+            walk_advance(walk);
         }
+        walk_advance(block);
     }
     if (!found) return false;
     t_root = t;

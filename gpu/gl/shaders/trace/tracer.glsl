@@ -51,9 +51,26 @@ vec3 trace_ray(real3 origin, real3 direction, inout Counts rays, inout Events si
     stack[top].medium = -1;
     ++top;
     acc[0] = vec3(0.0f);
-    while (top > 0) {
+#if WITH_LIQUID && WITH_ABSORPTION
+    // Whether the camera ray starts in the liquid (the only ray whose medium is not known from
+    // its path), sampled once here: in the loop llvmpipe would sample it at every iteration.
+    bool camera_inside = liquid_contains(origin);
+#endif
+    // The reflected ray goes on in `next`, not on the stack: it is the entry the stack would
+    // give back next (pushed last), so the order is the same, and the loop stores one ray per
+    // liquid hit instead of two (llvmpipe writes every store of the loop at every iteration, for
+    // every lane, masked).
+    Entry next;
+    bool have_next = false;
+    while (top > 0 || have_next) {
         LOOP_TICK;
-        Entry entry = stack[--top];
+        Entry entry;
+        if (have_next) {
+            entry = next;
+            have_next = false;
+        } else {
+            entry = stack[--top];
+        }
         int level = entry.level;
         if (entry.type == ENTRY_TIR) {
             on_total_internal_reflection(sink, level, entry.a.x, entry.a.y, entry.a.z);
@@ -89,7 +106,7 @@ vec3 trace_ray(real3 origin, real3 direction, inout Counts rays, inout Events si
         {
             bool inside = hit.kind == HIT_LIQUID ? hit.inside != 0
                           : entry.medium >= 0    ? entry.medium != 0
-                                                 : liquid_contains(o);
+                                                 : camera_inside;
             if (inside) {
                 absorbed = true;
                 if (hit.kind == HIT_NONE) {
@@ -189,7 +206,8 @@ vec3 trace_ray(real3 origin, real3 direction, inout Counts rays, inout Events si
             e.type = ENTRY_RAY;
             e.spawn = EV_REFLECTED;
             e.medium = int(inside);
-            stack[top++] = e;
+            next = e;
+            have_next = true;
         }
     }
     return recording ? acc[0] : pixel;
