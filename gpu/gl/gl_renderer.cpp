@@ -41,6 +41,7 @@ enum Binding : int {
     loop_guard_binding = 16,
     viewspace_layers_binding = 17,
     raster_ids_binding = 18,
+    candidates_binding = 19,
 };
 
 /// The texture units of the fill levels' and the min/max grid's 3D textures, and the image unit
@@ -80,8 +81,9 @@ struct GlRenderer::Impl {
     std::optional<GlProgram> raster;       ///< mesh: the first hits drawn (raster/first_hits.*)
     GlBuffer raster_ids;                   ///< per pixel the triangle drawn there, or -1
     GlBuffer volume, ranges, boxes, environment, map, image, counts, sums;
-    GlBuffer layers;  ///< viewspace: 8 floats a pixel (trace/viewspace.glsl)
-    GlTexture fill;   ///< the fill levels as an R32F 3D texture (unit 0), unless in `volume`
+    GlBuffer candidates;  ///< the exact method's candidate bits (trace/volume.glsl)
+    GlBuffer layers;      ///< viewspace: 8 floats a pixel (trace/viewspace.glsl)
+    GlTexture fill;       ///< the fill levels as an R32F 3D texture (unit 0), unless in `volume`
     GlTexture ranges_texture;  ///< with `fill`: the min/max grid as RG32F (unit 1), not `ranges`
     GlBuffer loop_guard;       ///< llvmpipe: invocations at the loop limit, the largest count
     bool guard = false;        ///< the driver is llvmpipe: the shaders count their loops
@@ -132,6 +134,7 @@ struct GlRenderer::Impl {
         if (fill) context.bind(fill, fill_texture_unit);
         if (ranges_texture) context.bind(ranges_texture, ranges_texture_unit);
         context.bind(ranges, ranges_binding);
+        context.bind(candidates, candidates_binding);
         context.bind(boxes, boxes_binding);
         context.bind(environment, environment_binding);
         context.bind(map, caustic_binding);
@@ -279,6 +282,14 @@ GlRenderer::GlRenderer(const RenderSettings& settings, std::span<const float> va
         m.ranges = m.context.allocate(
             std::size_t(blocks.x) * blocks.y * blocks.z * 2 * sizeof(float), "the min/max grid");
     }
+    // One bit a dual cell, -1 .. N - 1 per axis: (N_x + 32) / 32 words a row (trace/volume.glsl);
+    // only the exact method's walk reads them.
+    const bool exact = m.scene.liquid && s.tracer.method != SurfaceMethod::cast &&
+                       s.tracer.method != SurfaceMethod::mesh;
+    const std::size_t candidate_words =
+        exact ? std::size_t((cells.x + 32) / 32) * (cells.y + 1) * (cells.z + 1) : 1;
+    m.candidates = m.context.allocate(candidate_words * sizeof(std::uint32_t),
+                                      "the candidate bits of the dual cells");
     m.boxes = m.upload(m.scene.boxes, "the boxes");
     m.environment = m.upload(m.scene.environment_rgb, "the environment map");
     m.map = m.upload({}, "the caustic map");
@@ -288,6 +299,11 @@ GlRenderer::GlRenderer(const RenderSettings& settings, std::span<const float> va
         if (m.ranges_texture) m.context.bind_image(m.ranges_texture, ranges_image_unit);
         m.context.run(min_max,
                       {groups_for(blocks.x, 4), groups_for(blocks.y, 4), groups_for(blocks.z, 4)});
+    }
+    if (exact) {
+        GlProgram candidates = m.program("build_candidates.comp");
+        m.bind_scene();
+        m.context.run(candidates, {groups_for(std::int64_t(candidate_words), 64), 1, 1});
     }
     if (m.scene.caustics) m.build_photon_map();
 

@@ -25,8 +25,8 @@ constexpr const char* trace_parts[] = {"trace/base.glsl",
                                        "trace/viewspace.glsl"};
 
 constexpr const char* trace_entries[] = {
-    "build_min_max.comp",  "trace_frame.comp",      "record_ray.comp",     "trace_photons.comp",
-    "record_photons.comp", "viewspace_layers.comp", "viewspace_frame.comp"};
+    "build_min_max.comp", "build_candidates.comp", "trace_frame.comp",      "record_ray.comp",
+    "trace_photons.comp", "record_photons.comp",   "viewspace_layers.comp", "viewspace_frame.comp"};
 
 constexpr const char* mesh_entries[] = {"mesh/count_table.comp",      "mesh/count_triangles.comp",
                                         "mesh/sum_base.comp",         "mesh/sum_level.comp",

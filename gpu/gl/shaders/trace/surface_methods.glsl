@@ -6,11 +6,10 @@
 //
 // Differs from surface_methods.cl: the volume and the min/max blocks are the global SSBOs;
 // results and the sink through inout parameters; fmin/fmax/isfinite are base.glsl's cl_* forms.
-// The CL's walk steps over cells whose candidate bit is clear (volume.cl, may_hold_iso); this one
-// reads every visited cell's corners, as the CL did before: on llvmpipe the same bits, built and
-// read the same way, made the frame slower (drop_splash 64^3 step 700 at 256 x 256: 603-786
-// against 569-597 ms without; again after dda.glsl's per-axis calls, 438-528 against 413-424
-// ms), where PoCL's frame took 0.8x the time.
+// The exact walk is loops nested by stage (trace_cells says why); with them the candidate bits
+// (volume.glsl's may_hold_iso) pay on llvmpipe as they do on PoCL. In one loop with the cubic and
+// the root they had made the frame slower (drop_splash 64^3 step 700 at 256 x 256: 603-786
+// against 569-597 ms without; again after dda.glsl's per-axis calls, 438-528 against 413-424 ms).
 
 #if WITH_LIQUID
 vec3 to_cells(real3 world) {
@@ -146,6 +145,9 @@ bool trace_cells(vec3 o, vec3 d, float t_min, float t_max, out float t_root,
     // first entered block after a skipped one (dda.h).
     Walk block, walk;
     bool restart = true;
+    // The recording walk tells the sink every cell with its corners; the others read one
+    // candidate bit a cell (a constant per entry point: the compiler keeps one branch).
+    bool recording = events_enabled(sink);
     // The blocks the iso value cannot be in are skipped by a loop of their own, so the cell
     // walk below (its restart included) runs once for each block that is entered, not for
     // every block the ray crosses (llvmpipe: the cell walk's comment).
@@ -163,55 +165,60 @@ bool trace_cells(vec3 o, vec3 d, float t_min, float t_max, out float t_root,
             walk_init(walk, grid, of, df, block.t_in, seg_out);
             restart = false;
         }
-        // Two loops, not one: llvmpipe (Mesa 22.3) runs the body of an `if` or after a
-        // `continue` for every SIMD vector of invocations, masked, whether or not any lane takes
-        // it, and skips nothing but whole loops. So the cheap loop walks the cells until every
-        // lane has found a candidate or left the block, and the candidate's cubic and root run
-        // once for them all after it, not at every cell.
+        // Loops inside loops: llvmpipe (Mesa 22.3) runs the body of an `if`, and what follows a
+        // `continue`, for every SIMD vector of invocations, masked, whether or not any lane
+        // takes it; a loop's body runs at least once, and again only while a lane goes on. So
+        // the innermost loop only steps over the cells until every lane has found a candidate
+        // (its bit set) or left the block; the one around it takes each candidate's cubic and
+        // goes on past those that clear_of_zero rules out (most); the outer one finds the
+        // first root of a candidate that may hold one. Each stage then runs as often as the
+        // lanes need it, not at every cell.
         while (walk.done == 0 && walk.t_in < block.t_out) {
             LOOP_TICK;
             ivec3 c;
             float corners[8];
-            bool candidate = false;
-            for (; walk.done == 0 && walk.t_in < block.t_out; walk_advance(walk)) {
-                LOOP_TICK;
-                c = ivec3(walk.cell[0], walk.cell[1], walk.cell[2]);
-                dual_corners(c, corners);
-                float lo = corners[0], hi = corners[0];
-                // Unrolled (base.glsl, "the loop guard").
-#define CORNER_RANGE(n)               \
-    lo = cl_fmin(lo, corners[n]);     \
-    hi = cl_fmax(hi, corners[n])
-                CORNER_RANGE(1);
-                CORNER_RANGE(2);
-                CORNER_RANGE(3);
-                CORNER_RANGE(4);
-                CORNER_RANGE(5);
-                CORNER_RANGE(6);
-                CORNER_RANGE(7);
-                candidate = lo <= ISO && ISO <= hi;
-                on_dual_cell(sink, level, c, walk.t_in, walk.t_out, corners, candidate);
-                if (candidate) break;
-            }
-            if (!candidate) break;
-            precise vec3 entry_local = (o + walk.t_in * d) - dual_origin(c);
             float f[4];
-            ray_cubic(corners, entry_local, d, f);
-            precise float scale = 0.0f;
+            precise float scale, s_end;
+            bool needs_root = false;
+            while (walk.done == 0 && walk.t_in < block.t_out) {
+                LOOP_TICK;
+                bool candidate = false;
+                for (; walk.done == 0 && walk.t_in < block.t_out; walk_advance(walk)) {
+                    LOOP_TICK;
+                    c = ivec3(walk.cell[0], walk.cell[1], walk.cell[2]);
+                    if (recording) {
+                        dual_corners(c, corners);
+                        candidate = corners_hold_iso(corners);
+                        on_dual_cell(sink, level, c, walk.t_in, walk.t_out, corners, candidate);
+                    } else {
+                        candidate = may_hold_iso(c);
+                    }
+                    if (candidate) break;
+                }
+                if (!candidate) break;
+                if (!recording) dual_corners(c, corners);
+                precise vec3 entry_local = (o + walk.t_in * d) - dual_origin(c);
+                ray_cubic(corners, entry_local, d, f);
+                scale = 0.0f;
 #define CORNER_SCALE(n) scale = cl_fmax(scale, abs(corners[n] - ISO))
-            CORNER_SCALE(0);
-            CORNER_SCALE(1);
-            CORNER_SCALE(2);
-            CORNER_SCALE(3);
-            CORNER_SCALE(4);
-            CORNER_SCALE(5);
-            CORNER_SCALE(6);
-            CORNER_SCALE(7);
+                CORNER_SCALE(0);
+                CORNER_SCALE(1);
+                CORNER_SCALE(2);
+                CORNER_SCALE(3);
+                CORNER_SCALE(4);
+                CORNER_SCALE(5);
+                CORNER_SCALE(6);
+                CORNER_SCALE(7);
+                s_end = walk.t_out - walk.t_in;
+                if (!clear_of_zero(f, s_end, scale)) {
+                    needs_root = true;
+                    break;
+                }
+                walk_advance(walk);  // most candidates: no root
+            }
+            if (!needs_root) break;
             float s;
-            precise float s_end = walk.t_out - walk.t_in;
-            int kind = clear_of_zero(f, s_end, scale)  // most candidates: no root
-                           ? ROOT_NONE
-                           : first_root(f, s_end, tolerance, scale, s);
+            int kind = first_root(f, s_end, tolerance, scale, s);
             if (kind != ROOT_NONE) {
                 t = walk.t_in + cl_fmin(s, s_end);
                 found = true;

@@ -33,6 +33,23 @@ layout(binding = 1) uniform sampler3D ranges_texture;
 #define RANGE_AT(bx, by, bz) ranges[(bx) + BX * ((by) + BY * (bz))]
 #endif
 
+// The candidate bits (volume.cl's may_hold_iso): corners_hold_iso of every dual cell, one bit
+// each, dual cell (x, y, z), -1 .. N - 1 per axis, at bit (x + 1) % 32 of word (x + 1) / 32 +
+// CANDIDATE_WORDS ((y + 1) + (NY + 1) (z + 1)); written by build_candidates.comp. Where no ray
+// log records, the exact method's cell loop reads this word, not the cell's eight corners
+// (surface_methods.glsl, trace_cells).
+#define CANDIDATE_WORDS ((NX + 32) / 32)
+#define CANDIDATE_ROWS ((NY + 1) * (NZ + 1))
+layout(std430, binding = 19) buffer CandidatesBuffer {
+    uint candidate_words[];
+};
+
+bool may_hold_iso(ivec3 c) {
+    int x = c.x + 1;
+    uint word = candidate_words[(x >> 5) + CANDIDATE_WORDS * ((c.y + 1) + (NY + 1) * (c.z + 1))];
+    return ((word >> uint(x & 31)) & 1u) != 0u;
+}
+
 float cell_value(int i, int j, int k) {
     if (i < 0 || j < 0 || k < 0 || i >= NX || j >= NY || k >= NZ) return 0.0f;
     return FILL_AT(i, j, k);
@@ -51,6 +68,24 @@ void dual_corners(ivec3 c, out float corners[8]) {
     DUAL_CORNER(5);
     DUAL_CORNER(6);
     DUAL_CORNER(7);
+}
+
+// Whether a dual cell with these corner values may hold the iso value: the corners' range
+// (fmin/fmax from corner 0 on) contains ISO; the interpolant stays inside that range.
+bool corners_hold_iso(float corners[8]) {
+    float lo = corners[0], hi = corners[0];
+    // Unrolled (base.glsl, "the loop guard").
+#define CORNER_RANGE(n)           \
+    lo = cl_fmin(lo, corners[n]); \
+    hi = cl_fmax(hi, corners[n])
+    CORNER_RANGE(1);
+    CORNER_RANGE(2);
+    CORNER_RANGE(3);
+    CORNER_RANGE(4);
+    CORNER_RANGE(5);
+    CORNER_RANGE(6);
+    CORNER_RANGE(7);
+    return lo <= ISO && ISO <= hi;
 }
 
 float trilinear8(float c[8], vec3 l) {
