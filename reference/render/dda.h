@@ -298,11 +298,14 @@ WalkCounts walk_dual_cells(const MinMaxGrid<T>& grid, T iso, const DdaRay<T>& ra
     LatticeWalk<T> block;
     block.start_inside(block_lattice(grid), ray.origin, ray.direction, segment->t_in,
                        segment->t_out);
+    const auto empty = [&](const glm::ivec3& b) { return !grid.may_contain(b, iso); };
     for (; !block.done(); block.advance()) {
-        if (!grid.may_contain(block.cell(), iso)) {
-            ++counts.blocks_skipped;
+        // A run of skipped blocks in the walk's locals, as the cells' run below.
+        if (const std::int64_t skipped =
+                block.advance_while(empty, std::numeric_limits<T>::infinity())) {
+            counts.blocks_skipped += skipped;
             restart = true;
-            continue;
+            if (block.done()) break;
         }
         ++counts.blocks_entered;
         // A restart at the block's t_in picks the cell the plain walk is in at that t: both
