@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cstdlib>
 #include <limits>
 #include <optional>
@@ -50,6 +51,18 @@ constexpr int fill_texture_unit = 0;
 constexpr int ranges_texture_unit = 1;
 constexpr int ranges_image_unit = 0;
 
+/// The invocations that share one of llvmpipe's SIMD vectors (trace/base.glsl, the loop guard):
+/// its vector width over 32 bits, from the renderer's name ("llvmpipe (LLVM 15.0.6, 256 bits)");
+/// 16, the widest, where the name does not say (a group of 16 holds whole vectors of 4 or 8).
+int vector_lanes(const std::string& renderer) {
+    const std::size_t bits = renderer.find(" bits)");
+    if (bits == std::string::npos) return 16;
+    std::size_t start = bits;
+    while (start > 0 && std::isdigit(static_cast<unsigned char>(renderer[start - 1]))) --start;
+    const int width = start < bits ? std::atoi(renderer.substr(start, bits - start).c_str()) : 0;
+    return width == 128 || width == 256 || width == 512 ? width / 32 : 16;
+}
+
 /// A two-way switch from the environment: true for `yes`, false for `no`, `otherwise` where the
 /// variable is unset or empty; InputError naming the variable, its value and `what` it chooses
 /// for anything else.
@@ -64,9 +77,10 @@ bool environment_choice(const char* name, const char* yes, const char* no, bool 
     return choice == yes;
 }
 
-/// gallivm's LP_MAX_TGSI_LOOP_ITERATIONS: llvmpipe ends every loop of an invocation after this
-/// many iterations of all its loops together (base.glsl, "the loop guard").
-constexpr int llvmpipe_loop_limit = 65535;
+/// gallivm's LP_MAX_TGSI_LOOP_ITERATIONS is 65535: llvmpipe ends every loop of a SIMD vector of
+/// invocations once it has run 65534 iterations of all its loops together (base.glsl, "the loop
+/// guard"; GlAdapter's tests: 50000 and 15534), so a vector that counts 65534 may have been cut.
+constexpr int llvmpipe_loop_limit = 65534;
 
 }  // namespace
 
@@ -122,8 +136,9 @@ struct GlRenderer::Impl {
         // The device cannot render this scene as asked: refused like a missing device (exit 2).
         throw InputError(fmt::format(
             "--backend gl on {}: {} invocations of {} reached the limit of {} loop iterations "
-            "per invocation (llvmpipe silently ends every loop of an invocation after 65535, "
-            "Mesa gallivm's LP_MAX_TGSI_LOOP_ITERATIONS); the result would be wrong, so none "
+            "per SIMD vector, their vector's invocations counted together (llvmpipe silently "
+            "ends every loop of a vector after 65535, Mesa gallivm's "
+            "LP_MAX_TGSI_LOOP_ITERATIONS); the result could be wrong, so none "
             "is returned. Lower the depth (--depth), the volume's resolution or the samples per "
             "pixel, or use --backend opencl",
             context.info().renderer, values[0], what, loop_limit));
@@ -268,7 +283,9 @@ GlRenderer::GlRenderer(const RenderSettings& settings, std::span<const float> va
     const std::string raster_defines = m.choose_first_hits();
     m.header = gl_trace_header() + (force_float ? "#define LBMTRACE_FLOAT_ONLY 1\n" : "") +
                raster_defines + (in_texture ? "#define FILL_TEXTURE 1\n" : "") +
-               (m.guard ? fmt::format("#define LOOP_GUARD 1\n#define LOOP_LIMIT {}\n", m.loop_limit)
+               (m.guard ? fmt::format("#define LOOP_GUARD 1\n#define LOOP_LIMIT {}\n#define "
+                                      "LOOP_LANES {}\n",
+                                      m.loop_limit, vector_lanes(m.context.info().renderer))
                         : std::string()) +
                trace_defines(s, m.camera, m.scene, ShaderDialect::glsl);
 

@@ -14,6 +14,7 @@
 
 #include "common/errors.h"
 #include "gpu/gl/gl_adapter.h"
+#include "gpu/gl/gl_shaders.h"
 #include "tests/support/cli.h"
 
 namespace lbmtrace {
@@ -134,6 +135,77 @@ TEST(GlAdapter, LlvmpipeEndsAnInvocationsLoopsAfter65535Iterations) {
     EXPECT_EQ(n[0], 50000u);
     EXPECT_LT(n[1], 50000u);
     EXPECT_LE(n[0] + n[1], 65536u);
+}
+
+// The limit counts a SIMD vector's iterations, not an invocation's: two invocations of one
+// vector (8 lanes at 256 bits), each looping 40000 times in a loop of its own, are cut short
+// together, though neither reached 65535. So the tracer's guard sums its invocations' counts
+// over each vector's invocations (base.glsl).
+TEST(GlAdapter, LlvmpipesLimitCountsTheVectorsIterationsNotTheLanes) {
+    GlContext context("");
+    if (context.info().renderer.find("llvmpipe") == std::string::npos)
+        GTEST_SKIP() << "not llvmpipe: " << context.info().renderer;
+    const GlProgram program =
+        context.compile("lanes.comp", version_line,
+                        {{"lanes.comp",
+                          "layout(local_size_x = 8) in;\n"
+                          "layout(std430, binding = 0) buffer B { uint n[]; };\n"
+                          "void main() { uint lane = gl_LocalInvocationIndex, a = 0u, b = 0u;\n"
+                          "    uint na = lane == 0u ? 40000u : 0u, nb = lane == 1u ? 40000u : 0u;\n"
+                          "    for (uint i = 0u; i < na; ++i) a += 1u;\n"
+                          "    for (uint i = 0u; i < nb; ++i) b += 1u;\n"
+                          "    n[2u * lane] = a; n[2u * lane + 1u] = b; }\n"}});
+    GlBuffer buffer = context.allocate(16 * sizeof(std::uint32_t), "the counts");
+    context.bind(buffer, 0);
+    context.run(program, {1, 1, 1});
+    std::uint32_t n[16] = {};
+    context.read(buffer, n, sizeof(n));
+    std::printf("lane 0 looped %u of 40000 times, lane 1 %u of 40000, on %s\n", n[0], n[3],
+                context.info().renderer.c_str());
+    EXPECT_EQ(n[0], 40000u);
+    EXPECT_LT(n[3], 40000u);  // the vector's 65535 were spent on both lanes' loops
+}
+
+// The tracer's own guard (gpu/gl/shaders/trace/base.glsl) on the same two lanes: each counts
+// fewer than 65534 iterations of its own, their vector's sum reaches the limit, and the guard
+// flags the vector's invocations.
+TEST(GlAdapter, TheLoopGuardSumsTheVectorsInvocations) {
+    GlContext context("");
+    if (context.info().renderer.find("llvmpipe") == std::string::npos)
+        GTEST_SKIP() << "not llvmpipe: " << context.info().renderer;
+    std::string base;
+    for (const gpu::ShaderFile& file : gpu::gl_shader_files())
+        if (std::string(file.path) == "trace/base.glsl") base = file.text;
+    ASSERT_FALSE(base.empty());
+    const GlProgram program = context.compile(
+        "guard.comp",
+        gpu::gl_trace_header() +
+            "#define LOOP_GUARD 1\n#define LOOP_LIMIT 65534\n#define LOOP_LANES 8\n",
+        {{"gpu/gl/shaders/trace/base.glsl", base},
+         {"guard.comp",
+          "layout(local_size_x = 8) in;\n"
+          "layout(std430, binding = 0) buffer B { uint n[]; };\n"
+          "void main() { loop_guard_start(); uint lane = gl_LocalInvocationIndex;\n"
+          "    uint na = lane == 0u ? 40000u : 0u, nb = lane == 1u ? 40000u : 0u;\n"
+          "    for (uint i = 0u; i < na; ++i) LOOP_TICK;\n"
+          "    for (uint i = 0u; i < nb; ++i) LOOP_TICK;\n"
+          "    n[lane] = uint(g_loop_ticks); report_loop_ticks(); }\n"}});
+    GlBuffer counts = context.allocate(8 * sizeof(std::uint32_t), "the counts");
+    GlBuffer guard = context.allocate(2 * sizeof(std::uint32_t), "the loop guard");
+    context.bind(counts, 0);
+    context.bind(guard, 16);
+    context.run(program, {1, 1, 1});
+    std::uint32_t n[8] = {}, g[2] = {};
+    context.read(counts, n, sizeof(n));
+    context.read(guard, g, sizeof(g));
+    std::printf(
+        "lanes counted %u and %u (each under 65534); the vector's sum %u, %u invocations "
+        "flagged (bound: at least 1)\n",
+        n[0], n[1], g[1], g[0]);
+    EXPECT_LT(n[0], 65534u);
+    EXPECT_LT(n[1], 65534u);
+    EXPECT_GE(g[1], 65534u);
+    EXPECT_GE(g[0], 1u);
 }
 
 TEST(GlAdapter, TheTracersLoopGuardRefusesAFrameAtTheLimit) {

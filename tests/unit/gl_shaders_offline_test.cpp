@@ -69,7 +69,7 @@ std::vector<GlSource> program(const Variant& v, const std::string& entry,
     std::string header = gpu::gl_trace_header();
     if (v.float_only) header += "#define LBMTRACE_FLOAT_ONLY 1\n";
     if (v.fill_texture && v.liquid) header += "#define FILL_TEXTURE 1\n";
-    header += "#define LOOP_GUARD 1\n#define LOOP_LIMIT 65535\n" + extra;
+    header += "#define LOOP_GUARD 1\n#define LOOP_LIMIT 65535\n#define LOOP_LANES 8\n" + extra;
     header +=
         gpu::trace_defines(settings, Camera(settings.camera), scene, gpu::ShaderDialect::glsl);
     std::vector<GlSource> sources{{entry + " (header)", header}};

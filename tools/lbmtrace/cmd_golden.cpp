@@ -331,8 +331,9 @@ bool check_scene(const GoldenScene& golden, const fs::path& dir, const GoldenOpt
                     cl.stats.caustics
                         ? fmt::format(", photons {:.0f} ms", cl.stats.photons.seconds * 1e3)
                         : std::string(),
-                    cl.loop_iterations ? fmt::format("; at most {} loop iterations an "
-                                                     "invocation, llvmpipe's limit 65535",
+                    cl.loop_iterations ? fmt::format("; at most {} loop iterations a SIMD "
+                                                     "vector (its invocations' summed), "
+                                                     "llvmpipe's limit 65535",
                                                      cl.loop_iterations)
                                        : std::string());
             } else {

@@ -24,6 +24,7 @@ layout(std430, binding = 14) writeonly buffer RecordOutBuffer {
 };
 
 void main() {
+    loop_guard_start();
     int64_t id = int64_t(gl_GlobalInvocationID.x);
     if (id >= u_count) return;
     int index = int(gl_GlobalInvocationID.x);

@@ -18,6 +18,7 @@ layout(std430, binding = 11) writeonly buffer LogResultBuffer {
 };
 
 void main() {
+    loop_guard_start();
     if (gl_GlobalInvocationID != uvec3(0u)) return;
     Counts c = Counts(0, 0, 0, 0);
     Events recording = Events(true, 0, u_capacity);

@@ -28,6 +28,7 @@ layout(std430, binding = 15) buffer SumBuffer {
 };
 
 void main() {
+    loop_guard_start();
     int px = int(gl_GlobalInvocationID.x), py = int(gl_GlobalInvocationID.y);
     if (px >= WIDTH || py >= HEIGHT) return;
     int pixel = px + WIDTH * py;

@@ -20,6 +20,7 @@ layout(location = 2) uniform int64_t u_total;
 layout(location = 3) uniform int u_reversed;
 
 void main() {
+    loop_guard_start();
     int64_t id = int64_t(gl_GlobalInvocationID.x);
     if (id >= u_count) return;
     uint64_t photon = uint64_t(u_reversed != 0 ? u_total - 1l - (u_first + id) : u_first + id);

@@ -14,6 +14,7 @@ layout(std430, binding = 6) buffer CountsBuffer {
 };
 
 void main() {
+    loop_guard_start();
 #if METHOD_VIEWSPACE && WITH_LIQUID
     int px = int(gl_GlobalInvocationID.x), py = int(gl_GlobalInvocationID.y);
     if (px >= WIDTH || py >= HEIGHT) return;

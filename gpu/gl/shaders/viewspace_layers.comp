@@ -4,6 +4,7 @@
 layout(local_size_x = 8, local_size_y = 8) in;
 
 void main() {
+    loop_guard_start();
 #if METHOD_VIEWSPACE && WITH_LIQUID
     int px = int(gl_GlobalInvocationID.x), py = int(gl_GlobalInvocationID.y);
     if (px >= WIDTH || py >= HEIGHT) return;

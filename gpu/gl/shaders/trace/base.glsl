@@ -30,13 +30,22 @@
 #define INF_F uintBitsToFloat(0x7f800000u)
 
 // ---- the loop guard -------------------------------------------------------------------------
-// Mesa's llvmpipe ends every loop of an invocation once all its loops together have run 65535
-// iterations (gallivm's LP_MAX_TGSI_LOOP_ITERATIONS, one counter shared by every loop of the
-// shader): the rest of a long path is then silently not traced. Where the host defines
-// LOOP_GUARD (on llvmpipe) every loop iteration is counted here (LOOP_TICK opens every loop body
-// of these files), and an invocation that reaches LOOP_LIMIT is counted in loop_guard[0], so the
-// host refuses the result instead of returning it; loop_guard[1] keeps the largest count. The
-// count is at least the driver's (the driver does not count loops it unrolls).
+// Mesa's llvmpipe ends every loop once a SIMD vector of invocations has run 65535 loop
+// iterations, all its loops together (gallivm's LP_MAX_TGSI_LOOP_ITERATIONS, one counter shared
+// by every loop of the shader, counting the vector's iterations: GlAdapter's tests show two
+// lanes of one vector cut short together, neither at 65535): the rest of a long path is then
+// silently not traced. Where the host defines LOOP_GUARD (on llvmpipe) every loop iteration is
+// counted per invocation (LOOP_TICK opens every loop body of these files; the driver does not
+// count loops it unrolls), and each invocation adds its count to its vector's: a vector runs an
+// iteration only where one of its lanes does, which counts it, so the sum over its lanes is at
+// least the driver's count. LOOP_LANES consecutive invocations share a vector (the host: the
+// renderer's vector bits / 32). An invocation whose vector's sum reaches LOOP_LIMIT is counted in
+// loop_guard[0], so the host refuses the result instead of returning it; loop_guard[1] keeps the
+// largest sum. Every entry that reports calls loop_guard_start() first, where all its
+// invocations are. No barrier() orders a vector's zeroing before its invocations' sums: llvmpipe
+// runs the invocations of a vector in lockstep (and the vectors of a group one after another, as
+// long as the shader has no barrier), so the zeroing comes first; with a barrier llvmpipe builds
+// the shader as a coroutine, and the frame took 236 against 196 ms.
 #if defined(LOOP_GUARD) && LOOP_GUARD
 int g_loop_ticks = 0;
 #define LOOP_TICK (++g_loop_ticks)
@@ -45,13 +54,21 @@ int g_loop_ticks = 0;
 layout(std430, binding = 16) buffer LoopGuardBuffer {
     uint loop_guard[];
 };
+shared uint g_vector_ticks[64];  // per vector of the work group (at most 64 invocations)
+void loop_guard_start() {
+    g_vector_ticks[gl_LocalInvocationIndex / uint(LOOP_LANES)] = 0u;
+}
 void report_loop_ticks() {
-    atomicMax(loop_guard[1], uint(g_loop_ticks));
-    if (g_loop_ticks >= LOOP_LIMIT) atomicAdd(loop_guard[0], 1u);
+    uint ticks = uint(g_loop_ticks);
+    uint vector_ticks =
+        atomicAdd(g_vector_ticks[gl_LocalInvocationIndex / uint(LOOP_LANES)], ticks) + ticks;
+    atomicMax(loop_guard[1], vector_ticks);
+    if (vector_ticks >= uint(LOOP_LIMIT)) atomicAdd(loop_guard[0], 1u);
 }
 #else
 #define LOOP_TICK
 #define LOOP_TICKS(n)
+void loop_guard_start() {}
 void report_loop_ticks() {}
 #endif
 #define FLT_EPSILON 1.1920928955078125e-7f
