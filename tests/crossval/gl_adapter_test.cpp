@@ -109,27 +109,39 @@ TEST(GlAdapter, BuffersRoundTripThroughADispatch) {
                  std::logic_error);
 }
 
+/// One work group of the compute shader `source` (named `name`), binding 0 a buffer of `words`
+/// uints zeroed before, read back after.
+std::vector<std::uint32_t> run_words(GlContext& context, const char* name,
+                                     const std::string& header, std::vector<GlSource> sources,
+                                     std::size_t words) {
+    const GlProgram program = context.compile(name, header, std::move(sources));
+    std::vector<std::uint32_t> n(words, 0);
+    GlBuffer buffer = context.allocate(words * sizeof(std::uint32_t), "the counts");
+    context.write(buffer, n.data(), words * sizeof(std::uint32_t));
+    context.bind(buffer, 0);
+    context.run(program, {1, 1, 1});
+    context.read(buffer, n.data(), words * sizeof(std::uint32_t));
+    return n;
+}
+
 // Why the tracer's shaders count their loops (gpu/gl/shaders/trace/base.glsl, "the loop
-// guard"): llvmpipe ends every loop of an invocation after 65535 iterations of all its loops,
-// without a word. If a Mesa release lifts the limit, this test says so.
+// guard"): llvmpipe ends every loop once 65534 iterations of all the loops have run (its
+// LP_MAX_TGSI_LOOP_ITERATIONS is 65535), without a word. If a Mesa release lifts the limit, this
+// test says so.
 TEST(GlAdapter, LlvmpipeEndsAnInvocationsLoopsAfter65535Iterations) {
     GlContext context("");
     if (context.info().renderer.find("llvmpipe") == std::string::npos)
         GTEST_SKIP() << "not llvmpipe: " << context.info().renderer;
-    const GlProgram program =
-        context.compile("loops.comp", version_line,
-                        {{"loops.comp",
-                          "layout(local_size_x = 1) in;\n"
-                          "layout(std430, binding = 0) buffer B { uint n[]; };\n"
-                          "void main() { uint a = 0u, b = 0u;\n"
-                          "    for (uint i = 0u; i < 50000u; ++i) a += 1u;\n"
-                          "    for (uint i = 0u; i < 50000u; ++i) b += 1u;\n"
-                          "    n[0] = a; n[1] = b; }\n"}});
-    GlBuffer buffer = context.allocate(2 * sizeof(std::uint32_t), "the counts");
-    context.bind(buffer, 0);
-    context.run(program, {1, 1, 1});
-    std::uint32_t n[2] = {0, 0};
-    context.read(buffer, n, sizeof(n));
+    const std::vector<std::uint32_t> n =
+        run_words(context, "loops.comp", version_line,
+                  {{"loops.comp",
+                    "layout(local_size_x = 1) in;\n"
+                    "layout(std430, binding = 0) buffer B { uint n[]; };\n"
+                    "void main() { uint a = 0u, b = 0u;\n"
+                    "    for (uint i = 0u; i < 50000u; ++i) a += 1u;\n"
+                    "    for (uint i = 0u; i < 50000u; ++i) b += 1u;\n"
+                    "    n[0] = a; n[1] = b; }\n"}},
+                  2);
     std::printf("two loops of 50000 iterations on %s: %u and %u iterations ran (together %u)\n",
                 context.info().renderer.c_str(), n[0], n[1], n[0] + n[1]);
     EXPECT_EQ(n[0], 50000u);
@@ -145,21 +157,17 @@ TEST(GlAdapter, LlvmpipesLimitCountsTheVectorsIterationsNotTheLanes) {
     GlContext context("");
     if (context.info().renderer.find("llvmpipe") == std::string::npos)
         GTEST_SKIP() << "not llvmpipe: " << context.info().renderer;
-    const GlProgram program =
-        context.compile("lanes.comp", version_line,
-                        {{"lanes.comp",
-                          "layout(local_size_x = 8) in;\n"
-                          "layout(std430, binding = 0) buffer B { uint n[]; };\n"
-                          "void main() { uint lane = gl_LocalInvocationIndex, a = 0u, b = 0u;\n"
-                          "    uint na = lane == 0u ? 40000u : 0u, nb = lane == 1u ? 40000u : 0u;\n"
-                          "    for (uint i = 0u; i < na; ++i) a += 1u;\n"
-                          "    for (uint i = 0u; i < nb; ++i) b += 1u;\n"
-                          "    n[2u * lane] = a; n[2u * lane + 1u] = b; }\n"}});
-    GlBuffer buffer = context.allocate(16 * sizeof(std::uint32_t), "the counts");
-    context.bind(buffer, 0);
-    context.run(program, {1, 1, 1});
-    std::uint32_t n[16] = {};
-    context.read(buffer, n, sizeof(n));
+    const std::vector<std::uint32_t> n =
+        run_words(context, "lanes.comp", version_line,
+                  {{"lanes.comp",
+                    "layout(local_size_x = 8) in;\n"
+                    "layout(std430, binding = 0) buffer B { uint n[]; };\n"
+                    "void main() { uint lane = gl_LocalInvocationIndex, a = 0u, b = 0u;\n"
+                    "    uint na = lane == 0u ? 40000u : 0u, nb = lane == 1u ? 40000u : 0u;\n"
+                    "    for (uint i = 0u; i < na; ++i) a += 1u;\n"
+                    "    for (uint i = 0u; i < nb; ++i) b += 1u;\n"
+                    "    n[2u * lane] = a; n[2u * lane + 1u] = b; }\n"}},
+                  16);
     std::printf("lane 0 looped %u of 40000 times, lane 1 %u of 40000, on %s\n", n[0], n[3],
                 context.info().renderer.c_str());
     EXPECT_EQ(n[0], 40000u);
