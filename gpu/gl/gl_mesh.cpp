@@ -76,6 +76,9 @@ GlMesh::GlMesh(GlContext& context, const glm::ivec3& cells, const GlBuffer& valu
     load_count_table();
     const GlProgram sum_base = program("mesh/sum_base.comp", true);
     const GlProgram sum_level = program("mesh/sum_level.comp", true);
+    // write()'s too: the extraction's seconds hold no compile (the reference has none).
+    ranges_ = program("mesh/dual_cell_ranges.comp");
+    write_ = program("mesh/write_triangles.comp");
     Stopwatch watch;
 
     // Level 0: one count per sub-cell; then sums of 8 up to a single entry.
@@ -150,7 +153,7 @@ std::int64_t GlMesh::dual_cells() const {
 }
 
 std::int64_t GlMesh::write(GlBuffer& out, std::int64_t cells_at, std::int64_t triangles_at) {
-    const GlProgram ranges = program("mesh/dual_cell_ranges.comp");
+    const GlProgram& ranges = *ranges_;
     context_.bind(values_, values_binding);
     context_.bind(base_, base_binding);
     context_.bind(sums_, sums_binding);
@@ -162,7 +165,7 @@ std::int64_t GlMesh::write(GlBuffer& out, std::int64_t cells_at, std::int64_t tr
     context_.run(ranges, {groups_for(dual_cells(), group), 1, 1});
     GlBuffer centres = context_.allocate(sizeof(std::uint32_t), "the mesh's centre count");
     if (triangles_ > 0) {
-        const GlProgram write = program("mesh/write_triangles.comp");
+        const GlProgram& write = *write_;
         context_.bind(centres, centres_binding);
         context_.bind(triangle_table_, triangle_table_binding);
         context_.uniform(write, 0, std::int32_t(levels_));

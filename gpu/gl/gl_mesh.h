@@ -50,6 +50,8 @@ class GlMesh {
     GlBuffer values_;
     std::string header_;
     GlBuffer base_, sums_, level_at_, level_size_, count_table_, triangle_table_;
+    /// write()'s programs, compiled with the others before the pyramid's seconds start.
+    std::optional<GlProgram> ranges_, write_;
     int levels_ = 0;
     std::int64_t triangles_ = 0;
     double compile_seconds_ = 0, pyramid_seconds_ = 0;
