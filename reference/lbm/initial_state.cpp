@@ -55,10 +55,7 @@ DomainFacts initialise(LatticeState<T>& state, const Scene& scene, bool full_pip
 
     if (init.free_surface()) {
         state.mass.assign(cells, T(0));
-        state.rho.reset(s);
-        state.rho.assign_where(density, [&](std::int64_t cell) {
-            return (state.flags[cell] & cell_type_mask) == cell_interface;
-        });
+        assign_interface_density(state, density);
         state.fill.assign(cells, T(0));
         state.excess.reset(s);
         state.next_flags = state.flags;

@@ -46,24 +46,11 @@ class RowValues {
     }
     /// The same for any coordinates: 0 outside the interior.
     T at_any(int x, int y, int z) const { return shape_.inside(x, y, z) ? at(x, y, z) : T(0); }
-    /// Adds `amount` to what (x, y, z) holds: at(x, y, z) + amount, as a dense field's +=.
-    void add(int x, int y, int z, T amount) {
-        Row& r = row(y, z);
-        const auto it = find(r, x);
-        if (it != r.end() && it->x == x)
-            it->value += amount;
-        else
-            r.insert(it, Held{x, T(0) + amount});
-    }
+    /// Adds `amount` to what (x, y, z) holds: at(x, y, z) + amount, as a dense field's +=
+    /// (from +0 where it held none, as the dense field started).
+    void add(int x, int y, int z, T amount) { slot(x, y, z) += amount; }
     /// (x, y, z) holds `value` from now on, as a dense field's =.
-    void set(int x, int y, int z, T value) {
-        Row& r = row(y, z);
-        const auto it = find(r, x);
-        if (it != r.end() && it->x == x)
-            it->value = value;
-        else
-            r.insert(it, Held{x, value});
-    }
+    void set(int x, int y, int z, T value) { slot(x, y, z) = value; }
     /// Drops the row's entries where `drop(x, value)` is true.
     template <class Drop>
     void drop_if(int y, int z, Drop&& drop) {
@@ -132,6 +119,13 @@ class RowValues {
     static auto find(R& r, int x) {
         return std::lower_bound(r.begin(), r.end(), x,
                                 [](const Held& h, int key) { return h.x < key; });
+    }
+    /// The value (x, y, z) holds, an entry of +0 inserted in x order where it held none.
+    T& slot(int x, int y, int z) {
+        Row& r = row(y, z);
+        auto it = find(r, x);
+        if (it == r.end() || it->x != x) it = r.insert(it, Held{x, T(0)});
+        return it->value;
     }
     GridShape shape_;
     std::vector<Row> rows_;
@@ -222,6 +216,16 @@ struct LatticeState {
         return all;
     }
 };
+
+/// The density of every interior interface cell from `dense` (storage cells), the rest holding
+/// none: what LatticeState::rho keeps (the initial state, a checkpoint's dense field).
+template <class T>
+void assign_interface_density(LatticeState<T>& state, const std::vector<T>& dense) {
+    state.rho.reset(state.shape);
+    state.rho.assign_where(dense, [&](std::int64_t cell) {
+        return (state.flags[cell] & cell_type_mask) == cell_interface;
+    });
+}
 
 /// Density of the gas in a gas cell: its region's with the bubble model, 1 otherwise.
 template <class T>

@@ -62,10 +62,7 @@ void Simulation<T>::restore_state(const CheckpointSections& in) {
     // The interface cells' density: what other cells hold was never read (older checkpoints
     // kept the last value of cells that converted), so it is not checked.
     const std::vector<T> rho = in.get_vector<T>("lattice.rho", sparse_size);
-    if (free_surface_)
-        state_.rho.assign_where(rho, [&](std::int64_t cell) {
-            return (state_.flags[cell] & cell_type_mask) == cell_interface;
-        });
+    if (free_surface_) assign_interface_density(state_, rho);
     const std::vector<T> excess = in.get_vector<T>("lattice.excess", sparse_size);
     if (!state_.excess.assign_dense(excess))
         throw InputError(fmt::format(

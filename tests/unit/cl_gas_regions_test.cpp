@@ -201,10 +201,7 @@ void run_case(unsigned seed, Coverage& coverage) {
     std::vector<float> rho;
     const auto next_field = [&] {
         field.next(reference.flags, reference.fill, rho);
-        reference.rho.reset(shape);
-        reference.rho.assign_where(rho, [&](std::int64_t cell) {
-            return (reference.flags[cell] & lbm::cell_type_mask) == lbm::cell_interface;
-        });
+        lbm::assign_interface_density(reference, rho);
     };
     next_field();
 

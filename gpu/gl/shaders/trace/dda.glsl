@@ -166,3 +166,8 @@ void walk_advance(inout Walk w) {
     w.t_in = t;
     w.t_out = cl_fmin(cl_fmin(w.t_next[0], w.t_next[1]), cl_fmin(w.t_next[2], w.t_stop));
 }
+
+// Whether the walk is still inside the block the block walk is in (and not done).
+bool walk_in_block(Walk walk, Walk block) {
+    return walk.done == 0 && walk.t_in < block.t_out;
+}

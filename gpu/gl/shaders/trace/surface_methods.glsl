@@ -173,17 +173,17 @@ bool trace_cells(vec3 o, vec3 d, float t_min, float t_max, out float t_root,
         // goes on past those that clear_of_zero rules out (most); the outer one finds the
         // first root of a candidate that may hold one. Each stage then runs as often as the
         // lanes need it, not at every cell.
-        while (walk.done == 0 && walk.t_in < block.t_out) {
+        while (walk_in_block(walk, block)) {
             LOOP_TICK;
             ivec3 c;
             float corners[8];
             float f[4];
             precise float scale, s_end;
             bool needs_root = false;
-            while (walk.done == 0 && walk.t_in < block.t_out) {
+            while (walk_in_block(walk, block)) {
                 LOOP_TICK;
                 bool candidate = false;
-                for (; walk.done == 0 && walk.t_in < block.t_out; walk_advance(walk)) {
+                for (; walk_in_block(walk, block); walk_advance(walk)) {
                     LOOP_TICK;
                     c = ivec3(walk.cell[0], walk.cell[1], walk.cell[2]);
                     if (recording) {
