@@ -34,14 +34,16 @@ constexpr std::int64_t caustic_bytes_per_texel = 48;
 // at once: memory does not grow with caustics.photons, only time does.
 constexpr std::int64_t photons_in_flight = std::int64_t{1} << 20;
 constexpr std::int64_t photon_deposit_bytes = 40;
-// Per (y, z) row of the lattice, the reference's sparse fields (lbm::RowValues: a std::vector
-// header each for the density and the excess mass) and the interface cells' density entries
-// (x and the value, aligned), taken as 4 a row: a surface crosses a row about twice (drop_splash
-// at 128^3 holds 1.3 a row, a flat surface nx / ny); the excess mass's few entries are left out.
+// Per (y, z) row of the lattice, the reference's sparse fields (lbm::RowValues: a pointer each
+// for the density and the excess mass, lbm::CompactRow) and the interface cells' density
+// entries (x and the value, aligned, behind a block header of 8 B), taken as 4 a row: a surface
+// crosses a row about twice (drop_splash at 128^3 holds 1.3 a row, a flat surface nx / ny); the
+// excess mass's few entries are left out. And the next flags' pointer to the row
+// (lbm::NextFlags; its open rows' bytes are counted per cell, lattice_bytes_per_cell).
 constexpr std::int64_t row_bytes(int scalar_bytes) {
-    const std::int64_t header = 3 * sizeof(void*);
+    const std::int64_t pointer = sizeof(void*);
     const std::int64_t entry = 2 * std::int64_t(scalar_bytes);  // int x padded to the value's size
-    return 2 * header + 4 * entry;
+    return 2 * pointer + (8 + 4 * entry) + pointer;
 }
 
 /// a * b, saturating at the largest int64 (a, b >= 0).
@@ -61,8 +63,10 @@ std::int64_t interior_cells(const Scene& scene) {
 std::int64_t lattice_bytes_per_cell(int scalar_bytes, bool moving_walls) {
     const std::int64_t distributions = 19 * scalar_bytes;   // one buffer, streamed in place
     const std::int64_t flags = 1 + (moving_walls ? 1 : 0);  // cell type, moving-wall face
-    // mass and fill; the next flags, which hold the conversion marks too. (The interface cells'
-    // density and the excess mass are held sparsely, per row: add_lattice.)
+    // mass and fill; the next flags, which hold the conversion marks too, counted for every cell
+    // although only the active rows hold them (every row can be active: a surface across the
+    // rows, as a dam break's front). (The interface cells' density and the excess mass are
+    // held sparsely, per row: add_lattice.)
     const std::int64_t free_surface = 2 * scalar_bytes + 1;
     const std::int64_t gas_regions = 4 + 4;  // region index, and the labels of a relabelling
     return distributions + flags + free_surface + gas_regions;

@@ -40,22 +40,28 @@ std::uint8_t with_mark(std::uint8_t flags, std::uint8_t mark) {
     return std::uint8_t((flags & ~mark_bits) | (mark << mark_shift));
 }
 
-/// The next flags of `cell`, read while other tasks may write theirs: in convert_cells each task
-/// rewrites its own cells' next flags (their type) while its neighbours read their marks from
-/// the same bytes, and in finish_conversion it clears its cells' marks while the neighbours
-/// count takers by their type. Relaxed atomics: plain byte loads and stores on x86, and no race.
+/// The next flags of cell (x, y, z), any cell a neighbour lookup gives (a ghost cell's are its
+/// flags, as are a row's that is not open: neither changes in the step; NextFlags), read while
+/// other tasks may write theirs: in convert_cells each task rewrites its own cells' next flags
+/// (their type) while its neighbours read their marks from the same bytes. Relaxed atomics:
+/// plain byte loads and stores on x86, and no race. The flags read through a row that is not
+/// open are not written in the step's conversion sweeps (finish_conversion writes only the
+/// open rows').
 template <class T>
-std::uint8_t next_flags_of(const LatticeState<T>& state, std::int64_t cell) {
-    return std::atomic_ref<std::uint8_t>(const_cast<std::uint8_t&>(state.next_flags[cell]))
+std::uint8_t next_flags_at(const LatticeState<T>& state, int x, int y, int z) {
+    const std::uint8_t& flags = state.next_flags.storage_row(y, z)[x + 1];
+    return std::atomic_ref<std::uint8_t>(const_cast<std::uint8_t&>(flags))
         .load(std::memory_order_relaxed);
 }
+/// The same for the neighbour of (x, y, z) in direction i, wrapped across periodic faces.
 template <class T>
-void set_next_flags(LatticeState<T>& state, std::int64_t cell, std::uint8_t flags) {
-    std::atomic_ref<std::uint8_t>(state.next_flags[cell]).store(flags, std::memory_order_relaxed);
+std::uint8_t neighbour_next_flags(const LatticeState<T>& state, int x, int y, int z, int i) {
+    const auto c = neighbour_coords(state, x, y, z, i);
+    return next_flags_at(state, c[0], c[1], c[2]);
 }
-template <class T>
-std::uint8_t mark_of(const LatticeState<T>& state, std::int64_t cell) {
-    return mark_in(next_flags_of(state, cell));
+/// Sets the next flags of the open row's cell x.
+void set_next_flags(std::uint8_t* row, int x, std::uint8_t flags) {
+    std::atomic_ref<std::uint8_t>(row[x]).store(flags, std::memory_order_relaxed);
 }
 
 /// Runs body(y, z, base) over the active rows (base: the storage index of x = 0), in parallel.
@@ -146,23 +152,23 @@ void mark_conversions(LatticeState<T>& state, T kappa) {
             else if (m < -kappa * rho || (!attached && m < T(spray_fill) * rho))
                 mark = convert_to_gas;
         }
-        // Every cell of the row: its marks were cleared by the last finish_conversion, its
-        // next flags equal its flags since (no other pass reads them in this one).
-        state.next_flags[cell] = with_mark(state.flags[cell], mark);
+        // Every cell of the row: its bytes were opened unset (no other pass reads them in this
+        // one).
+        state.next_flags.row(y, z)[x] = with_mark(state.flags[cell], mark);
     });
 }
 
 template <class T>
 bool next_to_mark(const LatticeState<T>& state, int x, int y, int z, std::uint8_t mark) {
     for (int i = 1; i < d3q19::q; ++i)
-        if (mark_of(state, wrapped_neighbour(state, x, y, z, i)) == mark) return true;
+        if (mark_in(neighbour_next_flags(state, x, y, z, i)) == mark) return true;
     return false;
 }
 
 /// An emptied cell really becomes gas unless a neighbour fills: filling wins the conflict.
 template <class T>
 bool really_empties(const LatticeState<T>& state, int x, int y, int z) {
-    return mark_of(state, state.shape.index(x, y, z)) == convert_to_gas &&
+    return mark_in(next_flags_at(state, x, y, z)) == convert_to_gas &&
            !next_to_mark(state, x, y, z, convert_to_fluid);
 }
 
@@ -208,9 +214,10 @@ void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p, bool for
         moments(f, rho, jx, jy, jz);
     };
     const std::array<std::int64_t, 19> offsets = state.offsets();
-    const auto convert = [&](int x, int y, int z, std::int64_t cell, bool near_interface) {
+    const auto convert = [&](std::uint8_t* next_row, int x, int y, int z, std::int64_t cell,
+                             bool near_interface) {
         // The flags with the mark, which the neighbours read until finish_conversion.
-        std::uint8_t next = next_flags_of(state, cell);
+        std::uint8_t next = next_flags_at(state, x, y, z);
         const std::uint8_t type = type_of(next);
         const auto set_type = [&](std::uint8_t t) { next = (next & ~cell_type_mask) | t; };
         const std::uint8_t mark = mark_in(next);
@@ -270,12 +277,13 @@ void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p, bool for
                 set_type(cell_interface);
             }
         }
-        set_next_flags(state, cell, next);
+        set_next_flags(next_row, x, next);
     };
     for_active_rows(state, [&](int y, int z, std::int64_t base) {
         thread_local std::vector<std::uint8_t> near;
         interface_neighbours(state, offsets, base, near);
-        for (int x = 0; x < state.shape.nx; ++x) convert(x, y, z, base + x, near[x] != 0);
+        std::uint8_t* next_row = state.next_flags.row(y, z);
+        for (int x = 0; x < state.shape.nx; ++x) convert(next_row, x, y, z, base + x, near[x] != 0);
     });
 }
 
@@ -286,8 +294,7 @@ template <class T>
 int excess_takers(const LatticeState<T>& state, int x, int y, int z) {
     int takers = 0;
     for (int i = 1; i < d3q19::q; ++i)
-        takers +=
-            type_of(next_flags_of(state, wrapped_neighbour(state, x, y, z, i))) == cell_interface;
+        takers += type_of(neighbour_next_flags(state, x, y, z, i)) == cell_interface;
     return takers;
 }
 
@@ -301,8 +308,7 @@ T excess_weight(const LatticeState<T>& state, ExcessMassModel model, const T (&n
                 int x, int y, int z) {
     T total = 0;
     for (int i = 1; i < d3q19::q; ++i) {
-        const std::int64_t n = wrapped_neighbour(state, x, y, z, i);
-        if (type_of(state.next_flags[n]) == cell_interface)
+        if (type_of(neighbour_next_flags(state, x, y, z, i)) == cell_interface)
             total += excess_share(model, normal, excess, i);
     }
     // A count of at most 18, so -count is exactly the sum of 18 times -1.
@@ -334,9 +340,10 @@ void gather_excess(LatticeState<T>& state, ExcessMassModel model) {
         // that every mass is written as in the general case, -0 included).
         const bool near = any_row_around(
             state, y, z, [&](int ny, int nz) { return state.excess.row_holds_any(ny, nz); });
+        const std::uint8_t* next_row = state.next_flags.row(y, z);
         for (int x = 0; x < state.shape.nx; ++x) {
             const std::int64_t cell = base + x;
-            if (type_of(state.next_flags[cell]) != cell_interface) continue;
+            if (type_of(next_row[x]) != cell_interface) continue;
             T gained = 0;
             for (int i = 1; i < d3q19::q && near; ++i) {
                 const auto c = neighbour_coords(state, x, y, z, i);
@@ -367,9 +374,11 @@ ConversionCounts finish_conversion(LatticeState<T>& state) {
     tbb::combinable<ConversionCounts> counted;
     for_active_rows(state, [&](int y, int z, std::int64_t base) {
         ConversionCounts& counts = counted.local();
+        const std::uint8_t* next_row = state.next_flags.row(y, z);
         for (std::int64_t cell = base; cell < base + state.shape.nx; ++cell) {
+            const std::uint8_t next = next_row[cell - base];
             const std::uint8_t before = type_of(state.flags[cell]);
-            const std::uint8_t after = type_of(state.next_flags[cell]);
+            const std::uint8_t after = type_of(next);
             if (before != after) {
                 counts.to_fluid += after == cell_fluid;
                 counts.to_gas += after == cell_gas;
@@ -381,12 +390,10 @@ ConversionCounts finish_conversion(LatticeState<T>& state) {
                     ? std::clamp(state.mass[cell] / state.rho.at(int(cell - base), y, z), T(0),
                                  T(1))
                     : T(0);
-            const std::uint8_t flags = with_mark(state.next_flags[cell], convert_none);
-            state.flags[cell] = flags;
-            set_next_flags(state, cell, flags);  // the mark cleared
+            state.flags[cell] = with_mark(next, convert_none);
         }
-        // Cells that handed their excess on (excess_takers reads next_flags, untouched above),
-        // and every 0; the density stays with the interface cells alone.
+        // Cells that handed their excess on (excess_takers reads the next flags, not written in
+        // this sweep), and every 0; the density stays with the interface cells alone.
         state.excess.drop_if(y, z, [&](int x, T amount) {
             return amount == T(0) || excess_takers(state, x, y, z) > 0;
         });
@@ -439,11 +446,13 @@ void update_active_rows(LatticeState<T>& state) {
 template <class T>
 ConversionCounts convert_and_redistribute(LatticeState<T>& state, const Physics& physics,
                                           const CollisionParams<T>& params, bool forced) {
+    state.next_flags.open(state.shape, state.active_rows, state.flags);
     mark_conversions(state, T(physics.kappa));
     convert_cells(state, params, forced);
     gather_excess(state, physics.excess_mass);
 
     const ConversionCounts counts = finish_conversion(state);
+    state.next_flags.close();
     const GridShape& s = state.shape;
     copy_periodic_ghosts(s, state.periodic, state.flags.data());
     copy_periodic_ghosts(s, state.periodic, state.fill.data());

@@ -58,7 +58,7 @@ DomainFacts initialise(LatticeState<T>& state, const Scene& scene, bool full_pip
         assign_interface_density(state, density);
         state.fill.assign(cells, T(0));
         state.excess.reset(s);
-        state.next_flags = state.flags;
+        state.next_flags = NextFlags{};  // no row open
         for (std::int64_t cell = 0; cell < cells; ++cell) {
             const std::uint8_t type = state.flags[cell] & cell_type_mask;
             state.fill[cell] = T(init.fill[cell]);

@@ -3,8 +3,14 @@
 // (two buffers for pull streaming, or one streamed in place), flags and the free-surface fields.
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
+#include <new>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -13,6 +19,85 @@
 #include "common/lattice.h"
 
 namespace lbmtrace::lbm {
+
+/// A vector of trivially copyable values behind one pointer: its size and capacity live on the
+/// heap in front of the values, and a row that never held any holds no block at all. RowValues
+/// keeps one per row, most of them empty: 8 B a row where a std::vector takes 24.
+template <class V>
+class CompactRow {
+    static_assert(std::is_trivially_copyable_v<V>);
+
+  public:
+    CompactRow() = default;
+    CompactRow(const CompactRow& other) {
+        if (other.empty()) return;
+        grow(other.size());
+        std::memcpy(data(), other.data(), other.size() * sizeof(V));
+        header().size = other.header().size;
+    }
+    CompactRow(CompactRow&& other) noexcept : block_(std::exchange(other.block_, nullptr)) {}
+    CompactRow& operator=(CompactRow other) noexcept {
+        std::swap(block_, other.block_);
+        return *this;
+    }
+    ~CompactRow() { std::free(block_); }
+
+    std::size_t size() const { return block_ ? header().size : 0; }
+    std::size_t capacity() const { return block_ ? header().capacity : 0; }
+    bool empty() const { return size() == 0; }
+    V* begin() { return data(); }
+    V* end() { return data() + size(); }
+    const V* begin() const { return data(); }
+    const V* end() const { return data() + size(); }
+    V& operator[](std::size_t i) { return data()[i]; }
+    const V& operator[](std::size_t i) const { return data()[i]; }
+    void clear() {
+        if (block_) header().size = 0;
+    }
+    void push_back(const V& v) { insert(end(), v); }
+    /// Inserts v before `at` and returns where it is.
+    V* insert(V* at, const V& v) {
+        const std::size_t i = std::size_t(at - begin()), n = size();
+        if (n == capacity()) grow(std::max<std::size_t>(4, 2 * n));
+        V* values = data();
+        std::memmove(values + i + 1, values + i, (n - i) * sizeof(V));
+        values[i] = v;
+        ++header().size;
+        return values + i;
+    }
+    /// Removes [first, last) and returns where the values after it now start.
+    V* erase(V* first, V* last) {
+        if (first == last) return first;  // an empty row has no block to move in
+        const std::size_t n = std::size_t(last - first);
+        std::memmove(first, last, std::size_t(end() - last) * sizeof(V));
+        if (block_) header().size -= std::uint32_t(n);
+        return first;
+    }
+    /// The heap bytes held: the block's header and its capacity.
+    std::size_t heap_bytes() const { return block_ ? values_at + capacity() * sizeof(V) : 0; }
+
+  private:
+    struct Header {
+        std::uint32_t size, capacity;
+    };
+    static constexpr std::size_t values_at =
+        (sizeof(Header) + alignof(V) - 1) / alignof(V) * alignof(V);
+    Header& header() { return *reinterpret_cast<Header*>(block_); }
+    const Header& header() const { return *reinterpret_cast<const Header*>(block_); }
+    V* data() { return block_ ? reinterpret_cast<V*>(block_ + values_at) : nullptr; }
+    const V* data() const {
+        return block_ ? reinterpret_cast<const V*>(block_ + values_at) : nullptr;
+    }
+    void grow(std::size_t capacity) {
+        if (capacity > std::numeric_limits<std::uint32_t>::max()) throw std::bad_alloc();
+        const std::uint32_t size = std::uint32_t(this->size());
+        void* block = std::realloc(block_, values_at + capacity * sizeof(V));
+        if (!block) throw std::bad_alloc();
+        block_ = static_cast<char*>(block);
+        header() = Header{size, std::uint32_t(capacity)};
+    }
+    char* block_ = nullptr;
+};
 
 /// A per-cell value that few cells hold, kept per (y, z) row as (x, value) pairs in x order
 /// instead of 4 or 8 B on every cell; a cell that holds none reads 0. Ghost cells hold none. A
@@ -28,7 +113,7 @@ class RowValues {
         int x;
         T value;
     };
-    using Row = std::vector<Held>;
+    using Row = CompactRow<Held>;
 
     /// No cell holds any.
     void reset(const GridShape& shape) {
@@ -104,10 +189,10 @@ class RowValues {
         for (const Row& r : rows_) n += r.size();
         return n;
     }
-    /// Bytes held: the row headers and their entries' capacity.
+    /// Bytes held: the row headers and their blocks (header and capacity).
     std::size_t bytes() const {
         std::size_t b = rows_.capacity() * sizeof(Row);
-        for (const Row& r : rows_) b += r.capacity() * sizeof(Held);
+        for (const Row& r : rows_) b += r.heap_bytes();
         return b;
     }
 
@@ -129,6 +214,69 @@ class RowValues {
     }
     GridShape shape_;
     std::vector<Row> rows_;
+};
+
+/// The flags after a step's conversions, held for the rows the conversion sweeps visit (the
+/// active rows) alone: a cell of any other row keeps its type through the step, so its next
+/// flags are its flags. open() gives each active row bytes of its own at the start of the
+/// conversion (its interior for the marking sweep to write, its ghost ends copied from the
+/// flags), finish_conversion copies them into the flags; between steps no row is open. 1 B for
+/// each cell of an active row (drop_splash at 128^3: 8% of the rows) and a pointer per storage
+/// row, instead of 1 B for every storage cell. Every storage row has a pointer, to its open
+/// bytes or else to its flags, so a neighbour's next flags are one lookup, with no branch.
+class NextFlags {
+  public:
+    /// Opens the rows that `active` (a byte per interior row, y + ny z) names; every other row
+    /// reads its flags (which must not move or change until close()).
+    void open(const GridShape& shape, const std::vector<std::uint8_t>& active,
+              const std::vector<std::uint8_t>& flags) {
+        shape_ = shape;
+        const std::size_t sx = std::size_t(shape.sx());
+        std::size_t open_rows = 0;
+        for (const std::uint8_t a : active) open_rows += a != 0;
+        pool_.resize(open_rows * sx);
+        rows_.resize(std::size_t(shape.sy() * shape.sz()));
+        std::size_t next = 0;
+        for (int z = -1; z <= shape.nz; ++z)
+            for (int y = -1; y <= shape.ny; ++y) {
+                const std::uint8_t* own = flags.data() + shape.index(-1, y, z);
+                const bool interior = y >= 0 && z >= 0 && y < shape.ny && z < shape.nz;
+                std::uint8_t* row = const_cast<std::uint8_t*>(own);
+                if (interior && active[std::size_t(y) + std::size_t(shape.ny) * std::size_t(z)]) {
+                    row = pool_.data() + sx * next++;
+                    row[0] = own[0];  // the ghost ends: walls, or copies of periodic cells
+                    row[sx - 1] = own[sx - 1];
+                }
+                rows_[storage_row_index(y, z)] = row;
+            }
+        open_ = true;
+    }
+    /// Closes every row (the bytes' capacity is kept for the next step).
+    void close() { open_ = false; }
+    bool is_open() const { return open_; }
+    /// Storage row (y, z)'s next flags (-1 <= y <= ny, -1 <= z <= nz), from its ghost cell x = -1
+    /// on: the open row's bytes or the flags. Only while open.
+    const std::uint8_t* storage_row(int y, int z) const { return rows_[storage_row_index(y, z)]; }
+    /// An open row's bytes from x = 0 on, to write.
+    std::uint8_t* row(int y, int z) {
+        std::uint8_t* r = rows_[storage_row_index(y, z)];
+        assert(r >= pool_.data() && r < pool_.data() + pool_.size());
+        return r + 1;
+    }
+    const std::uint8_t* row(int y, int z) const { return storage_row(y, z) + 1; }
+    /// Bytes held: the row pointers and the open rows' bytes (their capacity).
+    std::size_t bytes() const {
+        return rows_.capacity() * sizeof(std::uint8_t*) + pool_.capacity();
+    }
+
+  private:
+    std::size_t storage_row_index(int y, int z) const {
+        return std::size_t(y + 1) + std::size_t(shape_.sy()) * std::size_t(z + 1);
+    }
+    GridShape shape_;
+    std::vector<std::uint8_t*> rows_;  ///< per storage row, y fastest
+    std::vector<std::uint8_t> pool_;   ///< the open rows, sx bytes each
+    bool open_ = false;
 };
 
 template <class T>
@@ -160,9 +308,9 @@ struct LatticeState {
     /// their last collision, or their conversion's start. Read by the conversion, in the step.
     RowValues<T> rho;
     RowValues<T> excess;  ///< excess mass held by converted cells and cells with no taker
-    /// The flags after this step's conversions; from the marking sweep to the end of the
-    /// conversion, the cell's conversion mark in bits 5-6 too (free_surface.cpp).
-    std::vector<std::uint8_t> next_flags;
+    /// The flags after this step's conversions, in the active rows; from the marking sweep to
+    /// the end of the conversion, the cell's conversion mark in bits 5-6 too (free_surface.cpp).
+    NextFlags next_flags;
     /// Per (y, z) row, index y + ny z: rows that hold interface cells or held excess mass, and
     /// their neighbour rows; the conversion sweeps visit only these.
     std::vector<std::uint8_t> active_rows;
@@ -186,8 +334,8 @@ struct LatticeState {
     std::int64_t cells() const { return shape.storage_cells(); }
     /// Bytes the state holds in its per-cell arrays (both distribution buffers, flags and the
     /// free-surface fields), ghost layer included; per-region bubble data left out.
-    /// The sparse density and excess mass count what they hold at the time (row headers and
-    /// entries).
+    /// The sparse density, excess mass and next flags count what they hold at the time (row
+    /// headers and entries, the capacity of the open rows' bytes).
     std::size_t cell_bytes() const {
         std::size_t bytes = 0;
         const auto add = [&](const auto& v) { bytes += v.size() * sizeof(v[0]); };
@@ -198,7 +346,7 @@ struct LatticeState {
         add(mass);
         add(fill);
         bytes += rho.bytes() + excess.bytes();
-        add(next_flags);
+        bytes += next_flags.bytes();
         add(bubble);
         return bytes;
     }

@@ -18,7 +18,7 @@ namespace {
 /// vector. Fields set up from the scene alone (periodic axes, wall velocities and faces, the
 /// atmosphere face) are rebuilt by the constructor; the per-region bubble vectors change size as
 /// regions split and merge. The density and the excess mass (held sparsely) are saved by the
-/// callers, dense.
+/// callers, dense, and so are the next flags, which between steps are the flags.
 template <class State, class Visit>
 void for_each_field(State& s, Visit&& visit) {
     visit("distributions_0", s.distributions[0], true);
@@ -26,7 +26,6 @@ void for_each_field(State& s, Visit&& visit) {
     visit("flags", s.flags, true);
     visit("mass", s.mass, true);
     visit("fill", s.fill, true);
-    visit("next_flags", s.next_flags, true);
     visit("active_rows", s.active_rows, true);
     visit("bubble", s.bubble, true);
     visit("bubble_amount", s.bubble_amount, false);
@@ -42,6 +41,9 @@ void Simulation<T>::save_state(CheckpointSections& out) const {
     for_each_field(state_, [&](const char* name, const auto& field, bool) {
         out.put_vector(std::string("lattice.") + name, field);
     });
+    // Format 3 holds the next flags dense; between steps they are the flags (no row open).
+    out.put_vector("lattice.next_flags",
+                   free_surface_ ? state_.flags : std::vector<std::uint8_t>{});
     out.put_vector("lattice.rho", state_.rho.dense());
     out.put_vector("lattice.excess", state_.excess.dense());
     out.put_value<std::int32_t>("lattice.current", state_.current);
@@ -59,6 +61,9 @@ void Simulation<T>::restore_state(const CheckpointSections& in) {
                                      grid_sized ? std::int64_t(field.size()) : -1);
     });
     const std::int64_t sparse_size = free_surface_ ? state_.shape.storage_cells() : 0;
+    // The next flags are the flags between steps (the periodic ghosts of older checkpoints' may
+    // lag behind, and no step reads those): checked for size, not kept.
+    (void)in.get_vector<std::uint8_t>("lattice.next_flags", sparse_size);
     // The interface cells' density: what other cells hold was never read (older checkpoints
     // kept the last value of cells that converted), so it is not checked.
     const std::vector<T> rho = in.get_vector<T>("lattice.rho", sparse_size);

@@ -87,7 +87,7 @@ TEST_F(MemoryLimit, A1200CubeIsRefusedAtOnceByEveryCommand) {
     expect_refused("simulate " + quoted(huge) + " --steps 1 --out " + quoted(out), parts);
     expect_refused(
         "simulate " + quoted(huge) + " --precision double --out " + quoted(out),
-        {"1202 x 1202 x 1202 storage cells x 178 bytes + 1440000 rows x 112 bytes, double"});
+        {"1202 x 1202 x 1202 storage cells x 178 bytes + 1440000 rows x 96 bytes, double"});
     expect_refused("run " + quoted(huge) + " --steps 1 --out " + quoted(out), parts);
     expect_refused("render " + quoted(huge) + " --step 0 --out " + quoted(dir / "frame.png"),
                    parts);
@@ -140,7 +140,7 @@ TEST_F(MemoryLimit, MaxMemoryIsALowerLimit) {
     expect_refused(
         "render " + quoted(small) + " --step 0 --max-memory 1M --out " + quoted(dir / "frame.png"),
         {small.string() + ": /domain/cells: [16,16,16] needs about 1.",
-         "lattice 1.0 MiB for 18 x 18 x 18 storage cells x 178 bytes + 256 rows x 112 bytes, "
+         "lattice 1.0 MiB for 18 x 18 x 18 storage cells x 178 bytes + 256 rows x 96 bytes, "
          "double"});
 
     const lbmtrace::test::CommandResult fits =

@@ -1,5 +1,6 @@
 // What the reference's free-surface state holds between two steps: the next flags equal the
-// flags (the conversion marks they carry within a step are cleared), and the sparse density is
+// flags (no row of them is open, lbm::NextFlags, and no conversion mark they carry within a
+// step is left in the flags), and the sparse density is
 // held by exactly the interior interface cells (lbm::RowValues: the sweep and the conversion
 // keep it so; a checkpoint restores it from the flags). A mark left behind would be read as a
 // neighbour's by a later step's conversion, in a row that was not marked again.
@@ -25,9 +26,10 @@ TEST(FreeSurfaceState, NextFlagsEqualFlagsBetweenSteps) {
     for (int step = 1; step <= 200; ++step) {
         sim.step();
         const lbm::LatticeState<float>& s = sim.state();
-        ASSERT_EQ(s.next_flags.size(), s.flags.size());
-        std::int64_t differing = 0;
-        for (std::size_t c = 0; c < s.flags.size(); ++c) differing += s.next_flags[c] != s.flags[c];
+        // No row's next flags open (every cell's next flags are then its flags), and no
+        // conversion mark (bits 5-6, free_surface.cpp) carried into the flags.
+        std::int64_t differing = s.next_flags.is_open() ? std::int64_t(s.flags.size()) : 0;
+        for (const std::uint8_t f : s.flags) differing += (f & 0x60) != 0;
         if (differing > worst) {
             worst = differing;
             worst_step = step;
@@ -56,7 +58,8 @@ TEST(FreeSurfaceState, NextFlagsEqualFlagsBetweenSteps) {
     }
     std::printf(
         "  200 steps of drop_splash 24^3: cells whose next flags differ from their flags "
-        "between steps: worst %lld (step %d; bound 0); interface cells summed %lld, excess "
+        "(rows left open, marks left in the flags) between steps: worst %lld (step %d; bound 0); "
+        "interface cells summed %lld, excess "
         "entries summed %lld; density entries out of place or missing, summed %lld (bound 0)\n",
         static_cast<long long>(worst), worst_step, static_cast<long long>(interface),
         static_cast<long long>(held), static_cast<long long>(density_off));

@@ -18,15 +18,17 @@ std::int64_t bytes_of(const std::vector<T>& v) {
     return std::int64_t(v.size() * sizeof(T));
 }
 
-/// What the lattice state of a free-surface scene with a bubble holds, field by field.
+/// What the lattice state of a free-surface scene with a bubble holds, field by field, after a
+/// step (the next flags' rows are opened by the first conversion).
 template <class T>
 std::int64_t lattice_state_bytes(const Scene& scene) {
-    const lbm::Simulation<T> sim(scene);
+    lbm::Simulation<T> sim(scene);
+    sim.step();
     EXPECT_TRUE(sim.free_surface());
     const lbm::LatticeState<T>& s = sim.state();
     return bytes_of(s.distributions[0]) + bytes_of(s.distributions[1]) + bytes_of(s.flags) +
            bytes_of(s.wall_face) + bytes_of(s.mass) + std::int64_t(s.rho.bytes()) +
-           bytes_of(s.fill) + std::int64_t(s.excess.bytes()) + bytes_of(s.next_flags) +
+           bytes_of(s.fill) + std::int64_t(s.excess.bytes()) + std::int64_t(s.next_flags.bytes()) +
            bytes_of(s.active_rows) + bytes_of(s.bubble);
 }
 
@@ -38,21 +40,29 @@ Scene bubble_scene() {
                        "bubble.json");
 }
 
-// The estimate is an upper bound of the lattice state, and a close one: it adds only the
-// labels a relabelling of gas regions holds for a moment.
+// The estimate is an upper bound of the lattice state, and a close one: over the state it
+// counts only, on purpose, the labels a relabelling of gas regions holds for a moment (4 B a
+// storage cell) and the next flags of the rows that are not open (at most 1 B a storage cell:
+// every row may be active).
 TEST(MemoryEstimate, LatticeMatchesTheReferenceState) {
     const Scene scene = bubble_scene();
+    const std::int64_t storage =
+        std::int64_t(scene.cells.x + 2) * (scene.cells.y + 2) * (scene.cells.z + 2);
+    const std::int64_t allowance = storage * (4 + 1);
     for (const int scalar_bytes : {4, 8}) {
         MemoryEstimate estimate;
         add_lattice(estimate, scene, scalar_bytes);
         const std::int64_t actual = scalar_bytes == 4 ? lattice_state_bytes<float>(scene)
                                                       : lattice_state_bytes<double>(scene);
-        std::printf("  %s: estimate %lld bytes (%s), state %lld bytes, ratio %.3f (bound 1.05)\n",
-                    scalar_bytes == 4 ? "float" : "double", (long long)estimate.lattice,
-                    estimate.lattice_text.c_str(), (long long)actual,
-                    double(estimate.lattice) / double(actual));
+        std::printf(
+            "  %s: estimate %lld bytes (%s), state %lld bytes, ratio %.3f; over the state by "
+            "%lld bytes (bound %lld: labels and closed rows' next flags)\n",
+            scalar_bytes == 4 ? "float" : "double", (long long)estimate.lattice,
+            estimate.lattice_text.c_str(), (long long)actual,
+            double(estimate.lattice) / double(actual), (long long)(estimate.lattice - actual),
+            (long long)allowance);
         EXPECT_GE(estimate.lattice, actual);
-        EXPECT_LE(double(estimate.lattice), 1.05 * double(actual));
+        EXPECT_LE(estimate.lattice - actual, allowance);
     }
 }
 
@@ -67,12 +77,11 @@ TEST(MemoryEstimate, A1200CubeIsHundredsOfGigabytes) {
     EXPECT_EQ(lattice_bytes_per_cell(8, true), 179);
     EXPECT_EQ(lattice_bytes_per_cell(4, false), 94);
     EXPECT_EQ(estimate.lattice,
-              std::int64_t(1202) * 1202 * 1202 * 178 + std::int64_t(1200) * 1200 * 112);
+              std::int64_t(1202) * 1202 * 1202 * 178 + std::int64_t(1200) * 1200 * 96);
     EXPECT_EQ(memory_text(estimate.lattice), "288.0 GiB");
-    EXPECT_NE(
-        estimate.describe().find(
-            "1202 x 1202 x 1202 storage cells x 178 bytes + 1440000 rows x 112 bytes, double"),
-        std::string::npos)
+    EXPECT_NE(estimate.describe().find(
+                  "1202 x 1202 x 1202 storage cells x 178 bytes + 1440000 rows x 96 bytes, double"),
+              std::string::npos)
         << estimate.describe();
 }
 
@@ -108,7 +117,7 @@ TEST(MemoryEstimate, RefusalNamesFileCellsAndBothFigures) {
     } catch (const InputError& e) {
         const std::string message = e.what();
         std::printf("  %s\n", message.c_str());
-        EXPECT_EQ(message.rfind("bubble.json: /domain/cells: [20,12,9] needs about 727.3 KiB", 0),
+        EXPECT_EQ(message.rfind("bubble.json: /domain/cells: [20,12,9] needs about 725.6 KiB", 0),
                   0u)
             << message;
         EXPECT_NE(message.find("more than the 512.0 KiB --max-memory"), std::string::npos)

@@ -1,8 +1,11 @@
 // The free surface's sparse per-row fields (lbm::RowValues: the excess mass and the interface
 // cells' density): what the dense fields they replaced did, cell by cell, and their dense views
-// for checkpoints.
+// for checkpoints; the rows they are held in (lbm::CompactRow), and the next flags held for the
+// open rows alone (lbm::NextFlags).
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -121,6 +124,59 @@ TEST(RowValues, SetsAndKeepsTheNamedCells) {
     const std::vector<double> back = rho.dense();
     for (std::int64_t cell = 0; cell < s.storage_cells(); ++cell)
         EXPECT_EQ(back[std::size_t(cell)], named(cell) ? dense[std::size_t(cell)] : 0.0) << cell;
+}
+
+TEST(CompactRow, KeepsOrderThroughInsertsAndErasesAndCopies) {
+    lbm::CompactRow<int> row;
+    EXPECT_EQ(row.heap_bytes(), 0u);  // an empty row holds no block
+    EXPECT_EQ(row.erase(row.begin(), row.end()), row.begin());
+    for (int v = 0; v < 10; ++v) row.push_back(2 * v);  // grows past its first 4
+    row.insert(row.begin() + 3, 5);
+    ASSERT_EQ(row.size(), 11u);
+    const std::vector<int> expected = {0, 2, 4, 5, 6, 8, 10, 12, 14, 16, 18};
+    EXPECT_EQ(std::vector<int>(row.begin(), row.end()), expected);
+    lbm::CompactRow<int> copy = row;
+    row.erase(row.begin() + 1, row.begin() + 4);  // 2, 4, 5
+    EXPECT_EQ(std::vector<int>(row.begin(), row.end()),
+              (std::vector<int>{0, 6, 8, 10, 12, 14, 16, 18}));
+    EXPECT_EQ(std::vector<int>(copy.begin(), copy.end()), expected);  // its own block
+    EXPECT_GE(row.heap_bytes(), 11 * sizeof(int));
+    row.clear();
+    EXPECT_TRUE(row.empty());
+    lbm::CompactRow<int> moved = std::move(copy);
+    EXPECT_EQ(moved.size(), 11u);
+    EXPECT_EQ(copy.heap_bytes(), 0u);
+}
+
+TEST(NextFlags, OpenRowsHoldTheirOwnBytesAndTheOthersReadTheFlags) {
+    const GridShape s = shape();
+    std::vector<std::uint8_t> flags(std::size_t(s.storage_cells()), 4);
+    for (int z = -1; z <= s.nz; ++z)
+        for (int y = -1; y <= s.ny; ++y) {
+            flags[std::size_t(s.index(-1, y, z))] = 8;  // walls at both x ends
+            flags[std::size_t(s.index(s.nx, y, z))] = 8;
+        }
+    std::vector<std::uint8_t> active(std::size_t(s.ny * s.nz), 0);
+    active[1 + std::size_t(s.ny) * 2] = 1;  // row (1, 2)
+    lbm::NextFlags next;
+    EXPECT_FALSE(next.is_open());
+    next.open(s, active, flags);
+    EXPECT_TRUE(next.is_open());
+    std::uint8_t* open_row = next.row(1, 2);
+    for (int x = 0; x < s.nx; ++x) open_row[x] = std::uint8_t(x);
+    // The open row reads its own bytes, its ghost ends the walls'; the flags are untouched.
+    EXPECT_EQ(next.storage_row(1, 2)[1 + 3], 3);
+    EXPECT_EQ(next.storage_row(1, 2)[0], 8);
+    EXPECT_EQ(next.storage_row(1, 2)[s.nx + 1], 8);
+    EXPECT_EQ(flags[std::size_t(s.index(3, 1, 2))], 4);
+    // Every other row, ghost rows included, reads the flags.
+    EXPECT_EQ(next.storage_row(2, 2), flags.data() + s.index(-1, 2, 2));
+    EXPECT_EQ(next.storage_row(-1, -1), flags.data() + s.index(-1, -1, -1));
+    EXPECT_EQ(next.storage_row(s.ny, s.nz), flags.data() + s.index(-1, s.ny, s.nz));
+    EXPECT_EQ(next.bytes(),
+              std::size_t(s.sy() * s.sz()) * sizeof(std::uint8_t*) + std::size_t(s.sx()));
+    next.close();
+    EXPECT_FALSE(next.is_open());
 }
 
 }  // namespace
