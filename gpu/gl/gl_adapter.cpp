@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <deque>
+#include <iterator>
 #include <limits>
+#include <memory>
 #include <regex>
 #include <sstream>
 #include <stdexcept>
@@ -152,10 +155,71 @@ std::string name_shader_log(const std::string& log, const std::vector<GlSource>&
     return out;
 }
 
+/// Large storage buffers released by their last GlBuffer, kept for the context's next
+/// allocation of the same size. A new buffer costs more than its size suggests on llvmpipe: it
+/// mallocs and zeroes the memory, and above glibc's mmap threshold (dynamic, at most 32 MiB)
+/// every page is faulted in afresh (a 38 MB mesh buffer took 83 ms on the CI machine kind, 0.46
+/// GB/s), so each extraction or frame that allocates what the one before freed would pay that
+/// again. Buffers under `smallest` are not kept: malloc mostly serves them from memory already
+/// mapped, and reused, the 2.4 MB mesh buffer of a refine-1 extraction at 64^3 made the pass
+/// writing its ranges slower (2.6 to 3.0-4.5 ms; not understood). A reused buffer holds what its
+/// last user left, which allocate_unset allows; allocate clears it as it clears a new one. The
+/// oldest go once more than `limit` bytes are kept.
+namespace {
+
+struct BufferPool {
+    struct Held {
+        std::size_t bytes;
+        GLuint name;
+    };
+    static constexpr std::size_t smallest = std::size_t(4) << 20;
+    static constexpr std::size_t limit = std::size_t(256) << 20;
+    std::deque<Held> free;  ///< oldest first
+    std::size_t free_bytes = 0;
+
+    void release(GLuint name, std::size_t bytes) {
+        if (bytes < smallest) {
+            glDeleteBuffers(1, &name);
+            return;
+        }
+        free.push_back({bytes, name});
+        free_bytes += bytes;
+        while (free_bytes > limit) {
+            glDeleteBuffers(1, &free.front().name);
+            free_bytes -= free.front().bytes;
+            free.pop_front();
+        }
+    }
+    /// The newest kept buffer of exactly `bytes`, or 0.
+    GLuint take(std::size_t bytes) {
+        for (auto it = free.rbegin(); it != free.rend(); ++it) {
+            if (it->bytes != bytes) continue;
+            const GLuint name = it->name;
+            free_bytes -= bytes;
+            free.erase(std::next(it).base());
+            return name;
+        }
+        return 0;
+    }
+    void clear() {
+        for (const Held& h : free) glDeleteBuffers(1, &h.name);
+        free.clear();
+        free_bytes = 0;
+    }
+};
+
+}  // namespace
+
 struct GlBuffer::Impl {
     GLuint name = 0;
+    std::size_t bytes = 0;
+    std::weak_ptr<BufferPool> pool;  ///< the context's, while it lives
     ~Impl() {
-        if (name) glDeleteBuffers(1, &name);
+        if (!name) return;
+        if (const std::shared_ptr<BufferPool> p = pool.lock())
+            p->release(name, bytes);
+        else
+            glDeleteBuffers(1, &name);
     }
 };
 
@@ -178,6 +242,7 @@ struct GlContext::Impl {
     EGLDisplay display = EGL_NO_DISPLAY;
     EGLContext context = EGL_NO_CONTEXT;
     GlInfo info;
+    std::shared_ptr<BufferPool> pool = std::make_shared<BufferPool>();
 
     /// Makes a 4.5 (else 4.3) core context current on `candidate`; the reason it could not, or "".
     std::string open(const Candidate& candidate) {
@@ -245,6 +310,8 @@ struct GlContext::Impl {
 
     ~Impl() {
         if (context == EGL_NO_CONTEXT) return;
+        pool->clear();  // while the context is current; buffers still held delete their own
+        pool.reset();
         eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
         eglDestroyContext(display, context);
         // The display stays initialised: EGL displays are per device and process-wide, and
@@ -486,9 +553,14 @@ GlBuffer GlContext::allocate_unset(std::size_t bytes, const std::string& what) {
     }
     GlBuffer buffer;
     buffer.impl_ = std::make_shared<GlBuffer::Impl>();
-    glCreateBuffers(1, &buffer.impl_->name);
-    glNamedBufferData(buffer.impl_->name, GLsizeiptr(bytes), nullptr, GL_DYNAMIC_COPY);
-    check_gl(fmt::format("allocating {} bytes for {}", bytes, what));
+    buffer.impl_->bytes = bytes;
+    buffer.impl_->pool = impl_->pool;
+    buffer.impl_->name = impl_->pool->take(bytes);  // BufferPool
+    if (!buffer.impl_->name) {
+        glCreateBuffers(1, &buffer.impl_->name);
+        glNamedBufferData(buffer.impl_->name, GLsizeiptr(bytes), nullptr, GL_DYNAMIC_COPY);
+        check_gl(fmt::format("allocating {} bytes for {}", bytes, what));
+    }
     buffer.bytes_ = bytes;
     return buffer;
 }

@@ -117,7 +117,9 @@ class GlContext {
     GlBuffer allocate(std::size_t bytes, const std::string& what);
     /// The same, its contents left undefined: for a buffer whose every element a shader or a
     /// write() sets before anything reads it. llvmpipe zeroes at about 0.5 GB/s (a refine-4
-    /// pyramid of 64^3 cells: 170 ms of clearing beside 160 ms of shaders).
+    /// pyramid of 64^3 cells: 170 ms of clearing beside 160 ms of shaders). A buffer of the same
+    /// size that this context released is reused, as it is (gl_adapter.cpp, BufferPool): llvmpipe
+    /// zeroes a new one anyway, faulting its pages in at that rate.
     GlBuffer allocate_unset(std::size_t bytes, const std::string& what);
     void write(GlBuffer& buffer, const void* data, std::size_t bytes, std::size_t offset = 0);
     void read(const GlBuffer& buffer, void* data, std::size_t bytes, std::size_t offset = 0);

@@ -109,6 +109,51 @@ TEST(GlAdapter, BuffersRoundTripThroughADispatch) {
                  std::logic_error);
 }
 
+// Large buffers a context released are reused for its next allocation of the same size
+// (gl_adapter.cpp, BufferPool: llvmpipe zeroes and faults in a new one at about 0.5 GB/s), as
+// they are for allocate_unset and cleared for allocate; a buffer of another size is a new one.
+TEST(GlAdapter, ALargeReleasedBufferIsReusedAsItIsOrCleared) {
+    GlContext context("");
+    const std::size_t words = std::size_t(8) << 20 >> 2;  // 8 MiB, over the pool's 4 MiB
+    std::vector<std::uint32_t> pattern(words);
+    for (std::size_t i = 0; i < words; ++i) pattern[i] = std::uint32_t(i * 2654435761u) | 1u;
+    const auto unset_mismatches = [&](std::size_t bytes) {
+        const GlBuffer buffer = context.allocate_unset(bytes, "the reused buffer");
+        std::vector<std::uint32_t> back(bytes / 4);
+        context.read(buffer, back.data(), bytes);
+        std::size_t differing = 0;
+        for (std::size_t i = 0; i < back.size(); ++i) differing += back[i] != pattern[i];
+        return differing;
+    };
+    {
+        GlBuffer first = context.allocate_unset(words * 4, "the first buffer");
+        context.write(first, pattern.data(), words * 4);
+    }
+    // The same size: the first buffer, as it was left.
+    const std::size_t kept = unset_mismatches(words * 4);
+    {
+        GlBuffer again = context.allocate_unset(words * 4, "the first buffer");
+        context.write(again, pattern.data(), words * 4);
+    }
+    std::size_t nonzero = 0;
+    {
+        const GlBuffer cleared = context.allocate(words * 4, "a zeroed buffer");
+        std::vector<std::uint32_t> back(words);
+        context.read(cleared, back.data(), words * 4);
+        for (const std::uint32_t w : back) nonzero += w != 0;
+    }
+    std::printf("  8 MiB buffer reused: %zu words differ from what its last user wrote (bound 0); "
+                "allocate() of it: %zu words not zero (bound 0)\n",
+                kept, nonzero);
+    EXPECT_EQ(kept, 0u);
+    EXPECT_EQ(nonzero, 0u);
+    if (context.info().renderer.find("llvmpipe") != std::string::npos) {
+        // Another size is a new buffer, which llvmpipe zeroes: no word of the pattern in it.
+        const std::size_t other = (words - 1024) * 4;
+        EXPECT_EQ(unset_mismatches(other), other / 4);
+    }
+}
+
 /// One work group of the compute shader `source` (named `name`), binding 0 a buffer of `words`
 /// uints zeroed before, read back after.
 std::vector<std::uint32_t> run_words(GlContext& context, const char* name,
