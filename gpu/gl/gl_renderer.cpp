@@ -136,9 +136,10 @@ struct GlRenderer::Impl {
         // The device cannot render this scene as asked: refused like a missing device (exit 2).
         throw InputError(fmt::format(
             "--backend gl on {}: {} invocations of {} reached the limit of {} loop iterations "
-            "per SIMD vector, their vector's invocations counted together (llvmpipe silently "
-            "ends every loop of a vector after 65535, Mesa gallivm's "
-            "LP_MAX_TGSI_LOOP_ITERATIONS); the result could be wrong, so none "
+            "per SIMD vector, their vector's invocations counted together, or found the "
+            "driver's count run out (llvmpipe silently ends every loop of a vector after "
+            "65535, Mesa gallivm's LP_MAX_TGSI_LOOP_ITERATIONS); the result could be wrong, so "
+            "none "
             "is returned. Lower the depth (--depth), the volume's resolution or the samples per "
             "pixel, or use --backend opencl",
             context.info().renderer, values[0], what, loop_limit));
@@ -279,7 +280,11 @@ GlRenderer::GlRenderer(const RenderSettings& settings, std::span<const float> va
     if (const char* limit = std::getenv("LBMTRACE_GL_LOOP_LIMIT"); limit && m.guard) {
         m.loop_limit = std::max(1, std::atoi(limit));
     }
-    m.loop_guard = m.context.allocate(2 * sizeof(std::uint32_t), "the loop guard");
+    // [0] invocations at the limit, [1] the largest vector's count, [2] the sentinel's 2
+    // iterations (trace/base.glsl).
+    m.loop_guard = m.context.allocate(3 * sizeof(std::uint32_t), "the loop guard");
+    const std::uint32_t sentinel = 2;
+    m.context.write(m.loop_guard, &sentinel, sizeof(sentinel), 2 * sizeof(std::uint32_t));
     const std::string raster_defines = m.choose_first_hits();
     m.header = gl_trace_header() + (force_float ? "#define LBMTRACE_FLOAT_ONLY 1\n" : "") +
                raster_defines + (in_texture ? "#define FILL_TEXTURE 1\n" : "") +

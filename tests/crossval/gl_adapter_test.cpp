@@ -142,9 +142,10 @@ TEST(GlAdapter, ALargeReleasedBufferIsReusedAsItIsOrCleared) {
         context.read(cleared, back.data(), words * 4);
         for (const std::uint32_t w : back) nonzero += w != 0;
     }
-    std::printf("  8 MiB buffer reused: %zu words differ from what its last user wrote (bound 0); "
-                "allocate() of it: %zu words not zero (bound 0)\n",
-                kept, nonzero);
+    std::printf(
+        "  8 MiB buffer reused: %zu words differ from what its last user wrote (bound 0); "
+        "allocate() of it: %zu words not zero (bound 0)\n",
+        kept, nonzero);
     EXPECT_EQ(kept, 0u);
     EXPECT_EQ(nonzero, 0u);
     if (context.info().renderer.find("llvmpipe") != std::string::npos) {
@@ -222,14 +223,18 @@ TEST(GlAdapter, LlvmpipesLimitCountsTheVectorsIterationsNotTheLanes) {
 // The tracer's own guard (gpu/gl/shaders/trace/base.glsl) on the same two lanes: each counts
 // fewer than 65534 iterations of its own, their vector's sum reaches the limit, and the guard
 // flags the vector's invocations.
-TEST(GlAdapter, TheLoopGuardSumsTheVectorsInvocations) {
-    GlContext context("");
-    if (context.info().renderer.find("llvmpipe") == std::string::npos)
-        GTEST_SKIP() << "not llvmpipe: " << context.info().renderer;
+/// One work group of 8 invocations of `body` (main's, between loop_guard_start() and
+/// report_loop_ticks(), with `lane`), compiled with the tracer's base.glsl and its loop guard;
+/// n[lane] is what the body leaves in `count`. Returns n and the guard buffer.
+struct GuardRun {
+    std::uint32_t n[8] = {};
+    std::uint32_t guard[3] = {};
+};
+GuardRun run_guarded(GlContext& context, const std::string& body) {
     std::string base;
     for (const gpu::ShaderFile& file : gpu::gl_shader_files())
         if (std::string(file.path) == "trace/base.glsl") base = file.text;
-    ASSERT_FALSE(base.empty());
+    EXPECT_FALSE(base.empty());
     const GlProgram program = context.compile(
         "guard.comp",
         gpu::gl_trace_header() +
@@ -238,27 +243,70 @@ TEST(GlAdapter, TheLoopGuardSumsTheVectorsInvocations) {
          {"guard.comp",
           "layout(local_size_x = 8) in;\n"
           "layout(std430, binding = 0) buffer B { uint n[]; };\n"
-          "void main() { loop_guard_start(); uint lane = gl_LocalInvocationIndex;\n"
-          "    uint na = lane == 0u ? 40000u : 0u, nb = lane == 1u ? 40000u : 0u;\n"
-          "    for (uint i = 0u; i < na; ++i) LOOP_TICK;\n"
-          "    for (uint i = 0u; i < nb; ++i) LOOP_TICK;\n"
-          "    n[lane] = uint(g_loop_ticks); report_loop_ticks(); }\n"}});
-    GlBuffer counts = context.allocate(8 * sizeof(std::uint32_t), "the counts");
-    GlBuffer guard = context.allocate(2 * sizeof(std::uint32_t), "the loop guard");
+          "void main() { loop_guard_start(); uint lane = gl_LocalInvocationIndex, count = 0u;\n" +
+              body + "    n[lane] = count; report_loop_ticks(); }\n"}});
+    GlBuffer counts = context.allocate(64 * sizeof(std::uint32_t), "the counts");
+    GlBuffer guard = context.allocate(3 * sizeof(std::uint32_t), "the loop guard");
+    const std::uint32_t sentinel = 2;  // as the renderer sets it
+    context.write(guard, &sentinel, sizeof(sentinel), 2 * sizeof(std::uint32_t));
     context.bind(counts, 0);
     context.bind(guard, 16);
     context.run(program, {1, 1, 1});
-    std::uint32_t n[8] = {}, g[2] = {};
-    context.read(counts, n, sizeof(n));
-    context.read(guard, g, sizeof(g));
+    GuardRun r;
+    context.read(counts, r.n, sizeof(r.n));
+    context.read(guard, r.guard, sizeof(r.guard));
+    return r;
+}
+
+TEST(GlAdapter, TheLoopGuardSumsTheVectorsInvocations) {
+    GlContext context("");
+    if (context.info().renderer.find("llvmpipe") == std::string::npos)
+        GTEST_SKIP() << "not llvmpipe: " << context.info().renderer;
+    const GuardRun r =
+        run_guarded(context,
+                    "    uint na = lane == 0u ? 40000u : 0u, nb = lane == 1u ? 40000u : 0u;\n"
+                    "    for (uint i = 0u; i < na; ++i) LOOP_TICK;\n"
+                    "    for (uint i = 0u; i < nb; ++i) LOOP_TICK;\n"
+                    "    count = uint(g_loop_ticks);\n");
     std::printf(
         "lanes counted %u and %u (each under 65534); the vector's sum %u, %u invocations "
         "flagged (bound: at least 1)\n",
-        n[0], n[1], g[1], g[0]);
-    EXPECT_LT(n[0], 65534u);
-    EXPECT_LT(n[1], 65534u);
-    EXPECT_GE(g[1], 65534u);
-    EXPECT_GE(g[0], 1u);
+        r.n[0], r.n[1], r.guard[1], r.guard[0]);
+    EXPECT_LT(r.n[0], 65534u);
+    EXPECT_LT(r.n[1], 65534u);
+    EXPECT_GE(r.guard[1], 65534u);
+    EXPECT_GE(r.guard[0], 1u);
+}
+
+// A pass of a loop in which no lane runs the body still counts for llvmpipe: an outer loop of
+// 40000 iterations around an inner loop of zero trips (a count the compiler cannot see) is cut
+// at 32768, while its lanes' ticks sum to that, under the limit. The sentinel loop of
+// report_loop_ticks() finds the driver's count run out and flags the vector; a vector well under
+// the limit is not flagged.
+TEST(GlAdapter, TheLoopGuardsSentinelSeesACutTheSumMisses) {
+    GlContext context("");
+    if (context.info().renderer.find("llvmpipe") == std::string::npos)
+        GTEST_SKIP() << "not llvmpipe: " << context.info().renderer;
+    const GuardRun cut =
+        run_guarded(context,
+                    "    uint na = lane == 0u ? 40000u : 0u;\n"
+                    "    for (uint i = 0u; i < na; ++i) { LOOP_TICK; ++count;\n"
+                    "        for (uint j = 0u; j < n[32u + lane]; ++j) LOOP_TICK; }\n");
+    const GuardRun fine =
+        run_guarded(context,
+                    "    uint na = lane == 0u ? 20000u : 0u;\n"
+                    "    for (uint i = 0u; i < na; ++i) { LOOP_TICK; ++count;\n"
+                    "        for (uint j = 0u; j < n[32u + lane]; ++j) LOOP_TICK; }\n");
+    std::printf(
+        "outer loop of 40000 around zero-trip inner loops: ran %u, the vector's sum %u (under "
+        "65534), %u invocations flagged (bound: at least 1); of 20000: ran %u, sum %u, %u "
+        "flagged (bound 0)\n",
+        cut.n[0], cut.guard[1], cut.guard[0], fine.n[0], fine.guard[1], fine.guard[0]);
+    EXPECT_LT(cut.n[0], 40000u);      // the driver cut it
+    EXPECT_LT(cut.guard[1], 65534u);  // and the sum alone does not see it
+    EXPECT_GE(cut.guard[0], 1u);
+    EXPECT_EQ(fine.n[0], 20000u);
+    EXPECT_EQ(fine.guard[0], 0u);
 }
 
 TEST(GlAdapter, TheTracersLoopGuardRefusesAFrameAtTheLimit) {

@@ -46,6 +46,14 @@
 // runs the invocations of a vector in lockstep (and the vectors of a group one after another, as
 // long as the shader has no barrier), so the zeroing comes first; with a barrier llvmpipe builds
 // the shader as a coroutine, and the frame took 236 against 196 ms.
+// The sum is not a bound of the driver's count everywhere: a pass in which no lane runs the
+// body still counts for the driver (a loop that ends at its first test, a loop in a branch that
+// no lane takes, a nested loop in its outer loop's last pass; GlAdapter's tests: an outer loop
+// of 40000 with an inner loop of zero trips is cut at 32768, its lane's sum 32768). So
+// report_loop_ticks() also runs a sentinel: a loop of loop_guard[2] iterations (2, a count the
+// compiler cannot see). Once the driver's count has run out, every later loop of the vector
+// stops after its first pass, the sentinel too: its invocations are counted in loop_guard[0]
+// as well. It errs only on the safe side (a vector within 3 of the limit when it starts).
 #if defined(LOOP_GUARD) && LOOP_GUARD
 int g_loop_ticks = 0;
 #define LOOP_TICK (++g_loop_ticks)
@@ -63,7 +71,10 @@ void report_loop_ticks() {
     uint vector_ticks =
         atomicAdd(g_vector_ticks[gl_LocalInvocationIndex / uint(LOOP_LANES)], ticks) + ticks;
     atomicMax(loop_guard[1], vector_ticks);
-    if (vector_ticks >= uint(LOOP_LIMIT)) atomicAdd(loop_guard[0], 1u);
+    uint sentinel = 0u;
+    for (uint i = 0u; i < loop_guard[2]; ++i) ++sentinel;
+    if (vector_ticks >= uint(LOOP_LIMIT) || sentinel != loop_guard[2])
+        atomicAdd(loop_guard[0], 1u);
 }
 #else
 #define LOOP_TICK
