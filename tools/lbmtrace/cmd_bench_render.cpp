@@ -177,7 +177,15 @@ void bench_gpu(const Scene& scene, const RenderSettings& settings, const Snapsho
         method_settings.tracer.cast_step = 0.25;
         std::optional<ScopedEnvironment> walk;
         if (m.walk_first_hits) walk.emplace("LBMTRACE_GL_FIRST_HITS", "traced");
-        GpuFrame frame = render_gpu_frame(o.backend, method_settings, values, o.device, m.runs + 1);
+        GpuFrame frame;
+        try {
+            frame = render_gpu_frame(o.backend, method_settings, values, o.device, m.runs + 1);
+        } catch (const InputError& e) {
+            // A frame the device refuses (on llvmpipe: one that reaches its loop limit, as the
+            // cast's quarter-cell steps at 128^3) is reported; the other figures still follow.
+            fmt::print("  {} {:<9} refused: {}\n", o.backend, m.label, e.what());
+            continue;
+        }
         frame.run_seconds.erase(frame.run_seconds.begin());
         const double ms = median(frame.run_seconds) * 1e3;
         fmt::print(

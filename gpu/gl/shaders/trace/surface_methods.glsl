@@ -79,48 +79,55 @@ bool cast_cells(vec3 o, vec3 d, float t_min, float t_max, out float t, out vec3 
     precise float v_a = sample_volume(p_a) - ISO;
     bool inside = v_a >= 0.0f;
     inside_out = int(inside);
+    // The march finds the first bracket and stops; the bisection and the normal follow it once,
+    // outside the loop: inside, llvmpipe would run them (masked) at every step, and the
+    // bisection loop's empty pass at every step would count against the vector's loop limit
+    // (base.glsl), which the cast's quarter-cell steps at 128^3 reached.
+    precise float t_b = t_in, v_b = v_a;
+    bool found = false;
     for (int k = 1; k <= steps; ++k) {
         LOOP_TICK;
-        precise float t_b = k >= steps ? t_out : t_in + float(k) * dt;
+        t_b = k >= steps ? t_out : t_in + float(k) * dt;
         precise vec3 p_b = o + t_b * d;
-        precise float v_b = sample_volume(p_b) - ISO;
-        if ((v_b >= 0.0f) == inside) {
-            t_a = t_b;
-            v_a = v_b;
-            continue;
+        v_b = sample_volume(p_b) - ISO;
+        if ((v_b >= 0.0f) != inside) {
+            found = true;
+            break;
         }
-        precise float lo = t_a, hi = t_b;
-        for (int n = 0; n < CAST_BISECTION; ++n) {
-            LOOP_TICK;
-            precise float mid = lo + (hi - lo) / 2.0f;
-            if (!(mid > lo && mid < hi)) break;
-            precise vec3 p_mid = o + mid * d;
-            precise float v_mid = sample_volume(p_mid) - ISO;
-            if ((v_mid >= 0.0f) == inside) {
-                lo = mid;
-                v_a = v_mid;
-            } else {
-                hi = mid;
-                v_b = v_mid;
-            }
-        }
-        precise float weight = clamp(v_a / (v_a - v_b), 0.0f, 1.0f);
-        precise float t_root = clamp(lo + (hi - lo) * weight, lo, hi);
-        t = t_root;
-        precise vec3 p = o + t_root * d;
-        float h = 0.5f;
-        precise vec3 px = p + vec3(h, 0, 0), mx = p - vec3(h, 0, 0);
-        precise vec3 py = p + vec3(0, h, 0), my = p - vec3(0, h, 0);
-        precise vec3 pz = p + vec3(0, 0, h), mz = p - vec3(0, 0, h);
-        precise vec3 g = vec3(sample_volume(px) - sample_volume(mx),
-                              sample_volume(py) - sample_volume(my),
-                              sample_volume(pz) - sample_volume(mz)) /
-                         (2.0f * h);
-        float len = length3(g);
-        normal = len > 0.0f && cl_isfinite(len) ? -g / len : vec3(0.0f);
-        return true;
+        t_a = t_b;
+        v_a = v_b;
     }
-    return false;
+    if (!found) return false;
+    precise float lo = t_a, hi = t_b;
+    for (int n = 0; n < CAST_BISECTION; ++n) {
+        LOOP_TICK;
+        precise float mid = lo + (hi - lo) / 2.0f;
+        if (!(mid > lo && mid < hi)) break;
+        precise vec3 p_mid = o + mid * d;
+        precise float v_mid = sample_volume(p_mid) - ISO;
+        if ((v_mid >= 0.0f) == inside) {
+            lo = mid;
+            v_a = v_mid;
+        } else {
+            hi = mid;
+            v_b = v_mid;
+        }
+    }
+    precise float weight = clamp(v_a / (v_a - v_b), 0.0f, 1.0f);
+    precise float t_root = clamp(lo + (hi - lo) * weight, lo, hi);
+    t = t_root;
+    precise vec3 p = o + t_root * d;
+    float h = 0.5f;
+    precise vec3 px = p + vec3(h, 0, 0), mx = p - vec3(h, 0, 0);
+    precise vec3 py = p + vec3(0, h, 0), my = p - vec3(0, h, 0);
+    precise vec3 pz = p + vec3(0, 0, h), mz = p - vec3(0, 0, h);
+    precise vec3 g = vec3(sample_volume(px) - sample_volume(mx),
+                          sample_volume(py) - sample_volume(my),
+                          sample_volume(pz) - sample_volume(mz)) /
+                     (2.0f * h);
+    float len = length3(g);
+    normal = len > 0.0f && cl_isfinite(len) ? -g / len : vec3(0.0f);
+    return true;
 }
 #endif
 
