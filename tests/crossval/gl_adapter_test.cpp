@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "common/errors.h"
@@ -287,16 +288,16 @@ TEST(GlAdapter, TheLoopGuardsSentinelSeesACutTheSumMisses) {
     GlContext context("");
     if (context.info().renderer.find("llvmpipe") == std::string::npos)
         GTEST_SKIP() << "not llvmpipe: " << context.info().renderer;
-    const GuardRun cut =
-        run_guarded(context,
-                    "    uint na = lane == 0u ? 40000u : 0u;\n"
-                    "    for (uint i = 0u; i < na; ++i) { LOOP_TICK; ++count;\n"
-                    "        for (uint j = 0u; j < n[32u + lane]; ++j) LOOP_TICK; }\n");
-    const GuardRun fine =
-        run_guarded(context,
-                    "    uint na = lane == 0u ? 20000u : 0u;\n"
-                    "    for (uint i = 0u; i < na; ++i) { LOOP_TICK; ++count;\n"
-                    "        for (uint j = 0u; j < n[32u + lane]; ++j) LOOP_TICK; }\n");
+    // Lane 0 loops `outer` times around an inner loop of n[32 + lane] = 0 trips.
+    const auto nested = [&](unsigned outer) {
+        return run_guarded(
+            context,
+            fmt::format("    uint na = lane == 0u ? {}u : 0u;\n"
+                        "    for (uint i = 0u; i < na; ++i) {{ LOOP_TICK; ++count;\n"
+                        "        for (uint j = 0u; j < n[32u + lane]; ++j) LOOP_TICK; }}\n",
+                        outer));
+    };
+    const GuardRun cut = nested(40000), fine = nested(20000);
     std::printf(
         "outer loop of 40000 around zero-trip inner loops: ran %u, the vector's sum %u (under "
         "65534), %u invocations flagged (bound: at least 1); of 20000: ran %u, sum %u, %u "
