@@ -546,9 +546,11 @@ GlBuffer GlContext::allocate(std::size_t bytes, const std::string& what) {
 GlBuffer GlContext::allocate_unset(std::size_t bytes, const std::string& what) {
     bytes = std::max<std::size_t>(bytes, 4);
     if (std::int64_t(bytes) > impl_->info.max_ssbo_bytes) {
-        throw std::runtime_error(
-            fmt::format("OpenGL: {} needs {} bytes, more than the {} bytes a "
-                        "storage buffer may have on {}",
+        // The device cannot hold what was asked: refused like a missing device (exit 2).
+        throw InputError(
+            fmt::format("OpenGL: {} needs {} bytes, more than the {} bytes a storage buffer may "
+                        "have on {}; lower the volume's resolution (or --mesh-refine, --spp), or "
+                        "use --backend opencl",
                         what, bytes, impl_->info.max_ssbo_bytes, impl_->info.renderer));
     }
     GlBuffer buffer;

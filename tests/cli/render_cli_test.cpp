@@ -134,6 +134,30 @@ TEST_F(RenderCli, ViewspaceIsTheGlPortsAtOneSamplePerPixel) {
     EXPECT_TRUE(fs::exists(out));
 }
 
+TEST_F(RenderCli, AMeshTheGlDeviceCannotHoldIsRefused) {
+    // At 128^3 and refine 4 the sub-cell counts need 137 MB, over llvmpipe's 128 MiB storage
+    // buffers (and those of many GPUs): refused as a device that cannot do it, exit 2, named.
+    const fs::path big = dir / "big.json";
+    {
+        std::ofstream f(big);
+        f << R"({"name": "big", "domain": {"cells": [128, 128, 128]},
+            "liquid": [{"box": {"min": [0, 0, 0], "max": [128, 12, 128]}}],
+            "render": {"camera": {"position": [160, 132, 188], "look_at": [64, 16, 64],
+                       "width": 16, "height": 16}}})";
+    }
+    const fs::path out = dir / "big.exr";
+    const Command r =
+        run(std::string(LBMTRACE_BINARY) + " render '" + big.string() +
+            "' --step 0 --method mesh --mesh-refine 4 --backend gl --out '" + out.string() + "'");
+    std::printf("-> %d: %s", r.status, r.output.c_str());
+    if (r.output.find("llvmpipe") == std::string::npos)
+        GTEST_SKIP() << "not llvmpipe (whose storage buffers hold 128 MiB): " << r.output;
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.output.find("sub-cell counts needs 137388096 bytes"), std::string::npos);
+    EXPECT_NE(r.output.find("--mesh-refine"), std::string::npos);
+    EXPECT_FALSE(fs::exists(out));
+}
+
 /// A 16^3 level set of the scene's sphere (radius 4 around (8, 8, 8)) in voxels 2..13, and the
 /// same surface as a fog "density" (minus the level set): one surface, two grid classes.
 void write_user_grids(const fs::path& level_set_file, const fs::path& fog_file) {

@@ -209,11 +209,21 @@ void bench_gpu(const Scene& scene, const RenderSettings& settings, const Snapsho
             reference_triangles = render::marching_cubes(volume, mc, &stats).triangles.size();
             reference_seconds.push_back(stats.extract_seconds);
         }
-        GpuExtraction port =
-            gl ? time_gl_extraction(volume.cells(), volume.values(), mc.iso, refine, mc.normals,
-                                    o.device, o.repeats + 1)
-               : time_opencl_extraction(volume.cells(), volume.values(), mc.iso, refine, mc.normals,
-                                        o.device, o.repeats + 1);
+        GpuExtraction port;
+        try {
+            port = gl ? time_gl_extraction(volume.cells(), volume.values(), mc.iso, refine,
+                                           mc.normals, o.device, o.repeats + 1)
+                      : time_opencl_extraction(volume.cells(), volume.values(), mc.iso, refine,
+                                               mc.normals, o.device, o.repeats + 1);
+        } catch (const InputError& e) {
+            // A device that cannot hold it (llvmpipe's 128 MiB storage buffers at 128^3 and
+            // refine 4): reported beside the reference's time, and the bench goes on.
+            fmt::print(
+                "  extraction refine {}: {} refused: {} (reference marching cubes {:.1f} "
+                "ms)\n",
+                refine, o.backend, e.what(), median(reference_seconds) * 1e3);
+            continue;
+        }
         port.run_seconds.erase(port.run_seconds.begin());
         const double ref_ms = median(reference_seconds) * 1e3;
         const double port_ms = median(port.run_seconds) * 1e3;
