@@ -7,7 +7,9 @@
 // order, so the sums are the CL's bit for bit, and the last divides by SPP. The loop inside one
 // invocation ran wrong on Mesa 22.3's llvmpipe: with 4 samples and 8 x 8 groups, 1.4% of the
 // camera rays (whole samples) were never traced, while every sample recorded alone
-// (record_ray.comp) and every group of one invocation gave the OpenCL values.
+// (record_ray.comp) and every group of one invocation gave the OpenCL values: the samples'
+// loops together ran past llvmpipe's loop limit of a SIMD vector (trace/base.glsl, the loop
+// guard), which one sample a dispatch stays under.
 // Counts: camera, secondary, shadow and contact rays per pixel, summed over the samples.
 
 layout(local_size_x = 8, local_size_y = 8) in;
