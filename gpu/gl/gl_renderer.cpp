@@ -101,7 +101,7 @@ struct GlRenderer::Impl {
     GlTexture ranges_texture;  ///< with `fill`: the min/max grid as RG32F (unit 1), not `ranges`
     GlBuffer loop_guard;       ///< llvmpipe: invocations at the loop limit, the largest count
     bool guard = false;        ///< the driver is llvmpipe: the shaders count their loops
-    int loop_limit = llvmpipe_loop_limit;
+    int loop_limit = 0;        ///< a lowered limit of the vectors' sums, for a test (0: none)
     std::uint32_t most_loop_iterations = 0;
     GlBuffer log_events, log_count, log_result;  ///< record()'s, made at its first call
     render::PhotonStats photons;
@@ -135,14 +135,16 @@ struct GlRenderer::Impl {
         context.write(loop_guard, zero, sizeof(zero));
         // The device cannot render this scene as asked: refused like a missing device (exit 2).
         throw InputError(fmt::format(
-            "--backend gl on {}: {} invocations of {} reached the limit of {} loop iterations "
-            "per SIMD vector, their vector's invocations counted together, or found the "
-            "driver's count run out (llvmpipe silently ends every loop of a vector after "
-            "65535, Mesa gallivm's LP_MAX_TGSI_LOOP_ITERATIONS); the result could be wrong, so "
-            "none "
-            "is returned. Lower the depth (--depth), the volume's resolution or the samples per "
-            "pixel, or use --backend opencl",
-            context.info().renderer, values[0], what, loop_limit));
+            "--backend gl on {}: {} invocations of {} found llvmpipe's loop count run out{} "
+            "(it silently ends every loop of a SIMD vector after 65535 iterations of all its "
+            "loops together, Mesa gallivm's LP_MAX_TGSI_LOOP_ITERATIONS); the result could be "
+            "wrong, so none is returned. Lower the depth (--depth), the volume's resolution or "
+            "the samples per pixel, or use --backend opencl",
+            context.info().renderer, values[0], what,
+            loop_limit > 0 ? fmt::format(" or reached the limit of {} loop iterations per "
+                                         "vector set by LBMTRACE_GL_LOOP_LIMIT",
+                                         loop_limit)
+                           : std::string()));
     }
     void bind_scene() {
         if (guard) context.bind(loop_guard, loop_guard_binding);
@@ -276,9 +278,10 @@ GlRenderer::GlRenderer(const RenderSettings& settings, std::span<const float> va
     const char* float_only = std::getenv("LBMTRACE_GL_FLOAT_ONLY");
     const bool force_float = float_only && *float_only && std::string(float_only) != "0";
     m.guard = llvmpipe;
-    // LBMTRACE_GL_LOOP_LIMIT lowers the limit the guard checks, for the test of the refusal.
+    // LBMTRACE_GL_LOOP_LIMIT sets a limit of the vectors' sums below the driver's, for the test
+    // of the refusal (otherwise the guard refuses on its sentinel alone: trace/base.glsl).
     if (const char* limit = std::getenv("LBMTRACE_GL_LOOP_LIMIT"); limit && m.guard) {
-        m.loop_limit = std::max(1, std::atoi(limit));
+        m.loop_limit = std::clamp(std::atoi(limit), 1, llvmpipe_loop_limit);
     }
     // [0] invocations at the limit, [1] the largest vector's count, [2] the sentinel's 2
     // iterations (trace/base.glsl).

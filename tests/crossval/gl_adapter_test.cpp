@@ -231,15 +231,15 @@ struct GuardRun {
     std::uint32_t n[8] = {};
     std::uint32_t guard[3] = {};
 };
-GuardRun run_guarded(GlContext& context, const std::string& body) {
+GuardRun run_guarded(GlContext& context, const std::string& body, int limit = 65534) {
     std::string base;
     for (const gpu::ShaderFile& file : gpu::gl_shader_files())
         if (std::string(file.path) == "trace/base.glsl") base = file.text;
     EXPECT_FALSE(base.empty());
     const GlProgram program = context.compile(
         "guard.comp",
-        gpu::gl_trace_header() +
-            "#define LOOP_GUARD 1\n#define LOOP_LIMIT 65534\n#define LOOP_LANES 8\n",
+        gpu::gl_trace_header() + "#define LOOP_GUARD 1\n#define LOOP_LIMIT " +
+            std::to_string(limit) + "\n#define LOOP_LANES 8\n",
         {{"gpu/gl/shaders/trace/base.glsl", base},
          {"guard.comp",
           "layout(local_size_x = 8) in;\n"
@@ -263,20 +263,23 @@ TEST(GlAdapter, TheLoopGuardSumsTheVectorsInvocations) {
     GlContext context("");
     if (context.info().renderer.find("llvmpipe") == std::string::npos)
         GTEST_SKIP() << "not llvmpipe: " << context.info().renderer;
-    const GuardRun r =
-        run_guarded(context,
-                    "    uint na = lane == 0u ? 40000u : 0u, nb = lane == 1u ? 40000u : 0u;\n"
-                    "    for (uint i = 0u; i < na; ++i) LOOP_TICK;\n"
-                    "    for (uint i = 0u; i < nb; ++i) LOOP_TICK;\n"
-                    "    count = uint(g_loop_ticks);\n");
+    const std::string two_lanes =
+        "    uint na = lane == 0u ? 40000u : 0u, nb = lane == 1u ? 40000u : 0u;\n"
+        "    for (uint i = 0u; i < na; ++i) LOOP_TICK;\n"
+        "    for (uint i = 0u; i < nb; ++i) LOOP_TICK;\n"
+        "    count = uint(g_loop_ticks);\n";
+    const GuardRun r = run_guarded(context, two_lanes);
+    // The renderer's guard: no limit on the sum, the sentinel alone.
+    const GuardRun sentinel = run_guarded(context, two_lanes, 0);
     std::printf(
         "lanes counted %u and %u (each under 65534); the vector's sum %u, %u invocations "
-        "flagged (bound: at least 1)\n",
-        r.n[0], r.n[1], r.guard[1], r.guard[0]);
+        "flagged (bound: at least 1); by the sentinel alone %u (bound: at least 1)\n",
+        r.n[0], r.n[1], r.guard[1], r.guard[0], sentinel.guard[0]);
     EXPECT_LT(r.n[0], 65534u);
     EXPECT_LT(r.n[1], 65534u);
     EXPECT_GE(r.guard[1], 65534u);
     EXPECT_GE(r.guard[0], 1u);
+    EXPECT_GE(sentinel.guard[0], 1u);
 }
 
 // A pass of a loop in which no lane runs the body still counts for llvmpipe: an outer loop of
@@ -297,7 +300,7 @@ TEST(GlAdapter, TheLoopGuardsSentinelSeesACutTheSumMisses) {
                         "        for (uint j = 0u; j < n[32u + lane]; ++j) LOOP_TICK; }}\n",
                         outer));
     };
-    const GuardRun cut = nested(40000), fine = nested(20000);
+    const GuardRun cut = nested(40000), fine = nested(20000);  // sums limited at 65534
     std::printf(
         "outer loop of 40000 around zero-trip inner loops: ran %u, the vector's sum %u (under "
         "65534), %u invocations flagged (bound: at least 1); of 20000: ran %u, sum %u, %u "

@@ -36,24 +36,26 @@
 // lanes of one vector cut short together, neither at 65535): the rest of a long path is then
 // silently not traced. Where the host defines LOOP_GUARD (on llvmpipe) every loop iteration is
 // counted per invocation (LOOP_TICK opens every loop body of these files; the driver does not
-// count loops it unrolls), and each invocation adds its count to its vector's: a vector runs an
-// iteration only where one of its lanes does, which counts it, so the sum over its lanes is at
-// least the driver's count. LOOP_LANES consecutive invocations share a vector (the host: the
-// renderer's vector bits / 32). An invocation whose vector's sum reaches LOOP_LIMIT is counted in
-// loop_guard[0], so the host refuses the result instead of returning it; loop_guard[1] keeps the
-// largest sum. Every entry that reports calls loop_guard_start() first, where all its
-// invocations are. No barrier() orders a vector's zeroing before its invocations' sums: llvmpipe
-// runs the invocations of a vector in lockstep (and the vectors of a group one after another, as
-// long as the shader has no barrier), so the zeroing comes first; with a barrier llvmpipe builds
-// the shader as a coroutine, and the frame took 236 against 196 ms.
-// The sum is not a bound of the driver's count everywhere: a pass in which no lane runs the
-// body still counts for the driver (a loop that ends at its first test, a loop in a branch that
-// no lane takes, a nested loop in its outer loop's last pass; GlAdapter's tests: an outer loop
-// of 40000 with an inner loop of zero trips is cut at 32768, its lane's sum 32768). So
-// report_loop_ticks() also runs a sentinel: a loop of loop_guard[2] iterations (2, a count the
-// compiler cannot see). Once the driver's count has run out, every later loop of the vector
-// stops after its first pass, the sentinel too: its invocations are counted in loop_guard[0]
-// as well. It errs only on the safe side (a vector within 3 of the limit when it starts).
+// count loops it unrolls), and each invocation adds its count to its vector's (LOOP_LANES
+// consecutive invocations share a vector; the host: the renderer's vector bits / 32);
+// loop_guard[1] keeps the largest sum, a figure. That sum is not a bound of the driver's count:
+// a pass in which no lane runs the body still counts for the driver (a loop that ends at its
+// first test, a loop in a branch that no lane takes, a nested loop in its outer loop's last
+// pass; GlAdapter's tests: an outer loop of 40000 around an inner loop of zero trips is cut at
+// 32768, its lane's sum 32768), and where all 8 lanes work it is far above it. So
+// report_loop_ticks() ends with a sentinel, a loop of loop_guard[2] iterations (2, a count the
+// compiler cannot see): once the driver's count has run out every later loop of the vector
+// stops after its first pass, the sentinel too, and its invocations are counted in
+// loop_guard[0], so the host refuses the result instead of returning it. The count never grows
+// back, so every cut is seen; it errs only on the safe side (a vector within 3 of the limit when
+// the sentinel starts). The sum, refused on at 65534 before, refused frames the driver had run
+// whole (the cast at 128^3 and 512 x 512: with the sentinel alone it matches the OpenCL frame
+// to 3.6e-7); it is refused on only where LOOP_LIMIT > 0, a lowered limit for a test. Every
+// entry that reports calls loop_guard_start() first, where all its invocations are. No
+// barrier() orders a vector's zeroing before its invocations' sums: llvmpipe runs the
+// invocations of a vector in lockstep (and the vectors of a group one after another, as long
+// as the shader has no barrier), so the zeroing comes first; with a barrier llvmpipe builds the
+// shader as a coroutine, and the frame took 236 against 196 ms.
 #if defined(LOOP_GUARD) && LOOP_GUARD
 int g_loop_ticks = 0;
 #define LOOP_TICK (++g_loop_ticks)
@@ -73,8 +75,11 @@ void report_loop_ticks() {
     atomicMax(loop_guard[1], vector_ticks);
     uint sentinel = 0u;
     for (uint i = 0u; i < loop_guard[2]; ++i) ++sentinel;
-    if (vector_ticks >= uint(LOOP_LIMIT) || sentinel != loop_guard[2])
-        atomicAdd(loop_guard[0], 1u);
+    bool cut = sentinel != loop_guard[2];
+#if LOOP_LIMIT > 0
+    cut = cut || vector_ticks >= uint(LOOP_LIMIT);  // a lowered limit, for a test
+#endif
+    if (cut) atomicAdd(loop_guard[0], 1u);
 }
 #else
 #define LOOP_TICK
