@@ -79,7 +79,8 @@ bool environment_choice(const char* name, const char* yes, const char* no, bool 
 
 /// gallivm's LP_MAX_TGSI_LOOP_ITERATIONS is 65535: llvmpipe ends every loop of a SIMD vector of
 /// invocations once it has run 65534 iterations of all its loops together (base.glsl, "the loop
-/// guard"; GlAdapter's tests: 50000 and 15534), so a vector that counts 65534 may have been cut.
+/// guard"; GlAdapter's tests: 50000 and 15534). The guard refuses on its sentinel; a limit set
+/// for a test (LBMTRACE_GL_LOOP_LIMIT) stays below this.
 constexpr int llvmpipe_loop_limit = 65534;
 
 }  // namespace

@@ -47,11 +47,13 @@ std::uint8_t with_mark(std::uint8_t flags, std::uint8_t mark) {
 /// plain byte loads and stores on x86, and no race. The flags read through a row that is not
 /// open are not written in the step's conversion sweeps (finish_conversion writes only the
 /// open rows').
-template <class T>
-std::uint8_t next_flags_at(const LatticeState<T>& state, int x, int y, int z) {
-    const std::uint8_t& flags = state.next_flags.storage_row(y, z)[x + 1];
+std::uint8_t load_next_flags(const std::uint8_t& flags) {
     return std::atomic_ref<std::uint8_t>(const_cast<std::uint8_t&>(flags))
         .load(std::memory_order_relaxed);
+}
+template <class T>
+std::uint8_t next_flags_at(const LatticeState<T>& state, int x, int y, int z) {
+    return load_next_flags(state.next_flags.storage_row(y, z)[x + 1]);
 }
 /// The same for the neighbour of (x, y, z) in direction i, wrapped across periodic faces.
 template <class T>
@@ -217,7 +219,7 @@ void convert_cells(LatticeState<T>& state, const CollisionParams<T>& p, bool for
     const auto convert = [&](std::uint8_t* next_row, int x, int y, int z, std::int64_t cell,
                              bool near_interface) {
         // The flags with the mark, which the neighbours read until finish_conversion.
-        std::uint8_t next = next_flags_at(state, x, y, z);
+        std::uint8_t next = load_next_flags(next_row[x]);
         const std::uint8_t type = type_of(next);
         const auto set_type = [&](std::uint8_t t) { next = (next & ~cell_type_mask) | t; };
         const std::uint8_t mark = mark_in(next);
